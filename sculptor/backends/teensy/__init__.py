@@ -1,0 +1,1 @@
+"""sculptor.backends.teensy"""
