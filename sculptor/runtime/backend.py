@@ -1,0 +1,75 @@
+"""The boundary between the runtime and a sculpture, simulated or real.
+
+One :meth:`Backend.exchange` per board per I/O cycle carries all of that
+board's outputs and returns all of its inputs: the thesis' Messenger idea
+(one batched packet per Teensy per cycle) kept as the only way the runtime
+talks to hardware, so a simulated and a real sculpture are interchangeable.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+
+if TYPE_CHECKING:  # the runtime graph is the compiler's output; only typed here
+    from sculptor.graph import Graph
+
+
+@dataclass
+class Event:
+    """Something that happened at a board or in the run, for the recorder.
+
+    Attributes
+    ----------
+    time : float
+        Run time in seconds at which the event was observed.
+    kind : str
+        Short machine-readable kind: ``"fault"``, ``"reconnect"``, ``"stale"``,
+        ``"overrun"``, ``"switch"``, ``"trigger"`` ...
+    source : str
+        Board, node or channel the event concerns.
+    detail : dict
+        JSON-able details (counts, messages, old and new engine ...).
+    """
+
+    time: float
+    kind: str
+    source: str
+    detail: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class BoardReading:
+    """All inputs of one board after one exchange.
+
+    Attributes
+    ----------
+    values : dict[str, float]
+        Input channel name -> raw reading in the device's declared units.
+    stale : bool
+        True when the board is unreachable; ``values`` are then the last known.
+    events : list[Event]
+        Faults, reconnects ... observed during this exchange.
+    """
+
+    values: dict[str, float]
+    stale: bool = False
+    events: list[Event] = field(default_factory=list)
+
+
+@runtime_checkable
+class Backend(Protocol):
+    """What the runtime needs from a sculpture (see docs/contracts.md)."""
+
+    def start(self, graph: "Graph", seed: int) -> None:
+        """Prepare every board of ``graph``; ``seed`` makes a simulation reproducible."""
+
+    def exchange(self, board: str, outputs: Mapping[str, float], t: float) -> BoardReading:
+        """Write all of ``board``'s outputs (levels 0..1) and read all its inputs at time ``t``."""
+
+    def safe_state(self) -> None:
+        """Set every output of every board to its safe state."""
+
+    def close(self) -> None:
+        """Release ports, files and threads; called once at the end of a run."""
