@@ -1,0 +1,27 @@
+"""The one exception the hardware side raises for things a user can fix.
+
+It carries a hint so the CLI can say where the problem is and what to do,
+instead of showing a traceback.
+"""
+
+from __future__ import annotations
+
+
+class HardwareError(Exception):
+    """A board problem a user can fix: missing, busy, wrong firmware ...
+
+    Parameters
+    ----------
+    message : str
+        What went wrong, naming the board (and port) concerned.
+    hint : str
+        What to do about it.
+    """
+
+    def __init__(self, message: str, hint: str = "") -> None:
+        super().__init__(message)
+        self.message = message
+        self.hint = hint
+
+    def __str__(self) -> str:
+        return f"{self.message} ({self.hint})" if self.hint else self.message
