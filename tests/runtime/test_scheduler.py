@@ -1,0 +1,115 @@
+"""Scheduler: periods, ordering, and no drift over a simulated day."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from sculptor.runtime.clock import NS, VirtualClock, WallClock
+from sculptor.runtime.scheduler import Scheduler
+
+
+def _recorder(log: list, name: str):
+    return lambda t: log.append((t, name))
+
+
+def test_each_task_runs_at_its_own_period():
+    sched, log = Scheduler(), []
+    sched.add("io", 0.1, _recorder(log, "io"))
+    sched.add("reflex", 0.5, _recorder(log, "reflex"), priority=1)
+    sched.add("light", 1.0, _recorder(log, "light"), priority=1)
+    sched.add("fin", 5.0, _recorder(log, "fin"), priority=1)
+    sched.run(10.0, VirtualClock())
+    counts = {n: sum(1 for _, m in log if m == n) for n in ("io", "reflex", "light", "fin")}
+    # deadlines 0, p, 2p ... 10 inclusive
+    assert counts == {"io": 101, "reflex": 21, "light": 11, "fin": 3}
+    fin_times = [t for t, m in log if m == "fin"]
+    assert fin_times == [0.0, 5.0, 10.0]
+
+
+def test_ties_run_by_priority_then_insertion_order():
+    sched, log = Scheduler(), []
+    sched.add("node-b", 0.5, _recorder(log, "node-b"), priority=1)
+    sched.add("node-a", 0.5, _recorder(log, "node-a"), priority=1)
+    sched.add("io", 0.1, _recorder(log, "io"), priority=0)
+    sched.run(1.5, VirtualClock())
+    at_15 = [m for t, m in log if t == 1.5]
+    # 15 * 0.1 s meets 3 * 0.5 s exactly (integer ns), and I/O goes first
+    assert at_15 == ["io", "node-b", "node-a"]
+    times = [t for t, _ in log]
+    assert times == sorted(times)
+
+
+def test_no_drift_over_a_simulated_day():
+    sched, last = Scheduler(), {}
+    day = 86_400.0
+    for name, period in (("io", 0.1), ("reflex", 0.5), ("light", 1.0), ("fin", 5.0), ("odd", 0.3)):
+        sched.add(name, period, lambda t, n=name: last.__setitem__(n, t))
+    reached = sched.run(day, VirtualClock())
+    assert reached == day
+    counts = {t.name: t.count for t in sched.tasks}
+    assert counts["io"] == 864_001
+    assert counts["odd"] == int(day / 0.3) + 1
+    # the last tick of every task falls exactly on its grid: phase + k * period
+    assert last["io"] == day and last["fin"] == day and last["light"] == day
+    assert last["odd"] == (counts["odd"] - 1) * round(0.3 * NS) / NS
+
+
+def test_run_continues_where_it_stopped_and_stop_ends_early():
+    sched, log = Scheduler(), []
+    sched.add("a", 1.0, _recorder(log, "a"))
+    sched.run(2.0, VirtualClock())
+    sched.run(4.0, VirtualClock())
+    assert [t for t, _ in log] == [0.0, 1.0, 2.0, 3.0, 4.0]
+
+    sched2, seen = Scheduler(), []
+
+    def stopper(t):
+        seen.append(t)
+        if t == 3.0:
+            sched2.stop()
+
+    sched2.add("s", 1.0, stopper)
+    assert sched2.run(100.0, VirtualClock()) == 3.0
+    assert seen == [0.0, 1.0, 2.0, 3.0]
+
+
+def test_bad_periods_are_refused_with_the_task_name():
+    with pytest.raises(ValueError, match="'x'.*positive"):
+        Scheduler().add("x", 0.0, lambda t: None)
+
+
+def test_wall_clock_keeps_its_grid_and_reports_overruns():
+    """A task that sleeps past its next deadline is counted as an overrun, and the
+    following ticks stay on the original grid (deadlines from the start)."""
+    sched, starts, missed = Scheduler(on_overrun=lambda task, t, n: missed.append(n)), [], []
+    clock = WallClock(speed=1.0)
+
+    def slow(t):
+        starts.append((t, time.perf_counter()))
+        if len(starts) == 2:
+            time.sleep(0.035)  # wakes the next tick ~25 ms late: 0.02 and 0.03 are missed
+
+    sched.add("slow", 0.01, slow)
+    clock.start()
+    t0 = time.perf_counter()
+    sched.run(0.1, clock)
+    scheduled = [t for t, _ in starts]
+    # every scheduled time is on the 10 ms grid
+    assert all(abs(t * 100 - round(t * 100)) < 1e-9 for t in scheduled)
+    assert sum(missed) >= 2 and sched.lateness.overruns == sum(missed)
+    # no drift: the run ends at about 0.1 s after start, not 0.1 s + the sleep
+    assert time.perf_counter() - t0 < 0.1 + 0.03
+    assert scheduled[-1] == pytest.approx(0.1)
+
+
+def test_scaled_wall_clock_runs_faster_than_real_time():
+    clock, sched = WallClock(speed=20.0), Scheduler()
+    sched.add("a", 0.1, lambda t: None)
+    clock.start()
+    t0 = time.perf_counter()
+    sched.run(1.0, clock)
+    assert 0.04 <= time.perf_counter() - t0 < 0.5
+    with pytest.raises(ValueError, match="positive"):
+        WallClock(speed=0)
