@@ -1,0 +1,371 @@
+"""The runtime graph: what the compiler produces and everything downstream reads.
+
+Plain frozen dataclasses with every default materialised, so the runtime,
+simulator, drivers and recorder never need to know a default of the
+language. The canonical JSON form (:meth:`Graph.to_json`) is the golden-file
+format: keys sorted, lists in a stable order (by name), ``schema_version``
+at the top. Every element keeps the :class:`Span` of the declaration it came
+from so later stages can point a user back at their source.
+
+Fields (units: seconds, 0..1 levels, raw device units for sensor ranges and
+prescribed thresholds)
+
+- ``Graph``: ``schema_version``, ``sculpture`` (name), ``boards``,
+  ``devices``, ``channels``, ``drivers``, ``nodes``, ``activities``,
+  ``links`` (of the chosen link set only), ``clusters``, ``link_set``
+  (chosen name or None), ``link_sets`` (all declared names), ``profile``
+  (chosen name or None), ``profiles`` (all declared names).
+- ``Board``: ``name``, ``cluster`` (or None), ``model`` ("teensy3.2" ...),
+  ``serial`` (USB serial number or None), ``port`` (e.g. "/dev/ttyACM0" or
+  None), ``protocol`` (firmware protocol version, int).
+- ``Device``: ``name`` (qualified, e.g. ``c1.f0.ir_f``), ``kind`` (one of
+  :data:`DEVICE_KINDS`), ``board``, ``pin`` (port/pin label as a string, or
+  None), ``address`` (I2C bus address or None), ``range`` (lo, hi) in
+  ``units``, ``units`` ("counts" | "g" | "level"), ``position`` (x, y, z
+  metres, or None), ``sma`` (:class:`SmaLimits` for ``sma_wire``, else
+  None), ``channels`` (the channel names it owns).
+- ``SmaLimits``: ``max_on_time`` (s at full power), ``cooldown`` (s),
+  ``max_level`` (highest level that may be held continuously, 0..1),
+  ``min_period`` (shortest safe period of a node driving it, s).
+- ``Channel``: ``name`` (``<device>`` or ``<device>.<axis>``), ``device``,
+  ``direction`` ("input" | "output"), ``axis`` ("x" | "y" | "z" | None),
+  ``range`` (lo, hi) raw units.
+- ``Driver``: ``name``, ``kind`` ("led_driver" | "sma_controller" |
+  "average"), ``channel`` (the channel it drives or, for ``average``, reads),
+  ``params`` (keyword arguments of the driver class, all present):
+  led_driver ``rate`` (thesis C.15); sma_controller ``k_heat``, ``k_cool``,
+  ``kp``, ``ki``, ``max_level`` (thesis C.1); average ``window``.
+- ``Node``: ``name`` (qualified), ``cluster`` (or None), ``kind``
+  ("light" | "half_fin" | "reflex" | "generic"), ``period`` (s),
+  ``samples`` (readings averaged per step), ``output`` (the actuator channel
+  finally written), ``driver`` (name of the driver the node writes through,
+  or None when it writes the channel directly), ``inputs`` (declared sensor
+  channels and ``node:<name>`` virtual inputs, in order), ``linked``
+  (``node:<source>`` for every link of the chosen set ending here, sorted),
+  ``cbla`` (dict of the engine's constructor parameters with exactly the
+  names of docs/contracts.md "CBLA engine", all present; or None),
+  ``prescribed`` (:class:`Prescribed` or None), ``start_engine`` ("cbla" |
+  "prescribed"), ``position`` (x, y, z or None). The CBLA sensor vector is
+  ``inputs + linked`` (:attr:`Node.sensors`).
+- ``ClusterActivity``, ``Prescribed``, ``Rule``, ``Trigger``, ``Compare``,
+  ``Action``, ``RandomActivation``: exactly as docs/contracts.md
+  "Prescribed rules in the graph".
+- ``Link``: ``source``, ``destination`` (node names), ``link_set``.
+- ``Cluster``: ``name``, ``boards``, ``nodes``, ``activity`` (name or None).
+- ``Span``: ``file``, ``line``, ``col``, ``end_line``, ``end_col`` (1-based).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import types
+import typing
+from dataclasses import dataclass
+from typing import Any, Literal
+
+SCHEMA_VERSION = 1
+
+DEVICE_KINDS = (
+    "led",
+    "high_power_led",
+    "sma_wire",
+    "vibration_motor",
+    "ir_proximity",
+    "accelerometer",
+    "ambient_light",
+)
+SENSOR_KINDS = ("ir_proximity", "accelerometer", "ambient_light")
+ACTUATOR_KINDS = ("led", "high_power_led", "sma_wire", "vibration_motor")
+DRIVER_KINDS = ("led_driver", "sma_controller", "average")
+NODE_KINDS = ("light", "half_fin", "reflex", "generic")
+AXES = ("x", "y", "z")
+
+
+@dataclass(frozen=True)
+class Span:
+    """Where a declaration came from (1-based line and column)."""
+
+    file: str
+    line: int
+    col: int
+    end_line: int
+    end_col: int
+
+
+@dataclass(frozen=True)
+class Board:
+    name: str
+    cluster: str | None
+    model: str
+    serial: str | None
+    port: str | None
+    protocol: int
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class SmaLimits:
+    max_on_time: float
+    cooldown: float
+    max_level: float
+    min_period: float
+
+
+@dataclass(frozen=True)
+class Device:
+    name: str
+    kind: str
+    board: str
+    pin: str | None
+    address: int | None
+    range: tuple[float, float]
+    units: str
+    position: tuple[float, float, float] | None
+    sma: SmaLimits | None
+    channels: tuple[str, ...]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Channel:
+    name: str
+    device: str
+    direction: Literal["input", "output"]
+    axis: str | None
+    range: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Driver:
+    name: str
+    kind: str
+    channel: str
+    params: dict[str, Any]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Compare:
+    input: str
+    op: str
+    value: float
+
+
+@dataclass(frozen=True)
+class Trigger:
+    on: tuple[Compare, ...]
+    off: tuple[Compare, ...]
+
+
+@dataclass(frozen=True)
+class Action:
+    kind: str
+    level: float
+    rate: float | None = None
+    on_time: float | None = None
+    off_time: float | None = None
+    hold: float | None = None
+
+
+@dataclass(frozen=True)
+class Rule:
+    trigger: Trigger
+    action: Action
+    unless: tuple[Compare, ...]
+
+
+@dataclass(frozen=True)
+class RandomActivation:
+    every: float
+    probability: float | None
+    action: Action
+    neighbours: tuple[str, ...]
+    neighbour_probability: float
+
+
+@dataclass(frozen=True)
+class Prescribed:
+    rules: tuple[Rule, ...]
+    otherwise: Action
+    random: RandomActivation | None
+
+
+@dataclass(frozen=True)
+class Node:
+    name: str
+    cluster: str | None
+    kind: str
+    period: float
+    samples: int
+    output: str
+    driver: str | None
+    inputs: tuple[str, ...]
+    linked: tuple[str, ...]
+    cbla: dict[str, Any] | None
+    prescribed: Prescribed | None
+    start_engine: Literal["cbla", "prescribed"]
+    position: tuple[float, float, float] | None
+    span: Span | None = None
+
+    @property
+    def sensors(self) -> tuple[str, ...]:
+        """The CBLA sensor vector: declared inputs, then linked virtual inputs."""
+        return self.inputs + self.linked
+
+
+@dataclass(frozen=True)
+class ClusterActivity:
+    name: str
+    cluster: str
+    counted: tuple[str, ...]
+    active_above: float
+    peak: float
+    mean: float
+    sigma: float
+    clamp: tuple[float, float]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Link:
+    source: str
+    destination: str
+    link_set: str
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Cluster:
+    name: str
+    boards: tuple[str, ...]
+    nodes: tuple[str, ...]
+    activity: str | None
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Graph:
+    sculpture: str
+    boards: tuple[Board, ...]
+    devices: tuple[Device, ...]
+    channels: tuple[Channel, ...]
+    drivers: tuple[Driver, ...]
+    nodes: tuple[Node, ...]
+    activities: tuple[ClusterActivity, ...]
+    links: tuple[Link, ...]
+    clusters: tuple[Cluster, ...]
+    link_set: str | None
+    link_sets: tuple[str, ...]
+    profile: str | None
+    profiles: tuple[str, ...]
+    schema_version: int = SCHEMA_VERSION
+
+    def node(self, name: str) -> Node:
+        """The node called `name` (KeyError when absent)."""
+        for n in self.nodes:
+            if n.name == name:
+                return n
+        raise KeyError(name)
+
+    def device(self, name: str) -> Device:
+        """The device called `name` (KeyError when absent)."""
+        for d in self.devices:
+            if d.name == name:
+                return d
+        raise KeyError(name)
+
+    def to_json(self) -> str:
+        """Canonical JSON: sorted keys, two-space indent, trailing newline."""
+        return json.dumps(to_data(self), sort_keys=True, indent=2, allow_nan=False) + "\n"
+
+    @classmethod
+    def from_json(cls, text: str) -> Graph:
+        """Rebuild a graph from :meth:`to_json` output.
+
+        Raises
+        ------
+        ValueError
+            When the text is not a graph of this schema version.
+        """
+        data = json.loads(text)
+        version = data.get("schema_version") if isinstance(data, dict) else None
+        if version != SCHEMA_VERSION:
+            raise ValueError(
+                f"graph schema_version {version!r} is not {SCHEMA_VERSION}; recompile the .sculpt file"
+            )
+        return from_data(cls, data)
+
+
+def to_data(value: Any) -> Any:
+    """Plain JSON data for a graph element (tuples become lists)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (tuple, list)):
+        return [to_data(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): to_data(v) for k, v in value.items()}
+    return value
+
+
+def _freeze(value: Any) -> Any:
+    """JSON lists inside free-form dicts come back as tuples, as lowered."""
+    if isinstance(value, list):
+        return tuple(_freeze(v) for v in value)
+    if isinstance(value, dict):
+        return {k: _freeze(v) for k, v in value.items()}
+    return value
+
+
+def from_data(tp: Any, data: Any) -> Any:
+    """Rebuild a value of type `tp` from :func:`to_data` output."""
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        if data is None:
+            return None
+        inner = [a for a in typing.get_args(tp) if a is not type(None)]
+        return from_data(inner[0], data)
+    if dataclasses.is_dataclass(tp):
+        hints = typing.get_type_hints(tp)
+        kwargs = {f.name: from_data(hints[f.name], data[f.name]) for f in dataclasses.fields(tp) if f.name in data}
+        return tp(**kwargs)
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(from_data(args[0], v) for v in data)
+        return tuple(from_data(a, v) for a, v in zip(args, data))
+    if origin is dict:
+        return {k: _freeze(v) for k, v in data.items()}
+    if origin is Literal or tp is Any:
+        return _freeze(data)
+    if tp is float:
+        return float(data)
+    return data
+
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "DEVICE_KINDS",
+    "SENSOR_KINDS",
+    "ACTUATOR_KINDS",
+    "DRIVER_KINDS",
+    "NODE_KINDS",
+    "AXES",
+    "Span",
+    "Board",
+    "SmaLimits",
+    "Device",
+    "Channel",
+    "Driver",
+    "Compare",
+    "Trigger",
+    "Action",
+    "Rule",
+    "RandomActivation",
+    "Prescribed",
+    "Node",
+    "ClusterActivity",
+    "Link",
+    "Cluster",
+    "Graph",
+]
