@@ -1,1 +1,11 @@
-"""sculptor.drivers"""
+"""Device drivers between a node's output and the actuator (thesis 4.5.2, appendix C).
+
+Each kind exists as a vectorised bank (what the runtime steps at the I/O
+rate) and as a scalar class that is a bank of one, so the maths exists once.
+"""
+
+from sculptor.drivers.average import Average, AverageBank
+from sculptor.drivers.led import LedDriver, LedDriverBank
+from sculptor.drivers.sma import SmaController, SmaControllerBank
+
+__all__ = ["Average", "AverageBank", "LedDriver", "LedDriverBank", "SmaController", "SmaControllerBank"]

@@ -1,0 +1,129 @@
+"""LED driver: the exponential brightness ramp of thesis appendix C.2, eq. (C.15).
+
+An LED's perceived brightness rises steeply at low PWM levels, so the driver
+changes the level by a fixed *fraction of itself* per step (C.15), which is
+the exponential of (C.16)-(C.17) and looks linear to the eye. The original
+stepped once per Messenger cycle (about 20 ms); sculptor states the rate per
+``step_period`` seconds and scales by the actual time step, so the ramp takes
+the same time whatever rate the runtime steps the driver at.
+
+Where sculptor differs from (C.15), on purpose (docs/drivers.md):
+
+- a step never overshoots: it stops at the target instead of oscillating
+  around it by one fraction;
+- going down, a level that would fall below the seed level 1e-5 snaps to the
+  target, so an LED told "off" really reaches 0 (C.15 only approaches it);
+- targets are clipped to [0, 1] and NaN means 0 (the safe state).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from sculptor.drivers.params import check_dt, clean_targets, param_vector
+from sculptor.drivers.state import BankState
+
+SEED_LEVEL = 1e-5
+"""First case of (C.15): a dark LED asked to light starts from this level."""
+
+STEP_PERIOD = 0.02
+"""Seconds per (C.15) step at which ``rate`` is stated (the original Messenger cycle)."""
+
+
+class LedDriverBank(BankState):
+    """Many LED drivers stepped together over numpy arrays.
+
+    Parameters
+    ----------
+    rates : array_like
+        k of (C.15) per driver, the fraction of the current level added or
+        removed per ``step_period``; 0 < k < 1 (test bed: 0.05 Light, 0.1 Reflex).
+    step_period : float or array_like
+        Seconds that one (C.15) step of ``rates`` stands for.
+    """
+
+    KIND = "led_driver_bank"
+    PARAMS = ("rates", "step_period")
+    STATE = ("levels_",)
+
+    def __init__(self, rates: Sequence[float] | np.ndarray, step_period: float | np.ndarray = STEP_PERIOD):
+        n = int(np.size(rates))
+        self.rates = param_vector("rate", rates, n, low=0.0, high=1.0, low_inclusive=False)
+        if (self.rates >= 1.0).any():
+            raise ValueError("driver parameter 'rate' must be below 1: a rate of 1 would switch an LED off in one step")
+        self.step_period = param_vector("step_period", step_period, n, low=0.0, low_inclusive=False)
+        self.levels_ = np.zeros(n)
+        self._up_log = np.log1p(self.rates) / self.step_period
+        self._down_log = np.log1p(-self.rates) / self.step_period
+        self._dt = None
+        self._up = self._down = self._up_log
+        self._view = self.levels_.view()
+        self._view.flags.writeable = False
+
+    @classmethod
+    def from_params(cls, params: Sequence[Mapping[str, Any]]) -> LedDriverBank:
+        """A bank from the graph's ``Driver.params`` dicts (``rate`` each)."""
+        return cls([p["rate"] for p in params])
+
+    @property
+    def levels(self) -> np.ndarray:
+        """Current output levels (read-only view, updated in place by :meth:`step`)."""
+        return self._view
+
+    def step(self, targets: Sequence[float] | np.ndarray, dt: float) -> np.ndarray:
+        """Advance every driver by `dt` seconds toward its target, eq. (C.15).
+
+        Returns the new levels in 0..1 (the read-only :attr:`levels` view).
+        """
+        dt = check_dt(dt)
+        x = self.levels_
+        t = clean_targets(targets, len(x))
+        if dt != self._dt:
+            self._up = np.exp(self._up_log * dt)
+            self._down = np.exp(self._down_log * dt)
+            self._dt = dt
+        new = np.where(x < t, np.minimum(x * self._up, t), np.maximum(x * self._down, t))
+        # Below the seed level: a dark LED starts at the seed (C.15, first case)
+        # and a dimming one lands on its target instead of approaching it forever.
+        np.copyto(x, np.where(new < SEED_LEVEL, np.minimum(t, SEED_LEVEL), new))
+        return self._view
+
+
+class LedDriver:
+    """One LED driver: a bank of one, so the maths exists once.
+
+    Parameters
+    ----------
+    rate : float
+        k of (C.15), see :class:`LedDriverBank`.
+    step_period : float
+        Seconds that one (C.15) step of `rate` stands for.
+    """
+
+    def __init__(self, rate: float = 0.05, step_period: float = STEP_PERIOD):
+        self.rate = rate
+        self.step_period = step_period
+        self._bank = LedDriverBank([rate], step_period)
+
+    @property
+    def level(self) -> float:
+        """The current output level."""
+        return float(self._bank.levels_[0])
+
+    def step(self, target: float, dt: float) -> float:
+        """Advance by `dt` seconds toward `target`; returns the new level."""
+        return float(self._bank.step([target], dt)[0])
+
+    def get_state(self) -> dict[str, float]:
+        """Plain JSON-able state."""
+        return {"rate": self.rate, "step_period": self.step_period, "level": self.level}
+
+    @classmethod
+    def from_state(cls, state: Mapping[str, float]) -> LedDriver:
+        """Rebuild from :meth:`get_state` output."""
+        driver = cls(state["rate"], state["step_period"])
+        driver._bank.levels_[0] = float(state["level"])
+        return driver

@@ -1,0 +1,214 @@
+"""SMA controller: a PI loop on a modelled wire temperature (thesis appendix C.1).
+
+No temperature sensor fits on an SMA wire, so the controller tracks a desired
+temperature inside its own first-order thermal model and drives the wire with
+the same control signal (Figure C.1). Temperature is in model units: 0 is the
+relaxed (longest) wire, 1 the fully contracted one, and 1 is the limit.
+
+Model, per step of ``dt`` seconds (the linear-in-duty form of (C.12)):
+
+    T <- T + (k_heat * u - k_cool * T) * dt
+
+The thesis writes ``k_heat * x**2`` for a voltage x (C.5); sculptor's output
+is a PWM duty fraction whose mean power is linear in the duty, which is also
+the form the original implementation used. At steady state T = 1 needs
+u_c = k_cool / k_heat (the linear form of C.13b): the *model's* continuous
+level (0.22 with the test-bed constants).
+
+Safety, three independent limits inside the controller:
+
+1. the output never exceeds ``max_level``, the declared highest level the
+   wire may hold continuously;
+2. the output is capped so that the next modelled T never exceeds 1, whatever
+   the target sequence (exact for the Euler step above);
+3. an on-time limiter that does not trust the model: output above u_c (a
+   boost, e.g. full power while heating) may last at most ``max_on_time``
+   seconds in a row; then the output is 0 for ``cooldown`` seconds (thesis
+   4.5.2: full power no longer than about 2 s, cooling about 10 s).
+
+The PI integral only accumulates on steps whose output was not limited
+(conditional integration), so limits never wind it up.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from sculptor.drivers.params import check_dt, clean_targets, param_vector
+from sculptor.drivers.state import BankState
+
+T_LIMIT = 1.0
+"""Model temperature of the fully contracted wire; never exceeded."""
+
+ArrayLike = float | Sequence[float] | np.ndarray
+
+
+class SmaControllerBank(BankState):
+    """Many SMA controllers stepped together over numpy arrays.
+
+    Every parameter is a scalar (shared) or one value per controller.
+
+    Parameters
+    ----------
+    max_level : array_like
+        Highest output level the wire may hold continuously (0..1], a hard clamp.
+    k_heat, k_cool : array_like
+        Heating and cooling constants of the thermal model (C.12), per second.
+    kp, ki : array_like
+        PI gains on the temperature error.
+    max_on_time : array_like
+        Longest run of steps, in seconds, with output above k_cool/k_heat.
+    cooldown : array_like
+        Seconds of zero output after the on-time limit trips.
+    """
+
+    KIND = "sma_controller_bank"
+    PARAMS = ("max_level", "k_heat", "k_cool", "kp", "ki", "max_on_time", "cooldown")
+    STATE = ("levels_", "temp_", "integral_", "on_time_", "cooldown_left_")
+
+    def __init__(
+        self,
+        max_level: ArrayLike,
+        k_heat: ArrayLike = 1.0,
+        k_cool: ArrayLike = 0.22,
+        kp: ArrayLike = 12.0,
+        ki: ArrayLike = 0.0001,
+        max_on_time: ArrayLike = 2.0,
+        cooldown: ArrayLike = 10.0,
+    ):
+        n = int(np.size(max_level))
+        self.max_level = param_vector("max_level", max_level, n, low=0.0, high=1.0, low_inclusive=False)
+        self.k_heat = param_vector("k_heat", k_heat, n, low=0.0, low_inclusive=False)
+        self.k_cool = param_vector("k_cool", k_cool, n, low=0.0, low_inclusive=False)
+        self.kp = param_vector("kp", kp, n, low=0.0)
+        self.ki = param_vector("ki", ki, n, low=0.0)
+        self.max_on_time = param_vector("max_on_time", max_on_time, n, low=0.0, low_inclusive=False)
+        self.cooldown = param_vector("cooldown", cooldown, n, low=0.0)
+        self.continuous_level_ = self.k_cool * T_LIMIT / self.k_heat
+        for name in self.STATE:
+            setattr(self, name, np.zeros(n))
+        self._dt = None
+        self._view = self.levels_.view()
+        self._view.flags.writeable = False
+
+    @classmethod
+    def from_params(
+        cls, params: Sequence[Mapping[str, Any]], limits: Sequence[Any] | None = None
+    ) -> SmaControllerBank:
+        """A bank from the graph's ``Driver.params`` dicts and, optionally, each wire's ``SmaLimits``."""
+        keys = ("max_level", "k_heat", "k_cool", "kp", "ki")
+        kwargs: dict[str, Any] = {k: [p[k] for p in params] for k in keys}
+        if limits is not None:
+            kwargs["max_on_time"] = [lim.max_on_time for lim in limits]
+            kwargs["cooldown"] = [lim.cooldown for lim in limits]
+            kwargs["max_level"] = np.minimum(kwargs["max_level"], [lim.max_level for lim in limits])
+        return cls(**kwargs)
+
+    @property
+    def levels(self) -> np.ndarray:
+        """Current output levels (read-only view, updated in place by :meth:`step`)."""
+        return self._view
+
+    @property
+    def temperatures(self) -> np.ndarray:
+        """Modelled wire temperatures, 0 relaxed .. 1 contracted (a copy)."""
+        return self.temp_.copy()
+
+    def _prepare(self, dt: float) -> None:
+        """Per-dt constants: the Euler decay and the temperature guard's slope."""
+        decay = 1.0 - self.k_cool * dt
+        if (decay <= 0.0).any():
+            longest = float(np.min(1.0 / self.k_cool))
+            raise ValueError(
+                f"driver time step dt={dt} s is too long for the SMA thermal model; step it at most every {longest:.3g} s"
+            )
+        self._decay = decay
+        self._heat = self.k_heat * dt
+        self._dt = dt
+
+    def step(self, targets: Sequence[float] | np.ndarray, dt: float) -> np.ndarray:
+        """Advance every controller by `dt` seconds toward its target temperature.
+
+        Parameters
+        ----------
+        targets : array_like
+            Desired temperatures 0..1 (a node's output); clipped, NaN means 0.
+        dt : float
+            Seconds since the previous step.
+
+        Returns
+        -------
+        numpy.ndarray
+            Output levels 0..max_level (the read-only :attr:`levels` view).
+        """
+        dt = check_dt(dt)
+        if dt != self._dt:
+            self._prepare(dt)
+        temp = self.temp_
+        error = clean_targets(targets, len(temp), T_LIMIT) - temp
+        integral = self.integral_ + error * dt
+        wanted = self.kp * error + self.ki * integral
+        # Limits 1 and 2: the declared level and the model temperature (next T <= T_LIMIT).
+        guard = (T_LIMIT - temp * self._decay) / self._heat
+        u = np.fmin(np.fmin(np.fmax(wanted, 0.0), self.max_level), guard)
+        # Limit 3: boost time and cool-down, independent of the model.
+        cooling = self.cooldown_left_ > 0.0
+        on_time = np.where((u > self.continuous_level_) & ~cooling, self.on_time_ + dt, 0.0)
+        trip = on_time > self.max_on_time
+        np.copyto(self.cooldown_left_, np.where(trip, self.cooldown, np.fmax(self.cooldown_left_ - dt, 0.0)))
+        np.copyto(self.on_time_, np.where(trip, 0.0, on_time))
+        np.copyto(u, 0.0, where=cooling | trip)
+        np.copyto(self.integral_, integral, where=u == wanted)
+        np.copyto(self.levels_, u)
+        temp *= self._decay
+        temp += self._heat * u
+        return self._view
+
+
+class SmaController:
+    """One SMA controller: a bank of one, so the maths exists once.
+
+    Parameters are those of :class:`SmaControllerBank`, as scalars.
+    """
+
+    def __init__(
+        self,
+        max_level: float = 1.0,
+        k_heat: float = 1.0,
+        k_cool: float = 0.22,
+        kp: float = 12.0,
+        ki: float = 0.0001,
+        max_on_time: float = 2.0,
+        cooldown: float = 10.0,
+    ):
+        self._bank = SmaControllerBank(max_level, k_heat, k_cool, kp, ki, max_on_time, cooldown)
+
+    @property
+    def level(self) -> float:
+        """The current output level."""
+        return float(self._bank.levels_[0])
+
+    @property
+    def temperature(self) -> float:
+        """The modelled wire temperature."""
+        return float(self._bank.temp_[0])
+
+    def step(self, target: float, dt: float) -> float:
+        """Advance by `dt` seconds toward the target temperature; returns the output level."""
+        return float(self._bank.step([target], dt)[0])
+
+    def get_state(self) -> dict[str, float]:
+        """Plain JSON-able state (parameters and running state)."""
+        _, arrays = self._bank.get_state()
+        return {name: float(arr[0]) for name, arr in arrays.items()}
+
+    @classmethod
+    def from_state(cls, state: Mapping[str, float]) -> SmaController:
+        """Rebuild from :meth:`get_state` output."""
+        controller = cls(**{k: state[k] for k in SmaControllerBank.PARAMS})
+        for name in SmaControllerBank.STATE:
+            getattr(controller._bank, name)[0] = float(state[name])
+        return controller
