@@ -1,0 +1,87 @@
+"""Recognise a log file before using it, without ever modifying it.
+
+The SQLite header is read as plain bytes first, so a file of another program,
+a foreign SQLite database or a damaged file is refused before SQLite opens it
+(opening could replay a journal or create side files). Only then is the file
+opened read-only to check its integrity and its ``meta`` table.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+import struct
+from pathlib import Path
+
+from sculptor.record.errors import LogFileError
+from sculptor.record.schema import APPLICATION_ID, SCHEMA_VERSION
+
+_MAGIC = b"SQLite format 3\x00"
+
+
+def header_version(path: Path) -> int:
+    """Check the 100-byte header and return the file's schema version.
+
+    Raises
+    ------
+    LogFileError
+        The file is missing, not SQLite, another program's, or newer than
+        this sculptor.
+    """
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(100)
+    except FileNotFoundError:
+        raise LogFileError(path, "no such log file", "Check the path, or record one with `sculptor simulate --log FILE`.") from None
+    except IsADirectoryError:
+        raise LogFileError(path, "is a directory, not a log file", "Give the path of a .sqlite log file.") from None
+    except PermissionError:
+        raise LogFileError(path, "cannot be read (permission denied)", "Check the file's permissions.") from None
+    if len(head) < 100 or not head.startswith(_MAGIC):
+        raise LogFileError(
+            path,
+            "is not a sculptor log (not an SQLite database, or its header is damaged)",
+            "Give a file written by `sculptor simulate --log` or `sculptor run --log`; the file was left untouched.",
+        )
+    user_version, = struct.unpack(">i", head[60:64])
+    app_id, = struct.unpack(">i", head[68:72])
+    if app_id != _signed(APPLICATION_ID):
+        raise LogFileError(
+            path,
+            "is an SQLite database of another program, not a sculptor log",
+            "Give a file written by `sculptor simulate --log` or `sculptor run --log`; the file was left untouched.",
+        )
+    if user_version > SCHEMA_VERSION:
+        raise LogFileError(
+            path,
+            f"was written with log schema {user_version}, newer than this sculptor understands ({SCHEMA_VERSION})",
+            "Upgrade sculptor to read it; the file was left untouched.",
+        )
+    if user_version < 1:
+        raise LogFileError(path, "has no schema version (an unfinished or damaged sculptor log)", "Record a new log; the file was left untouched.")
+    return user_version
+
+
+def open_readonly(path: Path, *, integrity: bool = True) -> sqlite3.Connection:
+    """Open a checked log read-only; optionally run ``PRAGMA quick_check``."""
+    header_version(path)
+    try:
+        conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True, isolation_level=None)
+        if integrity:
+            problems = [row[0] for row in conn.execute("PRAGMA quick_check(5)")]
+            if problems != ["ok"]:
+                raise LogFileError(path, "is corrupted: " + "; ".join(problems), "Restore it from a backup; the file was left untouched.")
+        row = conn.execute("SELECT value FROM meta WHERE key = 'program'").fetchone()
+    except sqlite3.DatabaseError as exc:
+        raise corrupted(path, exc) from None
+    if row is None or row[0] != "sculptor":
+        raise LogFileError(path, "has sculptor's header but no sculptor meta table", "Record a new log; the file was left untouched.")
+    return conn
+
+
+def corrupted(path: Path, exc: sqlite3.DatabaseError) -> LogFileError:
+    """The error for a file SQLite could not read."""
+    return LogFileError(path, f"is corrupted or unreadable ({exc})", "Restore it from a backup; the file was left untouched.")
+
+
+def _signed(value: int) -> int:
+    return value - (1 << 32) if value >= 1 << 31 else value

@@ -1,0 +1,43 @@
+"""What the recorder and the analysis need from a stored graph: clusters and positions.
+
+Read from the graph's canonical JSON (see ``sculptor/graph.py``) so the
+recorder never imports the compiler; unknown shapes simply give no entries.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from typing import Any
+
+
+def _nodes(graph_json: str | None) -> Iterator[tuple[str, dict[str, Any]]]:
+    if not graph_json:
+        return
+    graph = json.loads(graph_json)
+    nodes = graph.get("nodes", []) if isinstance(graph, dict) else []
+    if isinstance(nodes, dict):
+        nodes = [dict(v, name=k) if isinstance(v, dict) else {"name": k} for k, v in nodes.items()]
+    for node in nodes:
+        if isinstance(node, dict) and isinstance(node.get("name"), str):
+            yield node["name"], node
+
+
+def node_clusters(graph_json: str | None) -> dict[str, str]:
+    """Node name -> cluster (or board) name, for the nodes whose graph entry names one."""
+    out = {}
+    for name, node in _nodes(graph_json):
+        cluster = node.get("cluster") or node.get("board")
+        if isinstance(cluster, str):
+            out[name] = cluster
+    return out
+
+
+def node_positions(graph_json: str | None) -> dict[str, tuple[float, ...]]:
+    """Node name -> position, for the nodes whose graph entry has one."""
+    out = {}
+    for name, node in _nodes(graph_json):
+        pos = node.get("position")
+        if isinstance(pos, (list, tuple)) and pos and all(isinstance(v, (int, float)) for v in pos):
+            out[name] = tuple(float(v) for v in pos)
+    return out

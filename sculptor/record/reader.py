@@ -1,0 +1,94 @@
+"""Read a log back (read-only): sessions, nodes, snapshots, and SQL for the analysis."""
+
+from __future__ import annotations
+
+import json
+import os
+import sqlite3
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sculptor.record.check import corrupted, open_readonly
+from sculptor.record.errors import LogFileError
+from sculptor.record.snapshots import Snapshot, read_latest_snapshots
+
+
+@dataclass
+class Session:
+    """One row of the ``sessions`` table."""
+
+    id: int
+    started: float
+    ended: float | None
+    source: str | None
+    source_hash: str | None
+    graph: str | None
+    seed: int | None
+    scenario: str | None
+    links: str | None
+    profile: str | None
+    version: str
+    backend: str | None
+    resumed_from: int | None
+    extra: dict[str, Any]
+
+
+class LogReader:
+    """A checked, read-only view of a log file; never modifies it."""
+
+    def __init__(self, path: str | os.PathLike, *, integrity: bool = True) -> None:
+        self.path = Path(path)
+        self.conn = open_readonly(self.path, integrity=integrity)
+
+    def query(self, sql: str, params: Any = ()) -> list[tuple]:
+        """Run one read query; SQLite damage becomes a :class:`LogFileError`."""
+        try:
+            return self.conn.execute(sql, params).fetchall()
+        except sqlite3.DatabaseError as exc:
+            raise corrupted(self.path, exc) from None
+
+    def sessions(self) -> list[Session]:
+        """Every session, oldest first."""
+        rows = self.query("SELECT * FROM sessions ORDER BY id")
+        return [Session(*row[:-1], json.loads(row[-1])) for row in rows]
+
+    def session(self, number: int | None = None) -> Session:
+        """Session ``number``, or the newest one when None."""
+        sessions = self.sessions()
+        if not sessions:
+            raise LogFileError(self.path, "holds no sessions", "Record a run into it first.")
+        if number is None:
+            return sessions[-1]
+        for s in sessions:
+            if s.id == number:
+                return s
+        ids = ", ".join(str(s.id) for s in sessions)
+        raise LogFileError(self.path, f"has no session {number}", f"Choose one of: {ids} (e.g. --session {sessions[-1].id}).")
+
+    def nodes(self) -> dict[str, tuple[int, str | None]]:
+        """Node name -> (id, cluster)."""
+        return {name: (nid, cluster) for nid, name, cluster in self.query("SELECT id, name, cluster FROM nodes ORDER BY id")}
+
+    def latest_snapshots(self, session: int | None = None) -> dict[str, Snapshot]:
+        """Node name -> its newest snapshot (within ``session`` when given)."""
+        try:
+            return read_latest_snapshots(self.conn, session)
+        except sqlite3.DatabaseError as exc:
+            raise corrupted(self.path, exc) from None
+
+    def close(self) -> None:
+        """Release the file."""
+        self.conn.close()
+
+    def __enter__(self) -> LogReader:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def latest_snapshots(path: str | os.PathLike, session: int | None = None) -> dict[str, Snapshot]:
+    """Node name -> newest engine snapshot in the log at ``path`` (for ``--resume``)."""
+    with LogReader(path) as log:
+        return log.latest_snapshots(session)

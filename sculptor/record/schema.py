@@ -1,0 +1,120 @@
+"""The log file's schema, its version and the forward migrations.
+
+The version lives in ``PRAGMA user_version`` (and in the ``meta`` table) and
+the file is marked as sculptor's with ``PRAGMA application_id``, so a file of
+another program is recognised from its 100-byte header before SQLite touches
+it. docs/data.md describes every table.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from collections.abc import Callable
+
+#: ``PRAGMA application_id``: the bytes "SCLP".
+APPLICATION_ID = 0x53434C50
+#: The schema this program writes; older files are migrated forward to it.
+SCHEMA_VERSION = 1
+
+_V1 = """
+CREATE TABLE meta (
+    key   TEXT PRIMARY KEY,
+    value TEXT NOT NULL
+);
+CREATE TABLE sessions (
+    id           INTEGER PRIMARY KEY,
+    started      REAL NOT NULL,      -- wall clock, seconds since the epoch
+    ended        REAL,               -- NULL while running or after a crash
+    source       TEXT,               -- the .sculpt source text
+    source_hash  TEXT,               -- sha256 of the source text
+    graph        TEXT,               -- compiled runtime graph, canonical JSON
+    seed         INTEGER,
+    scenario     TEXT,
+    links        TEXT,
+    profile      TEXT,
+    version      TEXT NOT NULL,      -- sculptor version that wrote the session
+    backend      TEXT,
+    resumed_from INTEGER REFERENCES sessions(id),
+    extra        TEXT NOT NULL DEFAULT '{}'   -- JSON object, anything else
+);
+CREATE TABLE nodes (
+    id      INTEGER PRIMARY KEY,
+    name    TEXT NOT NULL UNIQUE,
+    cluster TEXT
+);
+CREATE TABLE ticks (
+    session               INTEGER NOT NULL,
+    time                  REAL NOT NULL,  -- run time, seconds
+    node                  INTEGER NOT NULL REFERENCES nodes(id),
+    engine                TEXT,
+    sensors               TEXT,           -- JSON array
+    output                REAL,
+    prediction            TEXT,           -- JSON array
+    error                 REAL,
+    region                INTEGER,
+    regions               INTEGER,
+    action_value          REAL,
+    best_action           REAL,
+    epsilon               REAL,
+    explored              INTEGER,
+    relative_action_value REAL,
+    m_max                 REAL,
+    idle                  INTEGER
+);
+CREATE INDEX ticks_by_time ON ticks(session, time);
+CREATE TABLE events (
+    session INTEGER NOT NULL,
+    time    REAL NOT NULL,
+    kind    TEXT NOT NULL,
+    source  TEXT,
+    data    TEXT NOT NULL DEFAULT '{}'    -- JSON object
+);
+CREATE INDEX events_by_time ON events(session, time);
+CREATE TABLE snapshots (
+    session INTEGER NOT NULL,
+    node    INTEGER NOT NULL REFERENCES nodes(id),
+    time    REAL NOT NULL,
+    meta    TEXT NOT NULL,                -- JSON object
+    PRIMARY KEY (session, node)
+);
+CREATE TABLE snapshot_arrays (
+    session INTEGER NOT NULL,
+    node    INTEGER NOT NULL,
+    name    TEXT NOT NULL,
+    data    BLOB NOT NULL,                -- one .npy file, allow_pickle=False
+    PRIMARY KEY (session, node, name)
+);
+"""
+
+#: ``MIGRATIONS[v]`` turns a version-``v`` file into version ``v + 1``.
+MIGRATIONS: dict[int, Callable[[sqlite3.Connection], None]] = {}
+
+
+def create(conn: sqlite3.Connection) -> None:
+    """Lay out an empty file at the current version, in one transaction.
+
+    ``conn`` must be in autocommit mode (``isolation_level=None``).
+    """
+    conn.executescript(
+        f"PRAGMA application_id = {APPLICATION_ID};"
+        "BEGIN;"
+        + _V1
+        + f"INSERT INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}');"
+        "INSERT INTO meta VALUES ('program', 'sculptor');"
+        f"PRAGMA user_version = {SCHEMA_VERSION};"
+        "COMMIT;"
+    )
+
+
+def migrate(conn: sqlite3.Connection, version: int) -> None:
+    """Bring a file written at ``version`` forward to :data:`SCHEMA_VERSION`.
+
+    ``conn`` must be in autocommit mode; each step is its own transaction.
+    """
+    while version < SCHEMA_VERSION:
+        conn.execute("BEGIN")
+        MIGRATIONS[version](conn)
+        version += 1
+        conn.execute("UPDATE meta SET value = ? WHERE key = 'schema_version'", (str(version),))
+        conn.execute(f"PRAGMA user_version = {version}")
+        conn.execute("COMMIT")

@@ -1,0 +1,57 @@
+"""The latest engine state per node (thesis appendix B "Info type")."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sculptor.record.arrays import from_npy
+
+
+@dataclass
+class Snapshot:
+    """One node's engine state as plain data, as handed to ``CBLAEngine.from_state``.
+
+    Attributes
+    ----------
+    meta : dict
+        The JSON part of the state.
+    arrays : dict of str to ndarray
+        The array part of the state.
+    time : float
+        Run time at which it was taken.
+    session : int
+        The session that wrote it.
+    """
+
+    meta: dict[str, Any]
+    arrays: dict[str, np.ndarray]
+    time: float
+    session: int
+
+
+def read_latest_snapshots(conn: sqlite3.Connection, session: int | None = None) -> dict[str, Snapshot]:
+    """Node name -> newest snapshot (of ``session``, or of the newest session that has one)."""
+    where = "" if session is None else "WHERE s.session = :session"
+    rows = conn.execute(
+        f"""SELECT n.name, s.session, s.node, s.time, s.meta FROM snapshots s
+            JOIN nodes n ON n.id = s.node {where}
+            ORDER BY s.session, s.time""",
+        {"session": session},
+    ).fetchall()
+    latest: dict[str, tuple] = {}
+    for name, sess, nid, time, meta in rows:  # later rows overwrite earlier ones
+        latest[name] = (sess, nid, time, meta)
+    out = {}
+    for name, (sess, nid, time, meta) in latest.items():
+        arrays = {
+            key: from_npy(data)
+            for key, data in conn.execute(
+                "SELECT name, data FROM snapshot_arrays WHERE session = ? AND node = ?", (sess, nid))
+        }
+        out[name] = Snapshot(json.loads(meta), arrays, time, sess)
+    return out
