@@ -1,0 +1,366 @@
+"""Text to syntax tree: lark's parse tree through one transformer into ast nodes.
+
+Lark's exceptions stop here: they become a syntax :class:`Diagnostic` that
+names the expected tokens in plain words, and for the common mistakes
+(unclosed brace, missing value, wrong arrow) says so directly, using lark's
+``match_examples``.
+"""
+
+from __future__ import annotations
+
+import re
+
+import lark
+from lark import Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+
+from sculptor.graph import Span
+from sculptor.lang import ast
+from sculptor.lang.diagnostics import Diagnostic, error
+from sculptor.lang.grammar import parser
+
+MAX_NESTING = 100
+
+
+class ParseError(Exception):
+    """A file that is not valid .sculpt syntax; carries its diagnostics."""
+
+    def __init__(self, diagnostics: list[Diagnostic]):
+        super().__init__("; ".join(d.message for d in diagnostics))
+        self.diagnostics = diagnostics
+
+
+def _span(path: str, meta) -> Span:
+    if getattr(meta, "empty", False):
+        return Span(path, 1, 1, 1, 1)
+    return Span(path, meta.line, meta.column, meta.end_line, meta.end_column)
+
+
+def _tok_span(path: str, tok: Token) -> Span:
+    return Span(path, tok.line, tok.column, tok.end_line, tok.end_column)
+
+
+def _unquote(raw: str) -> str:
+    return re.sub(r"\\(.)", lambda m: {"n": "\n", "t": "\t"}.get(m.group(1), m.group(1)), raw[1:-1])
+
+
+class _ToAst(Transformer):
+    """One method per grammar rule; each returns a frozen ast node with its span."""
+
+    def __init__(self, path: str):
+        super().__init__()
+        self.path = path
+
+    def s(self, meta) -> Span:
+        return _span(self.path, meta)
+
+    # ------------------------------------------------------------ statements
+    @v_args(meta=True)
+    def start(self, meta, items):
+        return tuple(items)
+
+    @v_args(meta=True)
+    def body(self, meta, items):
+        return tuple(items)
+
+    @v_args(meta=True)
+    def sculpture(self, meta, c):
+        body = c[1] if len(c) > 1 else None
+        return ast.Sculpture(_unquote(c[0]), body, self.s(meta))
+
+    @v_args(meta=True)
+    def include(self, meta, c):
+        return ast.Include(_unquote(c[0]), self.s(meta))
+
+    @v_args(meta=True)
+    def template(self, meta, c):
+        params = tuple(p for p in c[1:-1] if p is not None)
+        return ast.Template(str(c[0]), params, c[-1], self.s(meta))
+
+    @v_args(meta=True)
+    def param(self, meta, c):
+        return ast.Param(str(c[0]), c[1], self.s(meta))
+
+    @v_args(meta=True)
+    def use(self, meta, c):
+        return ast.Use(str(c[0]), c[1] or (), c[2], self.s(meta))
+
+    @v_args(meta=True)
+    def repeat(self, meta, c):
+        return ast.Repeat(str(c[0]), c[1], c[2], self.s(meta))
+
+    @v_args(meta=True)
+    def profile(self, meta, c):
+        return ast.Profile(str(c[0]), c[1], self.s(meta))
+
+    @v_args(meta=True)
+    def links(self, meta, c):
+        return ast.Links(str(c[0]), c[1], self.s(meta))
+
+    @v_args(meta=True)
+    def decl(self, meta, c):
+        kind, name, hint, body = c
+        return ast.Decl(str(kind), name, str(hint) if hint is not None else None, body,
+                        _tok_span(self.path, kind), self.s(meta))
+
+    @v_args(meta=True)
+    def section(self, meta, c):
+        return ast.Section(str(c[0]), c[1], self.s(meta))
+
+    @v_args(meta=True)
+    def prop(self, meta, c):
+        return ast.Prop(str(c[0]), c[1], _tok_span(self.path, c[0]), self.s(meta))
+
+    @v_args(meta=True)
+    def name(self, meta, c):
+        tok = c[0]
+        if tok.type == "STRING":
+            return ast.Name(_unquote(tok), True, self.s(meta))
+        return ast.Name(str(tok), False, self.s(meta))
+
+    @v_args(meta=True)
+    def link(self, meta, c):
+        return ast.Link(c[0], str(c[1]), c[2], self.s(meta))
+
+    @v_args(meta=True)
+    def refs(self, meta, c):
+        return tuple(c)
+
+    @v_args(meta=True)
+    def rule(self, meta, c):
+        when, until, unless, action = c
+        return ast.Rule(when, until or (), unless or (), action, self.s(meta))
+
+    @v_args(meta=True)
+    def otherwise(self, meta, c):
+        return ast.Otherwise(c[0], self.s(meta))
+
+    @v_args(meta=True)
+    def random(self, meta, c):
+        return ast.RandomStmt(c[0] or (), c[1] if len(c) > 1 else None, self.s(meta))
+
+    @v_args(meta=True)
+    def conds(self, meta, c):
+        return tuple(c)
+
+    @v_args(meta=True)
+    def cond(self, meta, c):
+        return ast.Cond(c[0], str(c[1]), c[2], self.s(meta))
+
+    @v_args(meta=True)
+    def action(self, meta, c):
+        return ast.ActionBlock(tuple(c), self.s(meta))
+
+    @v_args(meta=True)
+    def clause(self, meta, c):
+        return ast.Clause(str(c[0]), c[1] if len(c) > 1 else None, self.s(meta))
+
+    # ----------------------------------------------------------- expressions
+    @v_args(meta=True)
+    def number(self, meta, c):
+        text, unit = c
+        return ast.Number(float(text), str(unit) if unit is not None else None, str(text), self.s(meta))
+
+    @v_args(meta=True)
+    def hex(self, meta, c):
+        return ast.Hex(int(c[0], 16), str(c[0]), self.s(meta))
+
+    @v_args(meta=True)
+    def string(self, meta, c):
+        return ast.String(_unquote(c[0]), self.s(meta))
+
+    @v_args(meta=True)
+    def ref(self, meta, c):
+        return ast.Ref(tuple(str(t) for t in c), self.s(meta))
+
+    @v_args(meta=True)
+    def call(self, meta, c):
+        return ast.Call(str(c[0]), c[1] or (), self.s(meta))
+
+    @v_args(meta=True)
+    def args(self, meta, c):
+        return tuple(c)
+
+    @v_args(meta=True)
+    def arg(self, meta, c):
+        return ast.Arg(None, c[0], self.s(meta))
+
+    @v_args(meta=True)
+    def kwarg(self, meta, c):
+        return ast.Arg(str(c[0]), c[1], self.s(meta))
+
+    @v_args(meta=True)
+    def list(self, meta, c):
+        return ast.ListExpr(tuple(x for x in c if x is not None), self.s(meta))
+
+    @v_args(meta=True)
+    def tuple(self, meta, c):
+        return ast.TupleExpr(tuple(x for x in c if x is not None), self.s(meta))
+
+    @v_args(meta=True)
+    def range(self, meta, c):
+        return ast.Range(c[0], c[1], self.s(meta))
+
+    def _bin(op):  # noqa: N805 - builds one method per operator
+        @v_args(meta=True)
+        def method(self, meta, c):
+            return ast.BinOp(op, c[0], c[1], self.s(meta))
+
+        return method
+
+    add, sub, mul, div, mod = _bin("+"), _bin("-"), _bin("*"), _bin("/"), _bin("mod")
+
+    @v_args(meta=True)
+    def neg(self, meta, c):
+        return ast.Neg(c[0], self.s(meta))
+
+
+# --------------------------------------------------------------- comments
+
+_COMMENT = re.compile(r'"(?:[^"\\\n]|\\.)*"|(#[^\n]*)')
+
+
+def _comments(text: str, path: str) -> tuple[ast.Comment, ...]:
+    """Comments with their positions (strings may hold '#', so skip them)."""
+    found = []
+    for lineno, line in enumerate(text.split("\n"), start=1):
+        for m in _COMMENT.finditer(line):
+            if m.group(1):
+                col = m.start(1) + 1
+                found.append(ast.Comment(m.group(1), Span(path, lineno, col, lineno, col + len(m.group(1)))))
+                break
+    return tuple(found)
+
+
+# ------------------------------------------------------------ syntax errors
+
+_COMMON_MISTAKES = {
+    "unclosed": [
+        "node a {",
+        "cluster c { node a { x = 1 }",
+        "cluster c { node a { cbla { x = 1 } }",
+        "template t() { led a { pin = 1 }",
+        "x = [1, 2",
+        "x = f(1, 2",
+        "prescribed { when a > 1 { set 1 }",
+    ],
+    "missing_value": [
+        "x =",
+        "x = }",
+        "node a { period = }",
+        "node a { period = \n samples = 2 }",
+        "x = \n y = 2",
+        "node a { x = , }",
+        "x = [1, ]]",
+        "when a > { set 1 }",
+    ],
+    "wrong_arrow": [
+        "links s { a => b }",
+        "links s { a - > b }",
+        "links s { a --> b }",
+        "links s { a > b }",
+        "links s { a < b }",
+        "links s { a <= b }",
+        "links s { a >= b }",
+        "links s { a = b }",
+    ],
+}
+
+_PLAIN = {
+    "NAME": "a name",
+    "STRING": 'a quoted string ("...")',
+    "NUMBER": "a number",
+    "HEX": "a hex number",
+    "UNIT": "a unit (ms, s, min, Hz, %)",
+    "ARROW": "an arrow (->, <- or <->)",
+    "COMPARE": "a comparison (>, <, >=, <=)",
+    "ACTION_WORD": "an action (set, ramp, rate, pulse, on, off, hold)",
+    "$END": "the end of the file",
+}
+
+
+def _plain(term: str) -> str:
+    if term in _PLAIN:
+        return _PLAIN[term]
+    try:
+        pattern = parser().get_terminal(term).pattern
+    except KeyError:
+        return term.lower()
+    return f"'{pattern.value}'"
+
+
+def _expected_words(expected) -> str:
+    words = sorted({_plain(t) for t in expected})
+    if len(words) > 8:
+        words = words[:8] + ["..."]
+    return ", ".join(words)
+
+
+def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:
+    line = getattr(exc, "line", 1) or 1
+    col = getattr(exc, "column", 1) or 1
+    if isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END"):
+        lines = text.split("\n")
+        line, col = len(lines), len(lines[-1]) + 1
+        if line > 1 and lines[-1] == "":
+            line, col = line - 1, len(lines[-2]) + 1
+    span = Span(path, line, col, line, col + 1)
+    try:
+        label = exc.match_examples(parser().parse, _COMMON_MISTAKES, use_accepts=True)
+    except Exception:  # noqa: BLE001 - a failed guess must not hide the real error
+        label = None
+    expected = getattr(exc, "expected", None) or getattr(exc, "allowed", None) or set()
+    plain = _expected_words(expected)
+    if label == "unclosed":
+        return error("E103", "A '{', '[' or '(' is not closed before the end of the file.",
+                     "Add the missing closing bracket; each '{' needs a matching '}'.", span)
+    if label == "missing_value":
+        return error("E104", "A value is missing here.",
+                     "Write a value after '=': a number (with its unit), a name, a \"string\", a [list] or a call.", span)
+    if label == "wrong_arrow":
+        return error("E105", "This is not a link arrow.",
+                     "Links use '->' (one way), '<-' (from right to left) or '<->' (both ways).", span)
+    if isinstance(exc, UnexpectedCharacters):
+        char = text[exc.pos_in_stream] if 0 <= exc.pos_in_stream < len(text) else "?"
+        return error("E102", f"The character {char!r} cannot appear here.",
+                     f"Expected {plain}." if plain else "Remove it or put it inside a quoted string.", span)
+    if isinstance(exc, UnexpectedToken) and exc.token.type != "$END":
+        return error("E101", f"Unexpected '{exc.token}'.", f"Expected {plain}.", span)
+    return error("E106", "The file ends in the middle of a statement.", f"Expected {plain}.", span)
+
+
+def _too_deep(text: str) -> int:
+    """Deepest bracket nesting (strings and comments ignored)."""
+    depth = deepest = 0
+    for m in re.finditer(r'"(?:[^"\\\n]|\\.)*"|#[^\n]*|[\[\]{}()]', text):
+        ch = m.group(0)
+        if ch in "([{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in ")]}":
+            depth -= 1
+    return deepest
+
+
+def parse_source(text: str, path: str = "<string>") -> ast.File:
+    """Parse .sculpt text into a syntax tree.
+
+    Raises
+    ------
+    ParseError
+        With one syntax diagnostic when the text is not valid .sculpt.
+    """
+    depth = _too_deep(text)
+    if depth > MAX_NESTING:
+        raise ParseError([error("E004", f"Brackets are nested {depth} deep, more than the {MAX_NESTING} allowed.",
+                                "Flatten the nesting; use templates or include to structure a large sculpture.",
+                                Span(path, 1, 1, 1, 2))])
+    try:
+        tree = parser().parse(text)
+        items = _ToAst(path).transform(tree)
+    except UnexpectedInput as exc:
+        raise ParseError([_syntax_diagnostic(exc, text, path)]) from None
+    except (VisitError, RecursionError, lark.exceptions.LarkError) as exc:
+        raise ParseError([error("E101", f"The file could not be parsed ({type(exc).__name__}).",
+                                "Simplify the statement near the end of the file.", Span(path, 1, 1, 1, 2))]) from None
+    return ast.File(path, items, _comments(text, path), Span(path, 1, 1, 1, 1))
