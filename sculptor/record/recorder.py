@@ -231,14 +231,14 @@ class Recorder:
             done.set()
 
     def _write_ticks(self) -> None:
-        ticks, popleft, session = self._ticks, self._ticks.popleft, self.session
-        while ticks:
-            rows = []
-            for _ in range(min(_CHUNK, len(ticks))):
-                f = fields_of(popleft())
-                rows.append(tick_row(session, self._node_id(f["node"]), f))
-            self._drained.set()
-            self._conn.executemany(_INSERT_TICK, rows)
+        """Write one chunk of the queued ticks (so commits are never starved)."""
+        popleft, session = self._ticks.popleft, self.session
+        rows = []
+        for _ in range(min(_CHUNK, len(self._ticks))):
+            f = fields_of(popleft())
+            rows.append(tick_row(session, self._node_id(f["node"]), f))
+        self._drained.set()
+        self._conn.executemany(_INSERT_TICK, rows)
 
     def _write_event(self, time: float, kind: str, source: str | None, data: str) -> None:
         self._conn.execute("INSERT INTO events VALUES (?,?,?,?,?)", (self.session, time, kind, source, data))

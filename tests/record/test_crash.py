@@ -1,0 +1,59 @@
+"""kill -9 at random moments: the file opens, is intact, and has every row older than a second."""
+
+from __future__ import annotations
+
+import random
+import signal
+import sqlite3
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from sculptor.record import LogReader
+
+WRITER = Path(__file__).with_name("crash_writer.py")
+
+
+def _run_and_kill(path: Path, after: float) -> list[tuple[int, float]]:
+    proc = subprocess.Popen([sys.executable, str(WRITER), str(path)], stdout=subprocess.PIPE, text=True)
+    progress: list[tuple[int, float]] = []
+
+    def read() -> None:
+        for line in proc.stdout:
+            i, t = line.split()
+            progress.append((int(i), float(t)))
+
+    reader = threading.Thread(target=read)
+    reader.start()
+    deadline = time.monotonic() + 20
+    while not progress and time.monotonic() < deadline:  # started recording
+        time.sleep(0.01)
+    assert progress, "the writer never started"
+    time.sleep(after)
+    killed_at = time.monotonic()
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    reader.join()
+    return [(i, t) for i, t in progress if t <= killed_at - 1.0], killed_at
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_kill_9_loses_at_most_the_last_second(tmp_path, seed):
+    after = random.Random(seed).uniform(1.2, 3.0)
+    path = tmp_path / "crash.sqlite"
+    old_enough, _ = _run_and_kill(path, after)
+    assert old_enough, "no progress reported more than a second before the kill"
+    must_have = old_enough[-1][0]  # every tick up to this index was submitted > 1 s before the kill
+    conn = sqlite3.connect(path)
+    assert conn.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+    conn.close()
+    with LogReader(path) as log:
+        (count, top), = log.query("SELECT count(*), max(time) FROM ticks")
+        assert count >= must_have + 1
+        assert log.query("SELECT count(*) FROM ticks WHERE time <= ?", (must_have * 0.01 + 1e-9,)) == [(must_have + 1,)]
+        assert log.session().ended is None  # the crash left it open
+        assert log.latest_snapshots()

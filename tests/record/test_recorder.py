@@ -1,0 +1,126 @@
+"""The recorder writes what it is given, and reads back the newest state."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from sculptor.record import LogReader, Recorder, SessionInfo, latest_snapshots
+from sculptor.record.errors import LogFileError
+
+
+@dataclass
+class TickRecord:  # the runtime's shape: a dataclass with the contract's fields
+    time: float
+    node: str
+    engine: str
+    sensors: np.ndarray
+    output: float
+    prediction: np.ndarray | None
+    error: float | None
+    region: int | None
+    regions: int | None
+    action_value: float | None
+    best_action: float | None
+    epsilon: float | None
+    explored: bool | None
+    relative_action_value: float | None
+    m_max: float | None
+    idle: bool | None
+
+
+def test_ticks_events_and_session_round_trip(tmp_path, make_tick):
+    path = tmp_path / "run.sqlite"
+    graph = {"nodes": [{"name": "a.light0", "cluster": "north"}, {"name": "b.fin0"}]}
+    info = SessionInfo(source="sculpture x {}", graph=graph, seed=11, scenario="quiet", links="spatial", backend="sim")
+    with Recorder.create(path, info) as rec:
+        rec.tick(make_tick(0.0, "a.light0", 0.25))
+        rec.tick(TickRecord(1.0, "b.fin0", "prescribed", np.array([0.5, 0.7]), np.float64(0.75),
+                            None, None, None, None, None, None, None, None, None, None, None))
+        rec.event(0.5, "trigger", None, {"at": [1, 2]})
+        session = rec.session
+    with LogReader(path) as log:
+        s = log.session()
+        assert (s.id, s.seed, s.scenario, s.links, s.backend) == (session, 11, "quiet", "spatial", "sim")
+        assert s.ended is not None and s.ended >= s.started
+        assert json.loads(s.graph) == graph and len(s.source_hash) == 64
+        assert log.nodes() == {"a.light0": (1, "north"), "b.fin0": (2, "b")}
+        rows = log.query("SELECT time, node, engine, sensors, output, prediction, region, explored FROM ticks ORDER BY time")
+        assert rows == [(0.0, 1, "cbla", "[0.1, 0.2]", 0.25, "[0.1, 0.25]", 0, 0),
+                        (1.0, 2, "prescribed", "[0.5, 0.7]", 0.75, None, None, None)]
+        assert log.query("SELECT time, kind, source, data FROM events") == [(0.5, "trigger", None, '{"at": [1, 2]}')]
+
+
+def test_second_create_appends_a_session(tmp_path, make_tick):
+    path = tmp_path / "run.sqlite"
+    for n in range(2):
+        with Recorder.create(path, SessionInfo(seed=n)) as rec:
+            rec.tick(make_tick(0.0, "c1.n", 0.1 * n))
+    with LogReader(path) as log:
+        assert [s.seed for s in log.sessions()] == [0, 1]
+        assert log.query("SELECT session, output FROM ticks ORDER BY session") == [(1, 0.0), (2, 0.1)]
+
+
+def test_snapshot_keeps_latest_and_resume_returns_it(tmp_path):
+    path = tmp_path / "run.sqlite"
+    with Recorder.create(path, SessionInfo()) as rec:
+        rec.snapshot("c1.n", {"step": 1}, {"x": np.zeros(3)}, time=1.0)
+        rec.snapshot("c1.n", {"step": 2}, {"x": np.arange(3.0), "ids": np.array([4, 5])}, time=2.0)
+        rec.snapshot("c2.n", {"step": 9}, {}, time=1.5)
+        first = rec.session
+    snaps = latest_snapshots(path)
+    assert snaps["c1.n"].meta == {"step": 2} and snaps["c1.n"].time == 2.0
+    np.testing.assert_array_equal(snaps["c1.n"].arrays["x"], [0.0, 1.0, 2.0])
+    assert snaps["c1.n"].arrays["ids"].dtype.kind == "i"
+    with LogReader(path) as log:
+        assert log.query("SELECT count(*) FROM snapshots") == [(2,)]
+    with Recorder.resume(path, SessionInfo()) as rec:
+        assert rec.resumed_from == first and rec.session == first + 1
+        assert rec.snapshots["c2.n"].meta == {"step": 9}
+        rec.snapshot("c1.n", {"step": 3}, {"x": np.ones(1)}, time=3.0)
+    assert latest_snapshots(path)["c1.n"].meta == {"step": 3}
+    assert latest_snapshots(path)["c2.n"].session == first  # not re-saved: the older state is still the newest
+    assert latest_snapshots(path, session=first)["c1.n"].meta == {"step": 2}
+    with LogReader(path) as log:
+        assert log.session().resumed_from == first
+
+
+def test_resume_without_snapshots_is_refused(tmp_path, make_tick):
+    path = tmp_path / "run.sqlite"
+    with Recorder.create(path, SessionInfo()) as rec:
+        rec.tick(make_tick(0.0, "c1.n", 0.5))
+    with pytest.raises(LogFileError, match="no engine snapshots"):
+        Recorder.resume(path, SessionInfo())
+
+
+def test_full_queue_blocks_instead_of_dropping(tmp_path, make_tick):
+    path = tmp_path / "run.sqlite"
+    with Recorder.create(path, SessionInfo(), max_pending=50) as rec:
+        for i in range(5000):
+            rec.tick(make_tick(i * 0.01, f"c1.n{i % 7}", (i % 10) / 10))
+            assert len(rec._ticks) <= 50
+    assert rec.stalls > 0
+    with LogReader(path) as log:
+        assert log.query("SELECT count(*), count(DISTINCT time) FROM ticks") == [(5000, 5000)]
+
+
+def test_flush_commits_for_other_readers(tmp_path, make_tick):
+    path = tmp_path / "run.sqlite"
+    with Recorder.create(path, SessionInfo()) as rec:
+        rec.tick(make_tick(0.0, "c1.n", 0.5))
+        rec.flush()
+        other = sqlite3.connect(path)
+        assert other.execute("SELECT count(*) FROM ticks").fetchone() == (1,)
+        other.close()
+
+
+def test_writer_failure_reaches_the_tick_loop(tmp_path, make_tick):
+    path = tmp_path / "run.sqlite"
+    rec = Recorder.create(path, SessionInfo())
+    rec.tick({"node": "c1.n"})  # no time: the writer cannot store it
+    with pytest.raises(Exception, match="recording failed"):
+        rec.close()
