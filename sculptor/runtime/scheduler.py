@@ -98,7 +98,7 @@ class Scheduler:
         return self._heap[0][0] if self._heap else None
 
     def run(self, until: float, clock: Clock) -> float:
-        """Run every task whose deadline is at or before ``until`` seconds.
+        """Run every task whose deadline is before ``until`` seconds (end exclusive).
 
         Returns the run time reached in seconds (``until``, or earlier when
         stopped). Call again with a later ``until`` to continue.
@@ -109,7 +109,7 @@ class Scheduler:
         reached = None
         while heap and not self._stop:
             deadline, priority, seq, task = heap[0]
-            if deadline > end_ns:
+            if deadline >= end_ns:
                 break
             lateness = clock.wait_until(deadline)
             if lateness:

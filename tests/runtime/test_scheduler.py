@@ -22,10 +22,10 @@ def test_each_task_runs_at_its_own_period():
     sched.add("fin", 5.0, _recorder(log, "fin"), priority=1)
     sched.run(10.0, VirtualClock())
     counts = {n: sum(1 for _, m in log if m == n) for n in ("io", "reflex", "light", "fin")}
-    # deadlines 0, p, 2p ... 10 inclusive
-    assert counts == {"io": 101, "reflex": 21, "light": 11, "fin": 3}
+    # deadlines 0, p, 2p ... up to but excluding 10 s
+    assert counts == {"io": 100, "reflex": 20, "light": 10, "fin": 2}
     fin_times = [t for t, m in log if m == "fin"]
-    assert fin_times == [0.0, 5.0, 10.0]
+    assert fin_times == [0.0, 5.0]
 
 
 def test_ties_run_by_priority_then_insertion_order():
@@ -33,7 +33,7 @@ def test_ties_run_by_priority_then_insertion_order():
     sched.add("node-b", 0.5, _recorder(log, "node-b"), priority=1)
     sched.add("node-a", 0.5, _recorder(log, "node-a"), priority=1)
     sched.add("io", 0.1, _recorder(log, "io"), priority=0)
-    sched.run(1.5, VirtualClock())
+    sched.run(1.6, VirtualClock())
     at_15 = [m for t, m in log if t == 1.5]
     # 15 * 0.1 s meets 3 * 0.5 s exactly (integer ns), and I/O goes first
     assert at_15 == ["io", "node-b", "node-a"]
@@ -49,10 +49,9 @@ def test_no_drift_over_a_simulated_day():
     reached = sched.run(day, VirtualClock())
     assert reached == day
     counts = {t.name: t.count for t in sched.tasks}
-    assert counts["io"] == 864_001
-    assert counts["odd"] == int(day / 0.3) + 1
+    assert counts == {"io": 864_000, "reflex": 172_800, "light": 86_400, "fin": 17_280, "odd": 288_000}
     # the last tick of every task falls exactly on its grid: phase + k * period
-    assert last["io"] == day and last["fin"] == day and last["light"] == day
+    assert last["io"] == 86_399.9 and last["fin"] == day - 5 and last["light"] == day - 1
     assert last["odd"] == (counts["odd"] - 1) * round(0.3 * NS) / NS
 
 
@@ -61,7 +60,7 @@ def test_run_continues_where_it_stopped_and_stop_ends_early():
     sched.add("a", 1.0, _recorder(log, "a"))
     sched.run(2.0, VirtualClock())
     sched.run(4.0, VirtualClock())
-    assert [t for t, _ in log] == [0.0, 1.0, 2.0, 3.0, 4.0]
+    assert [t for t, _ in log] == [0.0, 1.0, 2.0, 3.0]
 
     sched2, seen = Scheduler(), []
 
@@ -101,7 +100,7 @@ def test_wall_clock_keeps_its_grid_and_reports_overruns():
     assert sum(missed) >= 2 and sched.lateness.overruns == sum(missed)
     # no drift: the run ends at about 0.1 s after start, not 0.1 s + the sleep
     assert time.perf_counter() - t0 < 0.1 + 0.03
-    assert scheduled[-1] == pytest.approx(0.1)
+    assert scheduled[-1] == pytest.approx(0.09)
 
 
 def test_scaled_wall_clock_runs_faster_than_real_time():

@@ -1,0 +1,120 @@
+"""One I/O cycle: drivers step, safety clamps, one exchange per board, samples into the averages.
+
+This is the thesis' Messenger: all of a board's outputs go out and all of
+its inputs come back in one exchange, once per cycle, at a rate faster than
+any node's period (see :func:`io_period_for`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from sculptor.drivers import LedDriverBank, SmaControllerBank
+from sculptor.graph import Graph
+from sculptor.runtime.backend import Backend, Event
+from sculptor.runtime.plan import Plan
+from sculptor.runtime.safety import SmaGuard
+
+MAX_IO_RATE = 100.0
+"""Hz; the Teensy link measured 30-55 exchanges per board per second, the new protocol aims at 1,000."""
+
+
+def io_period_for(graph: Graph) -> float:
+    """The I/O period: every node gets at least its declared ``samples`` per period.
+
+    ``1 / ceil(max(samples / period))`` seconds, so the cycle divides one
+    second and meets the node deadlines on whole seconds (test bed: Light
+    needs 15 samples per 1 s, so 15 Hz; Reflex then sees 7-8 samples per
+    0.5 s, Half-Fin 75 per 5 s).
+    """
+    need = max((n.samples / n.period for n in graph.nodes), default=1.0)
+    return 1.0 / min(math.ceil(need - 1e-9), MAX_IO_RATE)
+
+
+class _Bank:
+    """A driver bank and the level slots it reads targets from and writes levels to."""
+
+    def __init__(self, bank: LedDriverBank | SmaControllerBank, index: np.ndarray):
+        self.bank = bank
+        self.index = index
+
+    def step(self, targets: np.ndarray, levels: np.ndarray, dt: float) -> None:
+        levels[self.index] = self.bank.step(targets[self.index], dt)
+
+
+class IoCycle:
+    """Everything an I/O cycle touches, with the vectors allocated once."""
+
+    def __init__(self, plan: Plan, backend: Backend, values: np.ndarray, period: float):
+        self.plan = plan
+        self.backend = backend
+        self.values = values
+        self.period = period
+        n = len(plan.levels)
+        self.targets = np.zeros(n)
+        self.levels = np.zeros(n)
+        self.banks, driven = _banks(plan)
+        self.direct = np.array(sorted(set(range(n)) - driven), dtype=np.intp)
+        self.guard = SmaGuard(plan.sma_index, plan.sma_max_level, plan.sma_max_on_time, plan.sma_cooldown)
+        self.on_sample: list[Callable[[], None]] = []
+        self.on_event: Callable[[Event], None] | None = None
+        self.stale: set[str] = set()
+        self.cycles = 0
+
+    def __call__(self, t: float) -> None:
+        """One cycle at run time ``t``."""
+        levels, targets = self.levels, self.targets
+        if self.cycles:
+            dt = self.period
+            for bank in self.banks:
+                bank.step(targets, levels, dt)
+            levels[self.direct] = np.clip(targets[self.direct], 0.0, 1.0)
+            self.guard.apply(levels, dt)
+        self.cycles += 1
+        values, exchange = self.values, self.backend.exchange
+        for board in self.plan.boards:
+            reading = exchange(board.name, dict(zip(board.outputs, levels[board.output_index].tolist())), t)
+            got = reading.values
+            try:
+                values[board.input_index] = [got[name] for name in board.inputs]
+            except KeyError as exc:
+                raise RuntimeError(
+                    f"backend {type(self.backend).__name__} returned no reading for channel {exc.args[0]!r} "
+                    f"of board {board.name!r}"
+                ) from None
+            if reading.stale != (board.name in self.stale):
+                (self.stale.add if reading.stale else self.stale.discard)(board.name)
+            if reading.events and self.on_event is not None:
+                for event in reading.events:
+                    self.on_event(event)
+        for sample in self.on_sample:
+            sample()
+
+    def outputs(self) -> dict[str, float]:
+        """Current output level of every actuator channel."""
+        return dict(zip(self.plan.levels, self.levels.tolist()))
+
+
+def _banks(plan: Plan) -> tuple[list[_Bank], set[int]]:
+    """One vectorised bank per driver kind over the channels that kind drives."""
+    graph = plan.graph
+    slot = {name: i for i, name in enumerate(plan.levels)}
+    device = {d.name: d for d in graph.devices}
+    channel = {c.name: c for c in graph.channels}
+    led = [d for d in graph.drivers if d.kind == "led_driver"]
+    sma = [d for d in graph.drivers if d.kind == "sma_controller"]
+    banks = []
+    if led:
+        banks.append(_Bank(LedDriverBank.from_params([d.params for d in led]), _slots(led, slot)))
+    if sma:
+        limits = [device[channel[d.channel].device].sma for d in sma]
+        banks.append(_Bank(SmaControllerBank.from_params([d.params for d in sma], limits), _slots(sma, slot)))
+    driven = {int(i) for b in banks for i in b.index}
+    return banks, driven
+
+
+def _slots(drivers: list, slot: dict[str, int]) -> np.ndarray:
+    return np.array([slot[d.channel] for d in drivers], dtype=np.intp)

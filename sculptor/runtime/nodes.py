@@ -1,0 +1,225 @@
+"""Behaviour nodes at run time: one engine or both, ticked in groups of equal period.
+
+Nodes of one period share one scheduler task (a :class:`RateGroup`): one
+heap operation per group and instant instead of one per node, one
+vectorised average and normalisation for all of the group's sensors, then a
+short Python step per node. That keeps a node tick to a few calls beyond its
+engine's own.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from typing import Any, Protocol
+
+import numpy as np
+
+from sculptor.runtime.backend import Event
+from sculptor.runtime.plan import NodePlan
+from sculptor.runtime.records import Sink, TickRecord
+from sculptor.runtime.switching import EngineName
+
+
+class Learner(Protocol):
+    """The CBLA engine as the runtime uses it (docs/contracts.md "CBLA engine")."""
+
+    def tick(self, sensors: np.ndarray) -> Any: ...
+
+    def resume(self, sensors: np.ndarray) -> Any: ...
+
+
+class RuleEngine(Protocol):
+    """The prescribed engine as the runtime uses it: raw inputs in, a level 0..1 out."""
+
+    def tick(self, t: float, inputs: Mapping[str, float]) -> float: ...
+
+
+class ValueView(Mapping[str, float]):
+    """Read-only name -> current raw value over the run's value vector (no copy per tick)."""
+
+    def __init__(self, values: np.ndarray, slot: Mapping[str, int]):
+        self._values = values
+        self._slot = slot
+
+    def __getitem__(self, name: str) -> float:
+        return float(self._values[self._slot[name]])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._slot)
+
+    def __len__(self) -> int:
+        return len(self._slot)
+
+
+def _first(x: Any) -> float | None:
+    """A scalar from an engine field that may be an array of one action."""
+    if x is None:
+        return None
+    return float(np.asarray(x, dtype=float).reshape(-1)[0])
+
+
+class NodeRunner:
+    """One behaviour node: its engines, which one runs, and where it writes.
+
+    Parameters
+    ----------
+    plan : NodePlan
+        The node's slots in the run's vectors.
+    cbla, prescribed : engine or None
+        At least one is given.
+    engine : {"cbla", "prescribed"}
+        The engine that runs first.
+    """
+
+    __slots__ = (
+        "name", "cluster", "plan", "cbla", "prescribed", "engine", "resume_pending",
+        "action_lo", "action_scale", "output_index", "virtual_index", "idle", "ticks",
+    )
+
+    def __init__(self, plan: NodePlan, cbla: Learner | None, prescribed: RuleEngine | None, engine: EngineName):
+        node = plan.node
+        self.name = node.name
+        self.cluster = node.cluster
+        self.plan = plan
+        self.cbla = cbla
+        self.prescribed = prescribed
+        self.engine: EngineName = engine
+        self.resume_pending = False
+        lo, hi = _action_bounds(node.cbla)
+        self.action_lo, self.action_scale = lo, 1.0 / (hi - lo)
+        self.output_index = plan.output_index
+        self.virtual_index = plan.virtual_index
+        self.idle = False
+        self.ticks = 0
+
+    def has(self, engine: EngineName) -> bool:
+        return (self.cbla if engine == "cbla" else self.prescribed) is not None
+
+    def switch(self, engine: EngineName) -> bool:
+        """Run ``engine`` from the next tick on; False when the node lacks it or already runs it."""
+        if engine == self.engine or not self.has(engine):
+            return False
+        if engine == "cbla":
+            self.resume_pending = True  # the pending prediction is stale after a pause
+        self.engine = engine
+        self.idle = False
+        return True
+
+    def tick(self, t: float, sensors: np.ndarray, raw: ValueView, sink: Sink | None) -> float:
+        """One node tick: returns the output level 0..1 for the node's channel."""
+        self.ticks += 1
+        if self.engine == "cbla":
+            if self.resume_pending:
+                self.resume_pending = False
+                res = self.cbla.resume(sensors)
+            else:
+                res = self.cbla.tick(sensors)
+            level = (_first(res.action) - self.action_lo) * self.action_scale
+            level = 0.0 if level < 0.0 else 1.0 if level > 1.0 else level
+            self.idle = bool(res.idle)
+            if sink is not None:
+                sink.tick(_cbla_record(t, self.name, sensors, level, res))
+            return level
+        level = float(self.prescribed.tick(t, raw))
+        level = 0.0 if not level > 0.0 else 1.0 if level > 1.0 else level
+        self.idle = level == 0.0
+        if sink is not None:
+            sink.tick(TickRecord(t, self.name, "prescribed", sensors.tolist(), level))
+        return level
+
+
+def _action_bounds(cbla: Mapping[str, Any] | None) -> tuple[float, float]:
+    """The action space mapped onto output levels 0..1."""
+    if not cbla:
+        return 0.0, 1.0
+    actions = cbla.get("actions")
+    lo, hi = (min(actions), max(actions)) if actions else cbla.get("action_range", (0.0, 1.0))
+    return (float(lo), float(hi)) if hi > lo else (float(lo), float(lo) + 1.0)
+
+
+def _cbla_record(t: float, name: str, sensors: np.ndarray, level: float, res: Any) -> TickRecord:
+    return TickRecord(
+        time=t,
+        node=name,
+        engine="cbla",
+        sensors=sensors.tolist(),
+        output=level,
+        prediction=np.asarray(res.prediction, dtype=float).reshape(-1).tolist(),
+        error=float(res.error),
+        region=int(res.region),
+        regions=int(res.regions),
+        action_value=float(res.action_value),
+        best_action=_first(res.best_action),
+        epsilon=float(res.epsilon),
+        explored=bool(res.explored),
+        relative_action_value=float(res.relative_action_value),
+        m_max=float(res.m_max),
+        idle=bool(res.idle),
+    )
+
+
+class RateGroup:
+    """All nodes of one period: their sensor averages and their ticks.
+
+    Every I/O cycle :meth:`sample` adds the fresh value vector's entries of
+    the group's sensors to a running sum; a group tick averages them over
+    the period since the last tick (the thesis' averaging of samples over a
+    node's loop), normalises them to 0..1 with the channel ranges, and ticks
+    every node in graph order.
+    """
+
+    def __init__(
+        self,
+        period: float,
+        runners: list[NodeRunner],
+        values: np.ndarray,
+        lo: np.ndarray,
+        span: np.ndarray,
+        targets: np.ndarray,
+        raw: ValueView,
+    ):
+        self.period = period
+        self.runners = runners
+        self.values = values
+        self.targets = targets
+        self.raw = raw
+        self.sink: Sink | None = None
+        index = np.concatenate([r.plan.sensor_index for r in runners]) if runners else np.zeros(0, np.intp)
+        self.index = index
+        self.lo = lo[index]
+        self.inv_span = 1.0 / span[index]
+        self._sum = np.zeros(len(index))
+        self._tmp = np.zeros(len(index))
+        self._norm = np.zeros(len(index))
+        self._n = 0
+        bounds = np.cumsum([0] + [len(r.plan.sensor_index) for r in runners])
+        self._views = [self._norm[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+
+    def sample(self) -> None:
+        """Add the current value vector to the group's running sums."""
+        np.take(self.values, self.index, out=self._tmp)
+        self._sum += self._tmp
+        self._n += 1
+
+    def tick(self, t: float) -> None:
+        """Average, normalise, tick every node, write outputs and virtual inputs."""
+        norm = self._norm
+        if self._n:
+            np.multiply(self._sum, 1.0 / self._n, out=norm)
+            self._sum.fill(0.0)
+            self._n = 0
+        else:  # no I/O cycle since the last tick: the newest values
+            np.take(self.values, self.index, out=norm)
+        norm -= self.lo
+        norm *= self.inv_span
+        np.clip(norm, 0.0, 1.0, out=norm)
+        targets, values, raw, sink = self.targets, self.values, self.raw, self.sink
+        for runner, sensors in zip(self.runners, self._views):
+            level = runner.tick(t, sensors, raw, sink)
+            targets[runner.output_index] = level
+            values[runner.virtual_index] = level
+
+
+def switch_event(t: float, runner: NodeRunner, engine: EngineName, scope: str | None) -> Event:
+    """The recorder's event for one node's engine switch."""
+    return Event(t, "switch", runner.name, {"engine": engine, "scope": scope})

@@ -1,0 +1,141 @@
+"""From a runtime graph to index arrays: where every channel lives in the run's vectors.
+
+The hot loop never looks a name up: every input channel and every node's
+virtual output has a slot in one value vector, every actuator channel a slot
+in one level vector, and boards, nodes and drivers hold integer index arrays
+into them. Built once per run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sculptor.graph import Graph, Node
+
+
+class PlanError(ValueError):
+    """The graph cannot be run as given (names the element and the fix)."""
+
+
+@dataclass(frozen=True)
+class BoardPlan:
+    """One board's share of the vectors: what one exchange carries each way."""
+
+    name: str
+    inputs: tuple[str, ...]
+    input_index: np.ndarray
+    outputs: tuple[str, ...]
+    output_index: np.ndarray
+
+
+@dataclass(frozen=True)
+class NodePlan:
+    """Where one node reads and writes."""
+
+    node: Node
+    index: int
+    sensor_index: np.ndarray  # slots in the value vector, CBLA order (inputs + linked)
+    output_index: int  # slot in the level vector
+    virtual_index: int  # slot of ``node:<name>`` in the value vector
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Every index the runtime needs, built from a graph by :func:`plan`."""
+
+    graph: Graph
+    values: tuple[str, ...]  # input channels, then node:<name> per node
+    value_lo: np.ndarray
+    value_span: np.ndarray  # hi - lo (1 for virtual inputs)
+    levels: tuple[str, ...]  # actuator channels
+    boards: tuple[BoardPlan, ...]
+    nodes: tuple[NodePlan, ...]
+    sma_index: np.ndarray  # level slots of SMA wires
+    sma_max_level: np.ndarray
+    sma_max_on_time: np.ndarray
+    sma_cooldown: np.ndarray
+
+    def value_slot(self, name: str) -> int:
+        return self.values.index(name)
+
+
+def plan(graph: Graph) -> Plan:
+    """Index arrays for running ``graph``.
+
+    Raises
+    ------
+    PlanError
+        When a node reads a channel that no device provides, or writes one
+        that is not an actuator, or two nodes write the same actuator.
+    """
+    inputs = [c for c in graph.channels if c.direction == "input"]
+    outputs = [c for c in graph.channels if c.direction == "output"]
+    values = tuple([c.name for c in inputs] + [f"node:{n.name}" for n in graph.nodes])
+    slot = {name: i for i, name in enumerate(values)}
+    lo = np.array([c.range[0] for c in inputs] + [0.0] * len(graph.nodes), dtype=float)
+    hi = np.array([c.range[1] for c in inputs] + [1.0] * len(graph.nodes), dtype=float)
+    span = hi - lo
+    if (span <= 0).any():
+        bad = values[int(np.flatnonzero(span <= 0)[0])]
+        raise PlanError(f"channel {bad!r} has an empty range; declare range (lo, hi) with lo < hi")
+    levels = tuple(c.name for c in outputs)
+    level_slot = {name: i for i, name in enumerate(levels)}
+    device = {d.name: d for d in graph.devices}
+
+    boards = []
+    for b in graph.boards:
+        ins = tuple(c.name for c in inputs if device[c.device].board == b.name)
+        outs = tuple(c.name for c in outputs if device[c.device].board == b.name)
+        boards.append(
+            BoardPlan(
+                b.name,
+                ins,
+                np.array([slot[n] for n in ins], dtype=np.intp),
+                outs,
+                np.array([level_slot[n] for n in outs], dtype=np.intp),
+            )
+        )
+
+    writer: dict[str, str] = {}
+    nodes = []
+    for i, node in enumerate(graph.nodes):
+        missing = [s for s in node.sensors if s not in slot]
+        if missing:
+            raise PlanError(f"node {node.name!r} reads {missing[0]!r}, which no device or node provides")
+        if node.output not in level_slot:
+            raise PlanError(f"node {node.name!r} writes {node.output!r}, which is not an actuator channel")
+        if node.output in writer:
+            raise PlanError(
+                f"nodes {writer[node.output]!r} and {node.name!r} both write {node.output!r}; "
+                "a channel has one writer"
+            )
+        writer[node.output] = node.name
+        nodes.append(
+            NodePlan(
+                node,
+                i,
+                np.array([slot[s] for s in node.sensors], dtype=np.intp),
+                level_slot[node.output],
+                slot[f"node:{node.name}"],
+            )
+        )
+
+    smas = [(level_slot[c.name], device[c.device].sma) for c in outputs if device[c.device].kind == "sma_wire"]
+    for i, limits in smas:
+        if limits is None:
+            raise PlanError(f"SMA wire {levels[i]!r} has no safety limits; declare max_level, max_on_time and cooldown")
+    return Plan(
+        graph=graph,
+        values=values,
+        value_lo=lo,
+        value_span=span,
+        levels=levels,
+        boards=tuple(boards),
+        nodes=tuple(nodes),
+        sma_index=np.array([i for i, _ in smas], dtype=np.intp),
+        sma_max_level=np.array([s.max_level for _, s in smas], dtype=float),
+        sma_max_on_time=np.array([s.max_on_time for _, s in smas], dtype=float),
+        sma_cooldown=np.array([s.cooldown for _, s in smas], dtype=float),
+    )

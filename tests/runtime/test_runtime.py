@@ -1,0 +1,102 @@
+"""The runtime on small hand-built graphs: rates, I/O batching, averaging, switching, safety."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from graphs import small_graph
+from interim import FACTORIES
+from loopback import Loopback
+from sculptor.runtime.clock import VirtualClock
+from sculptor.runtime.records import ListSink
+from sculptor.runtime.runtime import Runtime
+from sculptor.runtime.switching import Switch, SwitchError
+
+
+def _runtime(graph, backend=None, **kw):
+    return Runtime(graph, backend or Loopback(), **{**FACTORIES, **kw})
+
+
+def test_nodes_tick_at_their_own_periods_and_boards_exchange_once_per_cycle():
+    g = small_graph(clusters=2, cbla={})
+    backend, sink = Loopback(), ListSink()
+    rt = _runtime(g, backend, sink=sink, io_period=0.1)
+    rt.run(60.0, VirtualClock())
+    per_node = {r.name: r.ticks for r in rt.runners}
+    assert per_node == {"c1.l0.light": 60, "c1.f0.half_fin": 12, "c2.l0.light": 60, "c2.f0.half_fin": 12}
+    # one exchange per board per 0.1 s cycle, carrying all of the board's outputs
+    assert len(backend.exchanges) == 2 * 600
+    assert all(set(o) == {f"{b[:2]}.l0.led", f"{b[:2]}.f0.sma"} for b, _, o in backend.exchanges)
+    times = [r.time for r in sink.records]
+    assert times == sorted(times)
+
+
+def test_sensors_are_averaged_over_the_period_and_normalised():
+    g = small_graph(clusters=1, cbla={}, light_period=1.0)
+    backend = Loopback(objects=[("c1.l0.ir", 2.05, 2.55)])  # samples 2.1 .. 2.5 s: half of (2, 3]
+    rt = _runtime(g, backend, io_period=0.1)
+    rt.run(4.0, VirtualClock())
+    learner = rt.by_name["c1.l0.light"].cbla
+    ir = [s[1] for s in learner.seen]  # tick k sees the samples of (k-1, k]
+    # the tick at 3 s averages 10 samples after 2 s: 5 at 2500 counts, 5 at 100
+    assert ir[3] == pytest.approx((5 * 2500 + 5 * 100) / 10 / 4095)
+    assert ir[2] == pytest.approx(100 / 4095)
+    assert all(0.0 <= x <= 1.0 for s in learner.seen for x in s)
+
+
+def test_virtual_inputs_carry_the_source_nodes_output():
+    g = small_graph(clusters=1, cbla={}, link_lights=True)
+    sink = ListSink()
+    rt = _runtime(g, sink=sink, io_period=0.1)
+    rt.run(11.0, VirtualClock())
+    light = {r.time: r.output for r in sink.records if r.node == "c1.l0.light"}
+    fin = rt.by_name["c1.f0.half_fin"].cbla
+    # the fin's tick at 10 s averages samples 5.1 .. 10.0 s of node:c1.l0.light; the
+    # sample at 6.0 s is taken before the light's tick at 6.0 s, so it still holds tick 5's output
+    expected = np.mean([light[k] for k in (5.0, 6.0, 7.0, 8.0, 9.0)])
+    assert fin.seen[2][-1] == pytest.approx(expected)
+    assert len(set(light.values())) > 5  # the light really varied
+
+
+def test_switching_pauses_learning_and_resumes_where_it_was():
+    g = small_graph(clusters=2, cbla={})
+    sink = ListSink()
+    rt = _runtime(g, sink=sink, io_period=0.1, switches=[Switch(10.0, "prescribed", "c1"), Switch(20.0, "cbla", None)])
+    rt.run(30.0, VirtualClock())
+    light1, light2 = rt.by_name["c1.l0.light"], rt.by_name["c2.l0.light"]
+    # c1 ran prescribed from 10 s to 20 s: 10 CBLA ticks paused, one resume after
+    assert light1.cbla.ticks + light1.cbla.resumes == 20 and light1.cbla.resumes == 1
+    assert light2.cbla.ticks == 30 and light2.cbla.resumes == 0
+    engines = {(r.node, r.time): r.engine for r in sink.records}
+    assert engines[("c1.l0.light", 15.0)] == "prescribed" and engines[("c2.l0.light", 15.0)] == "cbla"
+    assert engines[("c1.l0.light", 20.0)] == "cbla"
+    switches = [e for e in sink.events if e.kind == "switch"]
+    assert [(e.time, e.source, e.detail["engine"]) for e in switches] == [
+        (10.0, "c1.l0.light", "prescribed"), (10.0, "c1.f0.half_fin", "prescribed"),
+        (20.0, "c1.l0.light", "cbla"), (20.0, "c1.f0.half_fin", "cbla"),
+    ]
+    assert rt.switch("prescribed", "c2.f0.half_fin") == ["c2.f0.half_fin"]
+    with pytest.raises(SwitchError, match="neither a cluster"):
+        rt.switch("cbla", "c9")
+    with pytest.raises(SwitchError, match="unknown engine"):
+        rt.switch("random")
+
+
+def test_close_sets_safe_state_and_closes_everything_once():
+    backend, sink = Loopback(), ListSink()
+    rt = _runtime(small_graph(cbla={}), backend, sink=sink)
+    rt.run(2.0, VirtualClock())
+    rt.close()
+    rt.close()
+    assert backend.safe and backend.closed and sink.closed
+    assert not rt.io.levels.any()
+
+
+def test_sma_levels_never_exceed_the_wire_limit_under_full_demand():
+    g = small_graph(cbla={}, start_engine="prescribed")
+    backend = Loopback(objects=[("c1.f0.ir_f", 0.0, 100.0)])  # the fin rule asks for full power all along
+    rt = _runtime(g, backend, io_period=0.1)
+    rt.run(100.0, VirtualClock())
+    sma = [o["c1.f0.sma"] for b, t, o in backend.exchanges]
+    assert max(sma) <= 0.4 + 1e-12 and max(sma) > 0.2
