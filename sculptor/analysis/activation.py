@@ -1,0 +1,165 @@
+"""One activation report for a window of a logged session (thesis 5.3-5.4 analyses)."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sculptor.analysis import metrics
+from sculptor.analysis.binning import Binned, binned_levels, time_range
+from sculptor.analysis.ratings import Sample
+from sculptor.record.graphinfo import node_positions
+from sculptor.record.reader import LogReader
+
+
+class AnalysisError(ValueError):
+    """A request the log cannot answer (no such window, no positions ...); says what to change."""
+
+
+@dataclass
+class SampleResult:
+    """Sample metrics at one sample point (eq. 5.5-5.8); proximal ones when a visitor position is known."""
+
+    time: float
+    average: float
+    peak: float
+    proximal_average: float | None = None
+    proximal_peak: float | None = None
+    rating: float | None = None
+
+
+@dataclass
+class Report:
+    """Activation of one session over one window.
+
+    ``total`` is eq. 5.2 and ``clusters`` eq. 5.4 over the window; ``series``
+    holds the per-bin :math:`a_t` and :math:`a_{ct}` (eq. 5.1, 5.3).
+    """
+
+    session: int
+    start: float
+    end: float
+    width: float
+    nodes: int
+    total: float
+    clusters: dict[str, float]
+    times: np.ndarray
+    series: dict[str, np.ndarray]
+    samples: list[SampleResult] = field(default_factory=list)
+    correlation: dict[str, dict[str, float]] = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """Plain JSON-able form (NaN as None)."""
+        return {
+            "session": self.session, "from": self.start, "to": self.end, "bin": self.width, "nodes": self.nodes,
+            "total": _num(self.total), "clusters": {k: _num(v) for k, v in self.clusters.items()},
+            "samples": [{k: _num(v) for k, v in vars(s).items()} for s in self.samples],
+            "correlation": {k: {m: _num(x) for m, x in v.items()} for k, v in self.correlation.items()},
+        }
+
+
+def analyze(path: str | os.PathLike, *, session: int | None = None, start: float | None = None,
+            end: float | None = None, width: float = 1.0, select: str | None = None,
+            samples: Sequence[Sample] = (), visitor: Sequence[float] | None = None,
+            positions: Mapping[str, Sequence[float]] | None = None) -> Report:
+    """Compute the activation metrics of a session between ``start`` and ``end`` (run seconds).
+
+    Parameters
+    ----------
+    session : int, optional
+        Session id; the newest when None.
+    start, end : float, optional
+        Window; the whole session by default. ``total`` and ``clusters``
+        average the bins that start in [start, end) (eq. 5.2, 5.4).
+    width : float
+        Bin width in seconds (the thesis' time step, 1 s).
+    select : str, optional
+        Glob over node names to restrict the metrics to (e.g. a device type).
+    samples : sequence of Sample
+        Sample points for eq. 5.5-5.8; with ratings, Pearson's r of each metric.
+    visitor : sequence of float, optional
+        Visitor position for the proximal metrics of samples without their own.
+    positions : mapping, optional
+        Node positions; by default those in the session's graph.
+    """
+    with LogReader(path, integrity=False) as log:
+        s = log.session(session)
+        first, last = time_range(log, s.id)
+        lo = first if start is None else start
+        hi = (last + width) if end is None else end
+        if hi <= lo:
+            raise AnalysisError(f"the window {lo:g}..{hi:g} s is empty; give --to after --from")
+        window = _levels(log, s.id, lo, hi, width, select)
+        report = _window_report(s.id, lo, hi, window)
+        if samples:
+            pos = dict(node_positions(s.graph)) if positions is None else dict(positions)
+            span = metrics.SAMPLE_SPAN * width
+            t_lo = min(x.time for x in samples) - span - width
+            t_hi = max(x.time for x in samples) + width
+            around = _levels(log, s.id, max(0.0, t_lo), t_hi, width, select)
+            report.samples = [_sample(around, x, visitor, pos) for x in samples]
+            report.correlation = _correlations(report.samples)
+    return report
+
+
+def _levels(log: LogReader, session: int, lo: float, hi: float, width: float, select: str | None) -> Binned:
+    b = binned_levels(log, session, lo, hi, width, select)
+    if not b.nodes:
+        what = f"nodes matching {select!r}" if select else "ticks"
+        raise AnalysisError(f"session {session} has no {what}; check --session and --nodes")
+    return b
+
+
+def _window_report(session: int, lo: float, hi: float, b: Binned) -> Report:
+    a_t = metrics.total_activation(b.levels)
+    per_cluster = metrics.cluster_activation(b.levels, b.clusters)
+    return Report(session, lo, hi, b.width, len(b.nodes), metrics.window_average(a_t),
+                  {c: metrics.window_average(v) for c, v in sorted(per_cluster.items())},
+                  b.times(), {"total": a_t, **dict(sorted(per_cluster.items()))})
+
+
+def _sample(b: Binned, sample: Sample, visitor: Sequence[float] | None, positions: dict) -> SampleResult:
+    try:
+        window = metrics.sample_window(b.levels, b.index(sample.time))
+    except ValueError:
+        raise AnalysisError(f"the sample at {sample.time:g} s needs the {metrics.SAMPLE_SPAN} intervals before it "
+                            "inside the session; choose a later sample time") from None
+    result = SampleResult(sample.time, metrics.sample_average(window), metrics.sample_peak(window), rating=sample.rating)
+    where = sample.visitor or visitor
+    if where is not None:
+        missing = [n for n in b.nodes if n not in positions]
+        if missing:
+            raise AnalysisError(f"no position for node {missing[0]} (and {len(missing) - 1} more); the proximal metrics "
+                                "need node positions in the graph or a --positions CSV")
+        pts = np.array([positions[n] for n in b.nodes], dtype=float)
+        if pts.shape[1] != len(where):
+            raise AnalysisError(f"the visitor position has {len(where)} coordinates but node positions have {pts.shape[1]}")
+        try:
+            w = metrics.inverse_distances(pts, where)
+        except ValueError as exc:
+            raise AnalysisError(str(exc)) from None
+        result.proximal_average = metrics.sample_average(window, w)
+        result.proximal_peak = metrics.sample_peak(window, w)
+    return result
+
+
+def _correlations(samples: list[SampleResult]) -> dict[str, dict[str, float]]:
+    rated = [s for s in samples if s.rating is not None]
+    if not rated:
+        return {}
+    out = {}
+    for name in ("average", "peak", "proximal_average", "proximal_peak"):
+        values = [getattr(s, name) for s in rated]
+        if all(v is not None for v in values):
+            r, p = metrics.pearson(values, [s.rating for s in rated])
+            out[name] = {"r": r, "p": p, "n": len(rated)}
+    return out
+
+
+def _num(v):
+    if isinstance(v, (float, np.floating)):
+        return None if np.isnan(v) else float(v)
+    return v

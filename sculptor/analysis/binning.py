@@ -1,0 +1,116 @@
+"""Output levels averaged in time bins, read from a log with SQL and numpy.
+
+Bins are aligned to multiples of the bin width from run time 0, so "the
+interval containing a sample point" (thesis 5.4.7) is ``floor(t / width)``.
+A node that did not tick in a bin keeps the level of its previous tick
+(its actuator holds it), looking back at most :data:`LOOKBACK` seconds before
+the window; before a node's first tick its level is NaN.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sculptor.record.reader import LogReader
+
+#: Seconds before a window searched for each node's held level.
+LOOKBACK = 60.0
+_FETCH = 200_000
+
+
+@dataclass
+class Binned:
+    """Binned output levels of a session.
+
+    Attributes
+    ----------
+    nodes, clusters : list of str
+        Row order of ``levels`` and each row's cluster.
+    first : int
+        Index of the first bin (its start time is ``first * width``).
+    width : float
+        Bin width in seconds.
+    levels : ndarray, shape (n_nodes, n_bins)
+        Mean output level per node and bin, held forward; NaN before a node's first tick.
+    """
+
+    nodes: list[str]
+    clusters: list[str]
+    first: int
+    width: float
+    levels: np.ndarray
+
+    def times(self) -> np.ndarray:
+        """Start time of each bin."""
+        return (self.first + np.arange(self.levels.shape[1])) * self.width
+
+    def index(self, t: float) -> int:
+        """Column of the bin that contains time ``t``."""
+        return math.floor(t / self.width) - self.first
+
+
+def time_range(log: LogReader, session: int) -> tuple[float, float]:
+    """First and last tick time of a session (0, 0 when it has none)."""
+    (lo, hi), = log.query("SELECT min(time), max(time) FROM ticks WHERE session = ?", (session,))
+    return (0.0, 0.0) if lo is None else (lo, hi)
+
+
+def binned_levels(log: LogReader, session: int, start: float, end: float, width: float,
+                  select: str | None = None) -> Binned:
+    """Bin the outputs of ``session`` over bins starting in [start, end).
+
+    ``select`` is a glob over node names (e.g. ``"*.light*"``) to keep a subset.
+    """
+    if width <= 0:
+        raise ValueError("the bin width must be positive")
+    first = math.ceil(start / width - 1e-9)
+    n_bins = max(0, math.ceil(end / width - 1e-9) - first)
+    every = log.nodes()
+    nodes = {name: info for name, info in every.items() if select is None or fnmatch.fnmatchcase(name, select)}
+    used = {nid for nid, in log.query("SELECT DISTINCT node FROM ticks WHERE session = ?", (session,))}
+    names = [n for n, (nid, _) in nodes.items() if nid in used]
+    row_of = np.full(max([nid for nid, _ in every.values()], default=0) + 1, -1)
+    for row, name in enumerate(names):
+        row_of[nodes[name][0]] = row
+    sums = np.zeros(len(names) * n_bins)
+    counts = np.zeros(len(names) * n_bins)
+    lo, hi = first * width, (first + n_bins) * width
+    cur = log.conn.execute(
+        "SELECT node, time, output FROM ticks WHERE session = ? AND time >= ? AND time < ? AND output IS NOT NULL",
+        (session, lo, hi))
+    while chunk := cur.fetchmany(_FETCH):
+        a = np.array(chunk, dtype=float)
+        rows = row_of[a[:, 0].astype(np.int64)]
+        keep = rows >= 0
+        cols = np.floor(a[keep, 1] / width).astype(np.int64) - first
+        cols = np.clip(cols, 0, n_bins - 1)  # guards float rounding at the edges
+        flat = rows[keep] * n_bins + cols
+        sums += np.bincount(flat, weights=a[keep, 2], minlength=sums.size)
+        counts += np.bincount(flat, minlength=counts.size)
+    with np.errstate(invalid="ignore"):
+        levels = (sums / counts).reshape(len(names), n_bins)
+    held = _levels_before(log, session, lo, nodes, names)
+    return Binned(names, [nodes[n][1] or n.split(".", 1)[0] for n in names], first, width, _hold(levels, held))
+
+
+def _levels_before(log: LogReader, session: int, lo: float, nodes: dict, names: list[str]) -> np.ndarray:
+    """Each node's last output in the LOOKBACK seconds before ``lo`` (NaN if none)."""
+    last = dict(log.query(
+        "SELECT node, output FROM (SELECT node, output, max(time) FROM ticks"
+        " WHERE session = ? AND time >= ? AND time < ? AND output IS NOT NULL GROUP BY node)",
+        (session, lo - LOOKBACK, lo)))
+    return np.array([last.get(nodes[n][0], np.nan) for n in names], dtype=float)
+
+
+def _hold(levels: np.ndarray, before: np.ndarray) -> np.ndarray:
+    """Fill empty bins with the node's previous level (zero-order hold)."""
+    filled = np.concatenate([before[:, None], levels], axis=1)
+    n_rows, n_cols = filled.shape
+    idx = np.where(np.isnan(filled), 0, np.arange(n_cols))
+    np.maximum.accumulate(idx, axis=1, out=idx)
+    filled = filled[np.arange(n_rows)[:, None], idx]
+    return filled[:, 1:]
