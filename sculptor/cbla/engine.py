@@ -1,0 +1,492 @@
+"""The CBLA engine: one node's curiosity-driven learner (thesis 3.1, Algorithm 1).
+
+Pure numpy and plain Python: no I/O, no clock, no global random state. The
+caller hands in S(t+1) each tick and gets back M(t+1) with everything a
+recorder or viewer needs. Parameters follow scikit-learn conventions: stored
+exactly as given, validated when the engine starts, learned state ending in
+an underscore. See docs/cbla.md for the thesis symbol of every parameter.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sculptor.cbla.activation import IdleMode, RelativeValue, adaptive_epsilon, output_cap
+from sculptor.cbla.kga import KGA
+from sculptor.cbla.models import make_model
+from sculptor.cbla.params import DEFAULTS, ParameterError, sigmoid_k, validate_params
+from sculptor.cbla.region import Region
+from sculptor.cbla.split import find_cut
+
+#: Learning ticks between scans for sibling regions whose models became equivalent.
+MERGE_INTERVAL = 100
+STATE_VERSION = 1
+
+
+@dataclass(slots=True)
+class TickResult:
+    """What one tick decided, for the runtime, the recorder and viewers."""
+
+    action: np.ndarray              # M(t+1), the action to perform now
+    prediction: np.ndarray          # S'(t+2), predicted sensors after that action
+    error: float | None             # RMS error of the previous prediction; None if nothing was learnt
+    region: int                     # id of the region M(t+1) falls in (the next exemplar's region)
+    regions: int                    # number of leaf regions
+    action_value: float             # q of the chosen action's region
+    best_action: np.ndarray         # the candidate with the highest action value
+    epsilon: float                  # exploration probability used (eq. 3.1)
+    explored: bool                  # True when a random candidate was taken
+    relative_action_value: float    # eq. 3.9 of the latest knowledge-gain estimate
+    m_max: float                    # output cap (eq. 3.6); 1.0 unless activation is "sigmoid"
+    idle: bool                      # True while in threshold Idle Mode
+
+
+@dataclass(frozen=True)
+class RegionInfo:
+    """One leaf region, for recorders and the thesis' Figure 5.1 plot."""
+
+    id: int
+    parent: int | None
+    depth: int
+    lo: np.ndarray                  # bounds in SM space [S..., M...], lo inclusive
+    hi: np.ndarray                  # hi exclusive; +-inf at the open ends
+    n_exemplars: int
+    coef: np.ndarray                # (n_sensors, n_sensors + n_actions); zeros for refit models
+    intercept: np.ndarray           # (n_sensors,)
+    mean_error: float
+    action_value: float
+    split_threshold: float
+    sm: np.ndarray                  # exemplars SM(t), oldest first
+    s_next: np.ndarray              # exemplar labels S(t+1)
+
+
+class CBLAEngine:
+    """Curiosity-Based Learning Algorithm for one node.
+
+    Parameters
+    ----------
+    n_sensors : int
+        Length of S, the node's normalised (0..1) sensor vector.
+    n_actions : int
+        Length of M, the node's action vector.
+    seed : int or None
+        Seed of the engine's own numpy Generator.
+    **params
+        Engine parameters by their contract names (docs/contracts.md);
+        missing ones take :data:`sculptor.cbla.params.DEFAULTS`.
+    """
+
+    def __init__(self, n_sensors: int = 1, n_actions: int = 1, seed: int | None = None, **params: Any) -> None:
+        self.n_sensors = n_sensors
+        self.n_actions = n_actions
+        self.seed = seed
+        self.params = dict(params)
+        self.started_ = False
+
+    # -- scikit-learn style parameter access -------------------------------------------
+    def get_params(self) -> dict[str, Any]:
+        """The constructor arguments exactly as given."""
+        return {"n_sensors": self.n_sensors, "n_actions": self.n_actions, "seed": self.seed, **self.params}
+
+    def set_params(self, **params: Any) -> CBLAEngine:
+        """Change parameters before the engine has started."""
+        if self.started_:
+            raise ParameterError("CBLA parameters cannot change after the engine started; build a new engine")
+        for name in ("n_sensors", "n_actions", "seed"):
+            if name in params:
+                setattr(self, name, params.pop(name))
+        self.params.update(params)
+        return self
+
+    # -- public API ---------------------------------------------------------------------
+    def tick(self, sensors) -> TickResult:
+        """One step of Algorithm 1: learn from S(t+1), then choose M(t+1).
+
+        Scores the pending prediction S'(t+1) against `sensors`, adds the
+        exemplar [SM(t), S(t+1)] to its region, updates the region's model,
+        KGA and action value, maybe splits, then selects the next action.
+        """
+        s = self._sensors(sensors)
+        if self.pending_region_ is None:
+            return self._act(s, None, None)
+        error, q = self._learn(s)
+        return self._act(s, error, q)
+
+    def resume(self, sensors) -> TickResult:
+        """Choose an action for `sensors` without learning: the previous transition was not ours.
+
+        Used when the runtime switches back from the prescribed engine.
+        """
+        s = self._sensors(sensors)
+        self.pending_region_ = None
+        return self._act(s, None, None)
+
+    def regions(self) -> list[RegionInfo]:
+        """The leaf regions, in order of creation."""
+        self._ensure_started()
+        out = []
+        d = self.n_sensors + self.n_actions
+        for r in sorted(self._leaves(), key=lambda r: r.id):
+            sm, s_next, _ = r.exemplars()
+            coef = r.W[:d].T.copy() if self.model_.uses_stats else np.zeros((self.n_sensors, d))
+            icpt = r.W[d].copy() if self.model_.uses_stats else np.zeros(self.n_sensors)
+            out.append(RegionInfo(r.id, r.parent, r.depth, r.lo.copy(), r.hi.copy(), r.count, coef, icpt,
+                                  r.kga.mean_error, r.kga.action_value, r.split_threshold, sm, s_next))
+        return out
+
+    # -- start-up -----------------------------------------------------------------------
+    def _ensure_started(self) -> None:
+        if not self.started_:
+            self._start()
+
+    def _start(self) -> None:
+        validate_params(self.params, self.n_sensors, self.n_actions)
+        if self.seed is not None and (not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0):
+            raise ParameterError(f"CBLA parameter 'seed' = {self.seed!r}: expected a non-negative integer or None")
+        p = {**DEFAULTS, **self.params}
+        self.p_ = p
+        self.model_ = make_model(p["model"], p["lasso_alpha"])
+        self.rng_ = np.random.default_rng(self.seed)
+        self.k_ = sigmoid_k(p)
+        ns, na = self.n_sensors, self.n_actions
+        self.d_ = ns + na
+        self.min_child_ = self.d_ + 1
+        if p["actions"] is not None:
+            self.actions_ = np.array(p["actions"], dtype=float).reshape(-1, na)
+            self.action_lo_ = self.actions_.min(axis=0)
+            self.action_hi_ = self.actions_.max(axis=0)
+        else:
+            self.actions_ = None
+            self.action_lo_ = np.full(na, float(p["action_range"][0]))
+            self.action_hi_ = np.full(na, float(p["action_range"][1]))
+        if p["idle_action"] is not None:
+            self.idle_action_ = np.array(p["idle_action"], dtype=float).reshape(na)
+        elif self.actions_ is not None:
+            self.idle_action_ = self.actions_[np.argmin(np.abs(self.actions_).sum(axis=1))].copy()
+        else:
+            self.idle_action_ = self.action_lo_.copy()
+        self.rel_ = RelativeValue(p["rel_window"], p["sensitivity"])
+        self.idle_rel_ = RelativeValue(p["idle_window"], p["sensitivity"])
+        self.idle_mode_ = IdleMode(p["idle_enter_threshold"], p["idle_exit_threshold"], p["idle_min_active"])
+        self.last_rel_ = 0.0
+        self.tick_ = 0
+        self.learned_ = 0
+        self.next_id_ = 1
+        root = self._new_region(0, None, 0, np.full(self.d_, -np.inf), np.full(self.d_, np.inf),
+                                p["split_threshold"], p["split_quality"], self._new_kga())
+        self.regions_: dict[int, Region] = {0: root}
+        self.pending_z_ = np.ones(self.d_ + 1 + ns)  # [S(t), M(t), 1, S(t+1) once known]
+        self.pending_x_ = self.pending_z_[:self.d_ + 1]
+        self.pending_pred_ = np.zeros(ns)
+        self.pending_region_ = None
+        self._rebuild_leaves()
+        self.started_ = True
+
+    def _new_kga(self) -> KGA:
+        p = self.p_
+        return KGA(p["kga_window"], p["kga_offset"], p["reward_smoothing"])
+
+    def _new_region(self, rid, parent, depth, lo, hi, tau1, quality, kga) -> Region:
+        return Region(id=rid, parent=parent, depth=depth, lo=lo, hi=hi, split_threshold=float(tau1),
+                      quality_threshold=float(quality), kga=kga, capacity=self.p_["max_exemplars"],
+                      n_sensors=self.n_sensors)
+
+    def _sensors(self, sensors) -> np.ndarray:
+        if not self.started_:
+            self._start()
+        s = np.asarray(sensors, dtype=float)
+        if s.shape != (self.n_sensors,):
+            s = s.reshape(-1)
+            if s.shape != (self.n_sensors,):
+                raise ValueError(f"CBLA tick: expected {self.n_sensors} sensor value(s), got {s.size}")
+        if not np.isfinite(s).all():
+            raise ValueError(f"CBLA tick: sensor values must be finite numbers, got {s.tolist()}")
+        return s
+
+    # -- learning (Algorithm 1, lines 8-11) ---------------------------------------------
+    def _learn(self, s: np.ndarray) -> tuple[float, float]:
+        region = self.regions_[self.pending_region_]
+        diff = s - self.pending_pred_
+        error = math.sqrt(float(diff @ diff) / self.n_sensors)  # RMS over sensors (IAC step 6)
+        z = self.pending_z_
+        z[self.d_ + 1:] = s
+        region.add(z, self.tick_)
+        self._fit(region)
+        region.kga.add(error)
+        q = region.kga.action_value
+        self.leaf_q_[self.leaf_pos_[region.id]] = q
+        self.learned_ += 1
+        if region.lock > 0:
+            region.lock -= 1
+        elif (region.count > region.split_threshold                       # eq. 3.3
+              and region.kga.mean_error > self.p_["mean_error_threshold"]):  # eq. 3.4
+            self._try_split(region)
+        if self.learned_ % MERGE_INTERVAL == 0:
+            self._merge_equivalent()
+        return error, q
+
+    def _fit(self, region: Region) -> None:
+        if self.model_.uses_stats:
+            self.model_.fit(region.M, region.count, region.W)
+        else:
+            X, Y, _ = region.exemplars()
+            region.estimator = self.model_.refit(X, Y)
+
+    def _predict(self, region: Region, x1: np.ndarray) -> np.ndarray:
+        if self.model_.uses_stats:
+            return x1 @ region.W
+        return self.model_.predict(region.estimator, x1[:-1], self.n_sensors)
+
+    # -- splitting and merging ----------------------------------------------------------
+    def _try_split(self, region: Region) -> None:
+        p = self.p_
+        if len(self.leaf_ids_) >= p["max_regions"] and not self._merge_closest(exclude=region.id):
+            region.lock = p["split_lock_count"]
+            return
+        X, Y, T = region.exemplars()
+        cut = find_cut(X, Y, p["zoom_candidates"], p["zoom_rounds"], self.min_child_)
+        if cut is None or cut.quality < region.quality_threshold:
+            region.lock = p["split_lock_count"]  # retract, and wait before trying again
+            return
+        left_mask = X[:, cut.dim] < cut.value
+        children = []
+        for mask, side in ((left_mask, "left"), (~left_mask, "right")):
+            lo, hi = region.lo.copy(), region.hi.copy()
+            if side == "left":
+                hi[cut.dim] = cut.value
+            else:
+                lo[cut.dim] = cut.value
+            child = self._new_region(self.next_id_, region.id, region.depth + 1, lo, hi,
+                                     region.split_threshold * p["split_threshold_growth"],
+                                     cut.quality * p["split_quality_decay"], region.kga.copy())
+            self.next_id_ += 1
+            child.fill(X[mask], Y[mask], T[mask])
+            child.W[...] = region.W  # warm start
+            self._fit(child)
+            self.regions_[child.id] = child
+            children.append(child.id)
+        region.left, region.right = children
+        region.cut_dim, region.cut_value = cut.dim, cut.value
+        region.release()
+        self._rebuild_leaves()
+
+    def _model_distance(self, a: Region, b: Region) -> float:
+        """How different two sibling experts are: the larger of the RMS gap of their
+        predictions over both regions' exemplars and the gap of their mean errors."""
+        Xa, _, _ = a.exemplars()
+        Xb, _, _ = b.exemplars()
+        X1 = np.ones((len(Xa) + len(Xb), self.d_ + 1))
+        X1[:, :-1] = np.concatenate([Xa, Xb])
+        if self.model_.uses_stats:
+            gap = X1 @ (a.W - b.W)
+        else:
+            gap = np.array([self._predict(a, x) - self._predict(b, x) for x in X1])
+        return max(math.sqrt(float(np.mean(gap * gap))), abs(a.kga.mean_error - b.kga.mean_error))
+
+    def _sibling_pairs(self) -> list[Region]:
+        """Internal regions whose two children are both leaves."""
+        return [r for r in self.regions_.values()
+                if not r.is_leaf and self.regions_[r.left].is_leaf and self.regions_[r.right].is_leaf]
+
+    def _merge_equivalent(self) -> None:
+        tol = self.p_["merge_tolerance"]
+        for parent in self._sibling_pairs():
+            a, b = self.regions_[parent.left], self.regions_[parent.right]
+            if a.count >= self.min_child_ and b.count >= self.min_child_ and self._model_distance(a, b) < tol:
+                self._merge(parent)
+
+    def _merge_closest(self, exclude: int) -> bool:
+        """Merge the most similar pair of sibling leaves (not `exclude`) to make room; False if none."""
+        best, best_d = None, math.inf
+        for parent in self._sibling_pairs():
+            if exclude in (parent.left, parent.right):
+                continue
+            dist = self._model_distance(self.regions_[parent.left], self.regions_[parent.right])
+            if dist < best_d:
+                best, best_d = parent, dist
+        if best is None:
+            return False
+        self._merge(best)
+        return True
+
+    def _merge(self, parent: Region) -> None:
+        """Fold two sibling leaves back into their parent, which becomes a leaf again.
+
+        It keeps the newest exemplars of both, the KGA of the busier child,
+        the larger split threshold (so it does not split straight back) and a
+        split lock.
+        """
+        a, b = self.regions_.pop(parent.left), self.regions_.pop(parent.right)
+        Xa, Ya, Ta = a.exemplars()
+        Xb, Yb, Tb = b.exemplars()
+        T = np.concatenate([Ta, Tb])
+        order = np.argsort(T, kind="stable")
+        busier = a if a.count >= b.count else b
+        merged = self._new_region(parent.id, parent.parent, parent.depth, parent.lo, parent.hi,
+                                  max(a.split_threshold, b.split_threshold), parent.quality_threshold,
+                                  busier.kga.copy())
+        merged.fill(np.concatenate([Xa, Xb])[order], np.concatenate([Ya, Yb])[order], T[order])
+        merged.W[...] = busier.W
+        merged.lock = self.p_["split_lock_count"]
+        self._fit(merged)
+        self.regions_[parent.id] = merged
+        self._rebuild_leaves()
+
+    # -- region lookup ------------------------------------------------------------------
+    def _leaves(self) -> list[Region]:
+        return [r for r in self.regions_.values() if r.is_leaf]
+
+    def _rebuild_leaves(self) -> None:
+        """Flat arrays of leaf bounds and action values for vectorised lookup."""
+        leaves = self._leaves()
+        self.leaf_ids_ = [r.id for r in leaves]
+        self.leaf_pos_ = {r.id: i for i, r in enumerate(leaves)}
+        self.leaf_lo_ = np.array([r.lo for r in leaves])
+        self.leaf_hi_ = np.array([r.hi for r in leaves])
+        self.leaf_q_ = np.array([r.kga.action_value for r in leaves])
+
+    def _lookup(self, s: np.ndarray, C: np.ndarray) -> np.ndarray:
+        """Leaf positions of the candidates SM = [s, C[i]], all at once."""
+        ns = self.n_sensors
+        if len(self.leaf_ids_) == 1:
+            return np.zeros(len(C), dtype=np.intp)
+        lo, hi = self.leaf_lo_, self.leaf_hi_
+        near = np.flatnonzero(((lo[:, :ns] <= s) & (s < hi[:, :ns])).all(axis=1))
+        if len(near) == 1:
+            return np.full(len(C), near[0], dtype=np.intp)
+        alo, ahi = lo[near, ns:], hi[near, ns:]
+        if self.n_actions == 1:
+            inside = (C >= alo.T) & (C < ahi.T)            # (n_candidates, n_near)
+        else:
+            Cb = C[:, None, :]
+            inside = ((Cb >= alo) & (Cb < ahi)).all(axis=2)
+        return near[inside.argmax(axis=1)]
+
+    # -- acting (Algorithm 1, lines 4-7 and 9) ------------------------------------------
+    def _act(self, s: np.ndarray, error: float | None, q: float | None) -> TickResult:
+        p = self.p_
+        rng = self.rng_
+        activation = p["activation"]
+        if q is not None:
+            self.last_rel_ = self.rel_.update(q)
+            if activation == "idle":
+                self.idle_mode_.update(self.idle_rel_.update(q))
+        rel = self.last_rel_
+        m_max = output_cap(rel, p["sigmoid_b"], self.k_) if activation == "sigmoid" else 1.0
+        idle = activation == "idle" and self.idle_mode_.idle
+        C = self._candidates(m_max)
+        pos = self._lookup(s, C)
+        values = self.leaf_q_[pos]
+        if self.actions_ is not None:  # a fixed list: break ties at random
+            ties = np.flatnonzero(values == values.max())
+            best = int(ties[rng.integers(len(ties))]) if len(ties) > 1 else int(ties[0])
+        else:  # sampled candidates are already in random order
+            best = int(values.argmax())
+        q_best = float(values[best])
+        if p["exploration"] == "adaptive":
+            eps = adaptive_epsilon(q_best, p["eps_min"], p["eps_max"], p["q_min"], p["q_max"])
+        else:
+            eps = p["epsilon"]
+        explored = False
+        if idle and rng.random() < p["idle_probability"]:
+            action = self.idle_action_.copy()
+            region_pos = int(self._lookup(s, action[None, :])[0])
+        else:
+            explored = bool(rng.random() < eps)
+            chosen = int(rng.integers(len(C))) if explored else best
+            action = C[chosen].copy()
+            region_pos = int(pos[chosen])
+        region = self.regions_[self.leaf_ids_[region_pos]]
+        x1 = self.pending_x_
+        x1[:self.n_sensors] = s
+        x1[self.n_sensors:self.d_] = action
+        prediction = self._predict(region, x1)
+        self.pending_pred_[...] = prediction
+        self.pending_region_ = region.id
+        self.tick_ += 1
+        return TickResult(action, prediction, error, region.id, len(self.leaf_ids_),
+                          float(self.leaf_q_[region_pos]), C[best].copy(), eps, explored,
+                          rel, m_max, idle)
+
+    def _candidates(self, m_max: float) -> np.ndarray:
+        """Possible actions M'(t+1), limited to the output cap m_max of the action range."""
+        lo, hi = self.action_lo_, self.action_hi_
+        if self.actions_ is not None:
+            if m_max >= 1.0:
+                return self.actions_
+            ok = (self.actions_ <= lo + m_max * (hi - lo)).all(axis=1)
+            return self.actions_[ok] if ok.any() else self.idle_action_[None, :]
+        C = self.rng_.random((self.p_["n_candidates"], self.n_actions))
+        C *= m_max * (hi - lo)
+        C += lo
+        return C
+
+    # -- state --------------------------------------------------------------------------
+    def get_state(self) -> tuple[dict, dict[str, np.ndarray]]:
+        """The whole engine as plain data: a JSON-able dict and named numpy arrays."""
+        self._ensure_started()
+        regions, arrays = [], {}
+        for r in self.regions_.values():
+            meta, arrs = r.to_state()
+            regions.append(meta)
+            arrays.update({f"region.{r.id}.{k}": v.copy() for k, v in arrs.items()})
+        arrays["pending_z"] = self.pending_z_.copy()
+        arrays["pending_pred"] = self.pending_pred_.copy()
+        meta = {
+            "version": STATE_VERSION,
+            "n_sensors": self.n_sensors, "n_actions": self.n_actions, "seed": self.seed,
+            "params": _jsonable(self.params),
+            "rng": _jsonable(self.rng_.bit_generator.state),
+            "tick": self.tick_, "learned": self.learned_, "next_id": self.next_id_,
+            "pending_region": self.pending_region_, "last_rel": self.last_rel_,
+            "rel": self.rel_.to_state(), "idle_rel": self.idle_rel_.to_state(),
+            "idle_mode": self.idle_mode_.to_state(), "regions": regions,
+        }
+        return meta, arrays
+
+    @classmethod
+    def from_state(cls, meta: dict, arrays: dict[str, np.ndarray]) -> CBLAEngine:
+        """An engine that continues exactly where the saved one stopped."""
+        if meta.get("version") != STATE_VERSION:
+            raise ValueError(f"CBLA state version {meta.get('version')!r} is not supported "
+                             f"(this sculptor reads version {STATE_VERSION})")
+        engine = cls(n_sensors=meta["n_sensors"], n_actions=meta["n_actions"], seed=meta["seed"],
+                     **meta["params"])
+        engine._start()
+        p = engine.p_
+        engine.rng_.bit_generator.state = meta["rng"]
+        engine.tick_, engine.learned_, engine.next_id_ = meta["tick"], meta["learned"], meta["next_id"]
+        engine.pending_region_ = meta["pending_region"]
+        engine.last_rel_ = float(meta["last_rel"])
+        engine.rel_.load(meta["rel"])
+        engine.idle_rel_.load(meta["idle_rel"])
+        engine.idle_mode_.load(meta["idle_mode"])
+        engine.pending_z_[...] = arrays["pending_z"]
+        engine.pending_pred_[...] = arrays["pending_pred"]
+        engine.regions_ = {}
+        for rm in meta["regions"]:
+            rid = rm["id"]
+            arrs = {k.split(".", 2)[2]: v for k, v in arrays.items() if k.startswith(f"region.{rid}.")}
+            kga = KGA.from_state(p["kga_window"], p["kga_offset"], p["reward_smoothing"], rm["kga"])
+            region = Region.from_state(rm, arrs, kga, p["max_exemplars"], engine.n_sensors)
+            if region.is_leaf and not engine.model_.uses_stats:
+                X, Y, _ = region.exemplars()
+                region.estimator = engine.model_.refit(X, Y)
+            engine.regions_[rid] = region
+        engine._rebuild_leaves()
+        return engine
+
+
+def _jsonable(value: Any) -> Any:
+    """Tuples to lists and numpy scalars to Python numbers, recursively."""
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
