@@ -145,7 +145,7 @@ def _cbla_record(t: float, name: str, sensors: np.ndarray, level: float, res: An
         sensors=sensors.tolist(),
         output=level,
         prediction=np.asarray(res.prediction, dtype=float).reshape(-1).tolist(),
-        error=float(res.error),
+        error=None if res.error is None else float(res.error),
         region=int(res.region),
         regions=int(res.regions),
         action_value=float(res.action_value),

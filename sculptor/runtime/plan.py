@@ -46,7 +46,7 @@ class Plan:
     """Every index the runtime needs, built from a graph by :func:`plan`."""
 
     graph: Graph
-    values: tuple[str, ...]  # input channels, then node:<name> per node
+    values: tuple[str, ...]  # input channels, node:<name> per node, node:<activity> per cluster activity
     value_lo: np.ndarray
     value_span: np.ndarray  # hi - lo (1 for virtual inputs)
     levels: tuple[str, ...]  # actuator channels
@@ -72,10 +72,11 @@ def plan(graph: Graph) -> Plan:
     """
     inputs = [c for c in graph.channels if c.direction == "input"]
     outputs = [c for c in graph.channels if c.direction == "output"]
-    values = tuple([c.name for c in inputs] + [f"node:{n.name}" for n in graph.nodes])
+    virtual = [f"node:{n.name}" for n in graph.nodes] + [f"node:{a.name}" for a in graph.activities]
+    values = tuple([c.name for c in inputs] + virtual)
     slot = {name: i for i, name in enumerate(values)}
-    lo = np.array([c.range[0] for c in inputs] + [0.0] * len(graph.nodes), dtype=float)
-    hi = np.array([c.range[1] for c in inputs] + [1.0] * len(graph.nodes), dtype=float)
+    lo = np.array([c.range[0] for c in inputs] + [0.0] * len(virtual), dtype=float)
+    hi = np.array([c.range[1] for c in inputs] + [1.0] * len(virtual), dtype=float)
     span = hi - lo
     if (span <= 0).any():
         bad = values[int(np.flatnonzero(span <= 0)[0])]

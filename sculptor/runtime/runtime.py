@@ -47,9 +47,11 @@ def cbla_factory(node: Node, seed: int) -> Learner:
 
 def prescribed_factory(graph: Graph, node: Node, seed: int) -> RuleEngine:
     """The real prescribed engine of a node, executing its compiled rules."""
-    from sculptor.prescribed import engine_for
+    from sculptor.prescribed import PrescribedEngine
 
-    return engine_for(graph, node, seed=seed)
+    cluster = next((c for c in graph.clusters if c.name == node.cluster), None)
+    activity = cluster.activity if cluster is not None else None
+    return PrescribedEngine(node.prescribed, seed, activity=activity, name=node.name)
 
 
 class Runtime:

@@ -69,6 +69,7 @@ class Scheduler:
     tasks: list[Task] = field(default_factory=list)
     _heap: list[tuple[int, int, int, Task]] = field(default_factory=list)
     _stop: bool = False
+    stopped: bool = False
 
     def add(
         self,
@@ -126,6 +127,7 @@ class Scheduler:
             task.count += 1
             heapq.heapreplace(heap, (task.deadline(), priority, seq, task))
             reached = deadline
+        self.stopped = self._stop
         if self._stop:
             return (reached if reached is not None else 0) / NS
         return until

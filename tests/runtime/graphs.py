@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from sculptor.cbla import DEFAULTS_BY_KIND
 from sculptor.graph import (
     Action,
     Board,
@@ -26,7 +27,7 @@ def _device(name, kind, board, channels, rng=IR_RANGE, units="counts", sma=None)
     return Device(name, kind, board, None, None, rng, units, None, sma, channels)
 
 
-def light_unit(prefix: str, board: str, cbla: dict | None, period: float = 1.0):
+def light_unit(prefix: str, board: str):
     """A Light unit: LED + ambient light sensor + its own IR, one node driving the LED."""
     devices = [
         _device(f"{prefix}.led", "high_power_led", board, (f"{prefix}.led",), (0.0, 1.0), "level"),
@@ -53,7 +54,7 @@ def light_unit(prefix: str, board: str, cbla: dict | None, period: float = 1.0):
     return devices, channels, drivers, (f"{prefix}.als", f"{prefix}.ir"), f"{prefix}.led", f"{prefix}.led.driver", rules
 
 
-def fin_unit(prefix: str, board: str, cbla: dict | None, period: float = 5.0):
+def fin_unit(prefix: str, board: str):
     """A Half-Fin: one SMA wire through an SMA controller, sensing its IR."""
     devices = [
         _device(f"{prefix}.sma", "sma_wire", board, (f"{prefix}.sma",), (0.0, 1.0), "level", SMA),
@@ -83,7 +84,7 @@ def small_graph(
     clusters: int = 1,
     lights: int = 1,
     fins: int = 1,
-    cbla: dict | None = None,
+    cbla: bool = True,
     prescribed: bool = True,
     start_engine: str = "cbla",
     link_lights: bool = False,
@@ -99,7 +100,7 @@ def small_graph(
         units = [("light", f"c{c}.l{j}", light_unit, light_period) for j in range(lights)]
         units += [("half_fin", f"c{c}.f{j}", fin_unit, fin_period) for j in range(fins)]
         for kind, prefix, build, period in units:
-            devs, chans, drvs, inputs, output, driver, rules = build(prefix, board, cbla)
+            devs, chans, drvs, inputs, output, driver, rules = build(prefix, board)
             devices += devs
             channels += chans
             drivers += drvs
@@ -116,7 +117,7 @@ def small_graph(
                     driver=driver,
                     inputs=inputs,
                     linked=(),
-                    cbla=dict(cbla) if cbla is not None else None,
+                    cbla=dict(DEFAULTS_BY_KIND[kind]) if cbla else None,
                     prescribed=rules if prescribed else None,
                     start_engine=start_engine,
                     position=None,

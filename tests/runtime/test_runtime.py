@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from graphs import small_graph
-from interim import FACTORIES
 from loopback import Loopback
 from sculptor.runtime.clock import VirtualClock
 from sculptor.runtime.records import ListSink
@@ -15,11 +14,11 @@ from sculptor.runtime.switching import Switch, SwitchError
 
 
 def _runtime(graph, backend=None, **kw):
-    return Runtime(graph, backend or Loopback(), **{**FACTORIES, **kw})
+    return Runtime(graph, backend or Loopback(), **kw)
 
 
 def test_nodes_tick_at_their_own_periods_and_boards_exchange_once_per_cycle():
-    g = small_graph(clusters=2, cbla={})
+    g = small_graph(clusters=2)
     backend, sink = Loopback(), ListSink()
     rt = _runtime(g, backend, sink=sink, io_period=0.1)
     rt.run(60.0, VirtualClock())
@@ -33,42 +32,44 @@ def test_nodes_tick_at_their_own_periods_and_boards_exchange_once_per_cycle():
 
 
 def test_sensors_are_averaged_over_the_period_and_normalised():
-    g = small_graph(clusters=1, cbla={}, light_period=1.0)
+    g = small_graph(clusters=1, light_period=1.0)
     backend = Loopback(objects=[("c1.l0.ir", 2.05, 2.55)])  # samples 2.1 .. 2.5 s: half of (2, 3]
-    rt = _runtime(g, backend, io_period=0.1)
+    sink = ListSink()
+    rt = _runtime(g, backend, sink=sink, io_period=0.1)
     rt.run(4.0, VirtualClock())
-    learner = rt.by_name["c1.l0.light"].cbla
-    ir = [s[1] for s in learner.seen]  # tick k sees the samples of (k-1, k]
+    seen = [r.sensors for r in sink.records if r.node == "c1.l0.light"]
+    ir = [s[1] for s in seen]  # tick k sees the samples of (k-1, k]
     # the tick at 3 s averages 10 samples after 2 s: 5 at 2500 counts, 5 at 100
     assert ir[3] == pytest.approx((5 * 2500 + 5 * 100) / 10 / 4095)
     assert ir[2] == pytest.approx(100 / 4095)
-    assert all(0.0 <= x <= 1.0 for s in learner.seen for x in s)
+    assert all(0.0 <= x <= 1.0 for s in seen for x in s)
 
 
 def test_virtual_inputs_carry_the_source_nodes_output():
-    g = small_graph(clusters=1, cbla={}, link_lights=True)
+    g = small_graph(clusters=1, link_lights=True)
     sink = ListSink()
     rt = _runtime(g, sink=sink, io_period=0.1)
     rt.run(11.0, VirtualClock())
     light = {r.time: r.output for r in sink.records if r.node == "c1.l0.light"}
-    fin = rt.by_name["c1.f0.half_fin"].cbla
+    fin = [r.sensors for r in sink.records if r.node == "c1.f0.half_fin"]
     # the fin's tick at 10 s averages samples 5.1 .. 10.0 s of node:c1.l0.light; the
     # sample at 6.0 s is taken before the light's tick at 6.0 s, so it still holds tick 5's output
     expected = np.mean([light[k] for k in (5.0, 6.0, 7.0, 8.0, 9.0)])
-    assert fin.seen[2][-1] == pytest.approx(expected)
+    assert fin[2][-1] == pytest.approx(expected)
     assert len(set(light.values())) > 5  # the light really varied
 
 
 def test_switching_pauses_learning_and_resumes_where_it_was():
-    g = small_graph(clusters=2, cbla={})
+    g = small_graph(clusters=2)
     sink = ListSink()
     rt = _runtime(g, sink=sink, io_period=0.1, switches=[Switch(10.0, "prescribed", "c1"), Switch(20.0, "cbla", None)])
     rt.run(30.0, VirtualClock())
-    light1, light2 = rt.by_name["c1.l0.light"], rt.by_name["c2.l0.light"]
-    # c1 ran prescribed from 10 s to 20 s: 10 CBLA ticks paused, one resume after
-    assert light1.cbla.ticks + light1.cbla.resumes == 20 and light1.cbla.resumes == 1
-    assert light2.cbla.ticks == 30 and light2.cbla.resumes == 0
     engines = {(r.node, r.time): r.engine for r in sink.records}
+    errors = {(r.node, r.time): r.error for r in sink.records}
+    # c1 ran prescribed from 10 s to 20 s; back on CBLA it resumes without scoring the stale prediction
+    assert [t for (n, t), e in engines.items() if n == "c1.l0.light" and e == "prescribed"] == [float(t) for t in range(10, 20)]
+    assert errors[("c1.l0.light", 20.0)] is None and errors[("c1.l0.light", 21.0)] is not None
+    assert all(e == "cbla" for (n, t), e in engines.items() if n == "c2.l0.light")
     assert engines[("c1.l0.light", 15.0)] == "prescribed" and engines[("c2.l0.light", 15.0)] == "cbla"
     assert engines[("c1.l0.light", 20.0)] == "cbla"
     switches = [e for e in sink.events if e.kind == "switch"]
@@ -83,9 +84,26 @@ def test_switching_pauses_learning_and_resumes_where_it_was():
         rt.switch("random")
 
 
+def test_cbla_state_is_untouched_while_prescribed_runs():
+    rt = _runtime(small_graph(), io_period=0.1)
+    clock = VirtualClock()
+    rt.run(30.0, clock)
+    engine = rt.by_name["c1.l0.light"].cbla
+    before = engine.get_state()
+    assert rt.switch("prescribed") == ["c1.l0.light", "c1.f0.half_fin"]
+    rt.run(60.0, clock)
+    after = engine.get_state()
+    assert before[0] == after[0]
+    assert before[1].keys() == after[1].keys()
+    assert all(np.array_equal(before[1][k], after[1][k]) for k in before[1])
+    rt.switch("cbla")
+    rt.run(70.0, clock)
+    assert engine.get_state()[0] != before[0]  # learning continued
+
+
 def test_close_sets_safe_state_and_closes_everything_once():
     backend, sink = Loopback(), ListSink()
-    rt = _runtime(small_graph(cbla={}), backend, sink=sink)
+    rt = _runtime(small_graph(), backend, sink=sink)
     rt.run(2.0, VirtualClock())
     rt.close()
     rt.close()
@@ -94,7 +112,7 @@ def test_close_sets_safe_state_and_closes_everything_once():
 
 
 def test_sma_levels_never_exceed_the_wire_limit_under_full_demand():
-    g = small_graph(cbla={}, start_engine="prescribed")
+    g = small_graph(start_engine="prescribed")
     backend = Loopback(objects=[("c1.f0.ir_f", 0.0, 100.0)])  # the fin rule asks for full power all along
     rt = _runtime(g, backend, io_period=0.1)
     rt.run(100.0, VirtualClock())

@@ -1,0 +1,227 @@
+"""Run a compiled sculpture for a while and say what happened: the library side of `sculptor simulate`.
+
+:func:`simulate` chooses the clock from ``speed``, applies a scenario's
+duration and engine switches, runs in short chunks so a caller can show
+progress, and always ends with the outputs in their safe state and the
+backend and sink closed, also on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from sculptor.graph import Graph
+from sculptor.runtime.backend import Backend
+from sculptor.runtime.clock import NS, Clock, VirtualClock, WallClock
+from sculptor.runtime.nodes import Learner
+from sculptor.runtime.records import Sink
+from sculptor.runtime.runtime import Runtime
+from sculptor.runtime.switching import Switch
+
+DEFAULT_DURATION = 900.0
+"""Seconds simulated when neither the caller nor the scenario says (the thesis' 5.3 runs)."""
+
+_SPEED = re.compile(r"^x?([0-9]*\.?[0-9]+)x?$")
+
+
+class SpeedError(ValueError):
+    """A ``--speed`` value that is not max, realtime or xN."""
+
+
+def parse_speed(speed: str | float | None) -> float | None:
+    """``"max"`` -> None (virtual clock); ``"realtime"`` -> 1.0; ``"x10"`` -> 10.0."""
+    if speed is None or speed == "max":
+        return None
+    if speed == "realtime":
+        return 1.0
+    if isinstance(speed, (int, float)):
+        value = float(speed)
+    else:
+        m = _SPEED.match(speed.strip().lower())
+        if not m:
+            raise SpeedError(f"speed {speed!r} is not understood; use max, realtime or xN (e.g. x10)")
+        value = float(m.group(1))
+    if value <= 0:
+        raise SpeedError(f"speed {speed!r} must be faster than zero; use max, realtime or xN (e.g. x10)")
+    return value
+
+
+@dataclass
+class Progress:
+    """What a progress display needs, reported after every chunk."""
+
+    time: float
+    duration: float
+    node_ticks: int
+    wall_time: float
+    active_nodes: int
+    nodes: int
+
+    @property
+    def ticks_per_second(self) -> float:
+        return self.node_ticks / self.wall_time if self.wall_time > 0 else 0.0
+
+
+@dataclass
+class RunSummary:
+    """The end of a run, as data (the CLI renders it as a table)."""
+
+    duration: float
+    wall_time: float
+    node_ticks: int
+    io_cycles: int
+    nodes: int
+    boards: int
+    active_nodes: int
+    engines: dict[str, int]
+    events: int
+    overruns: int
+    max_lateness: float
+    sma_limit_hits: int
+    io_period: float
+    seed: int
+    interrupted: bool = False
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall second."""
+        return self.duration / self.wall_time if self.wall_time > 0 else float("inf")
+
+    @property
+    def ticks_per_second(self) -> float:
+        """Node ticks per wall second."""
+        return self.node_ticks / self.wall_time if self.wall_time > 0 else float("inf")
+
+
+def run_length(graph: Graph, scenario: Any, duration: float | None, steps: int | None) -> float:
+    """Seconds to run: ``duration``, else ``steps`` periods of the slowest node, else the scenario's, else 900 s."""
+    if duration is None and steps is None and scenario is not None:
+        duration, steps = getattr(scenario, "duration", None), getattr(scenario, "steps", None)
+    if duration is not None:
+        if duration <= 0:
+            raise ValueError(f"duration must be positive, got {duration} s")
+        return float(duration)
+    if steps is not None:
+        if steps <= 0:
+            raise ValueError(f"steps must be a positive number of node ticks, got {steps}")
+        return steps * max((n.period for n in graph.nodes), default=1.0)
+    return DEFAULT_DURATION
+
+
+def scenario_switches(scenario: Any) -> list[Switch]:
+    """A sim scenario's engine switches (``target`` "all" is the whole sculpture)."""
+    return [
+        Switch(s.at, s.engine, None if s.target == "all" else s.target)
+        for s in getattr(scenario, "switches", ())
+    ]
+
+
+def default_backend(scenario: Any) -> Backend:
+    """The simulated sculpture acting out ``scenario``."""
+    from sculptor.backends.sim import SimBackend
+
+    return SimBackend(scenario)
+
+
+def simulate(
+    graph: Graph,
+    scenario: Any = None,
+    *,
+    duration: float | None = None,
+    steps: int | None = None,
+    seed: int = 0,
+    engine: str | None = None,
+    speed: str | float | None = "max",
+    sink: Sink | None = None,
+    backend: Backend | None = None,
+    learners: Mapping[str, Learner] | None = None,
+    progress: Callable[[Progress], None] | None = None,
+    chunk: float = 10.0,
+    **runtime_options: Any,
+) -> RunSummary:
+    """Run ``graph`` against the simulated sculpture (or ``backend``) and summarise.
+
+    Parameters
+    ----------
+    graph : Graph
+        The compiled sculpture.
+    scenario : sculptor.backends.sim.Scenario, optional
+        Visitors, objects, ambient light, engine switches, default length.
+    duration, steps : optional
+        Run length in seconds, or in ticks of the slowest node.
+    seed : int
+        Seeds engines and physics; same graph, scenario and seed give the same trace.
+    engine : {"cbla", "prescribed"}, optional
+        Start every node on this engine.
+    speed : "max" | "realtime" | "xN"
+        Virtual clock (as fast as possible) or wall clock at N times real time.
+    sink : Sink, optional
+        The recorder, a trace hash ...; closed at the end.
+    progress : callable, optional
+        Called with a :class:`Progress` after every ``chunk`` simulated seconds.
+
+    Returns
+    -------
+    RunSummary
+        ``interrupted`` is True when Ctrl-C ended the run early.
+    """
+    length = run_length(graph, scenario, duration, steps)
+    scale = parse_speed(speed)
+    clock: Clock = VirtualClock() if scale is None else WallClock(scale)
+    rt = Runtime(
+        graph,
+        backend if backend is not None else default_backend(scenario),
+        seed=seed,
+        sink=sink,
+        engine=engine,
+        switches=scenario_switches(scenario),
+        learners=learners,
+        **runtime_options,
+    )
+    interrupted = False
+    wall0 = time.perf_counter()
+    try:
+        rt.start()
+        clock.start()
+        t = 0.0
+        while t < length:
+            t = rt.run(min(t + chunk, length), clock)
+            if rt.scheduler.stopped:
+                break
+            if progress is not None:
+                progress(Progress(t, length, rt.node_ticks(), time.perf_counter() - wall0, rt.active_nodes(), len(rt.runners)))
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        wall = time.perf_counter() - wall0
+        rt.close()
+    return summarise(rt, wall, interrupted)
+
+
+def summarise(rt: Runtime, wall: float, interrupted: bool = False) -> RunSummary:
+    """A :class:`RunSummary` of a runtime that has run for ``wall`` seconds."""
+    engines: dict[str, int] = {"cbla": 0, "prescribed": 0}
+    for r in rt.runners:
+        engines[r.engine] += 1
+    done = rt.io.cycles * rt.io_period if interrupted else rt.time
+    return RunSummary(
+        duration=done,
+        wall_time=wall,
+        node_ticks=rt.node_ticks(),
+        io_cycles=rt.io.cycles,
+        nodes=len(rt.runners),
+        boards=len(rt.plan.boards),
+        active_nodes=rt.active_nodes(),
+        engines=engines,
+        events=rt.events,
+        overruns=rt.scheduler.lateness.overruns,
+        max_lateness=rt.scheduler.lateness.max_ns / NS,
+        sma_limit_hits=rt.io.guard.limit_hits,
+        io_period=rt.io_period,
+        seed=rt.seed,
+        interrupted=interrupted,
+    )
