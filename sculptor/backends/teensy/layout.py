@@ -1,0 +1,63 @@
+"""Which channel of the runtime graph is which output or input of which board.
+
+The wire carries a board's outputs and inputs as plain ordered lists; this
+module fixes that order once per board (devices sorted by name, an
+accelerometer's axes x, y, z) so the host and the configure message agree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sculptor.graph import ACTUATOR_KINDS, Board, Device, Graph, SmaLimits
+
+
+@dataclass(frozen=True)
+class Slot:
+    """One output or input channel of a board, with the device it belongs to."""
+
+    channel: str
+    device: str
+    kind: str
+    pin: str | None
+    address: int | None
+    axis: str | None = None
+    sma: SmaLimits | None = None
+
+
+@dataclass(frozen=True)
+class BoardLayout:
+    """The ordered outputs and inputs of one declared board."""
+
+    board: Board
+    devices: tuple[Device, ...]
+    outputs: tuple[Slot, ...]
+    inputs: tuple[Slot, ...]
+
+    def output_index(self, channel: str) -> int:
+        """Position of output ``channel`` on the wire (KeyError when not on this board)."""
+        for i, slot in enumerate(self.outputs):
+            if slot.channel == channel:
+                return i
+        raise KeyError(channel)
+
+
+def _slots(device: Device, graph_channels: dict[str, str | None]) -> list[Slot]:
+    sma = device.sma if device.kind == "sma_wire" else None
+    return [
+        Slot(name, device.name, device.kind, device.pin, device.address, graph_channels.get(name), sma)
+        for name in device.channels
+    ]
+
+
+def board_layouts(graph: Graph) -> dict[str, BoardLayout]:
+    """The layout of every board of ``graph``, keyed by board name."""
+    axes = {c.name: c.axis for c in graph.channels}
+    layouts = {}
+    for board in graph.boards:
+        devices = tuple(sorted((d for d in graph.devices if d.board == board.name), key=lambda d: d.name))
+        outputs = [s for d in devices if d.kind in ACTUATOR_KINDS for s in _slots(d, axes)]
+        inputs = [s for d in devices if d.kind not in ACTUATOR_KINDS for s in _slots(d, axes)]
+        inputs.sort(key=lambda s: (s.device, s.axis or ""))
+        layouts[board.name] = BoardLayout(board, devices, tuple(outputs), tuple(inputs))
+    return layouts

@@ -1,0 +1,192 @@
+"""Request and reply over one open serial port, in the protocol's frames.
+
+Every request gets a fresh sequence number; only an intact frame (COBS and
+CRC checked by the codec) carrying that number answers it. Late, duplicated
+and stray replies are counted and dropped, so a reply can never be matched
+to the wrong request, and a corrupted frame is never acted on.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import serial
+
+from sculptor.backends.teensy import protocol as p
+from sculptor.backends.teensy.errors import HardwareError
+from sculptor.backends.teensy.session import LinkError, LinkTimeout
+from sculptor.backends.teensy.wiring import Wiring
+
+FLAG_NOTES = {p.FLAG_LIMITED: "limited", p.FLAG_TIMED_OUT: "timed_out", p.FLAG_SENSOR_FAULT: "sensor_fault"}
+
+
+class BoardRefused(LinkError):
+    """The board answered a request with an ERROR frame."""
+
+    def __init__(self, board: str, error: p.Error) -> None:
+        super().__init__(f"board {board} refused the request: {error.describe()}")
+        self.error = error
+
+
+@dataclass
+class LinkStats:
+    """Traffic of one link: what was sent, received, dropped and rejected."""
+
+    requests: int = 0
+    timeouts: int = 0
+    stray: int = 0  # intact frames answering no pending request (late, duplicated)
+    host_timeouts: int = 0  # unsolicited "host silent" reports from the board
+    decoder: p.DecoderStats = field(default_factory=p.DecoderStats)
+
+
+class FrameLink:
+    """Framed request/reply on an open port.
+
+    Parameters
+    ----------
+    board : str
+        Declared board name, for messages.
+    port : serial.SerialBase
+        An open port (see port.py); its read timeout bounds each wait.
+    timeout : float
+        Seconds to wait for the reply to one request.
+    """
+
+    def __init__(self, board: str, port: serial.SerialBase, timeout: float) -> None:
+        self.board = board
+        self.port = port
+        self.timeout = timeout
+        self.stats = LinkStats()
+        self._decoder = p.Decoder(stats=self.stats.decoder)
+        self._seq = 0
+        self._notes: set[str] = set()
+
+    def request(self, message: p.Message, reply: type[p.Message]) -> p.Message:
+        """Send ``message``; return its reply of type ``reply``.
+
+        Raises :class:`LinkTimeout` when no matching intact reply arrives in
+        time, :class:`BoardRefused` on an ERROR reply and :class:`LinkError`
+        when the port fails (unplugged, closed).
+        """
+        seq = self._seq
+        self._seq = (seq + 1) % p.UNSOLICITED_SEQ  # 0..0xFFFE
+        self.stats.requests += 1
+        try:
+            self.port.write(p.encode(message, seq))
+            deadline = time.perf_counter() + self.timeout
+            while time.perf_counter() < deadline:
+                chunk = self.port.read(self.port.in_waiting or 1)
+                for frame in self._decoder.feed(chunk):
+                    found = self._match(frame, seq, reply)
+                    if found is not None:
+                        return found
+        except (serial.SerialException, OSError) as exc:
+            raise LinkError(f"board {self.board}: serial I/O failed: {exc}") from None
+        self.stats.timeouts += 1
+        raise LinkTimeout(f"no reply from board {self.board} within {self.timeout * 1000:.0f} ms")
+
+    def _match(self, frame: p.Frame, seq: int, reply: type[p.Message]) -> p.Message | None:
+        message = frame.message
+        if frame.seq == p.UNSOLICITED_SEQ and isinstance(message, p.Error):
+            if message.code == p.ERR_HOST_TIMEOUT:
+                self.stats.host_timeouts += 1
+                self._notes.add("timed_out")
+            return None
+        if frame.seq != seq:
+            self.stats.stray += 1
+            return None
+        if isinstance(message, p.Error):
+            raise BoardRefused(self.board, message)
+        if not isinstance(message, reply):
+            self.stats.stray += 1
+            return None
+        return message
+
+    def take_notes(self, flags: int = 0) -> frozenset[str]:
+        """Conditions the board reported since the last call (limited, timed_out ...)."""
+        notes = self._notes | {name for bit, name in FLAG_NOTES.items() if flags & bit}
+        self._notes = set()
+        return frozenset(notes)
+
+    def close(self) -> None:
+        self.port.close()
+
+
+class BoardLink:
+    """A board that is identified, version-checked and configured: ready to exchange."""
+
+    def __init__(self, link: FrameLink, identity: p.Identify, wiring: Wiring) -> None:
+        self.frames = link
+        self.identity = identity
+        self.wiring = wiring
+
+    def exchange(self, levels: Sequence[int]) -> tuple[list[float], frozenset[str]]:
+        """One WRITE of every output, its INPUTS reply as raw readings (counts, g)."""
+        inputs = self.frames.request(p.Write(tuple(levels)), p.Inputs)
+        assert isinstance(inputs, p.Inputs)
+        try:
+            values = p.input_values(inputs.words, list(self.wiring.input_layout))
+        except p.PayloadError as exc:
+            raise LinkError(f"board {self.frames.board}: {exc}") from None
+        return values, self.frames.take_notes(inputs.flags)
+
+    def heartbeat(self) -> None:
+        ack = self.frames.request(p.Heartbeat(), p.HeartbeatAck)
+        assert isinstance(ack, p.HeartbeatAck)
+        if ack.state == p.STATE_UNCONFIGURED:  # it rebooted: reconnect to configure it again
+            raise LinkError(f"board {self.frames.board} reports it is unconfigured (it rebooted)")
+
+    def counters(self) -> p.Counters:
+        counters = self.frames.request(p.CountersRequest(), p.Counters)
+        assert isinstance(counters, p.Counters)
+        return counters
+
+    def close(self) -> None:
+        self.frames.close()
+
+
+def identify(link: FrameLink, attempts: int = 3) -> p.Identify:
+    """Ask the board who it is, retrying a lost or corrupted reply a few times."""
+    for attempt in range(attempts):
+        try:
+            found = link.request(p.IdentifyRequest(), p.Identify)
+            assert isinstance(found, p.Identify)
+            return found
+        except LinkTimeout:
+            if attempt == attempts - 1:
+                raise
+    raise AssertionError("unreachable")
+
+
+def check_version(board: str, target: str, identity: p.Identify) -> None:
+    """Refuse a board whose firmware speaks another protocol version."""
+    if identity.protocol_version != p.PROTOCOL_VERSION:
+        fw = ".".join(map(str, identity.firmware))
+        raise HardwareError(
+            f"board {board} ({target}) runs firmware {fw} with protocol version "
+            f"{identity.protocol_version}; this sculptor speaks protocol version {p.PROTOCOL_VERSION}",
+            "reflash the board with the firmware of this sculptor version (docs/firmware.md)",
+        )
+
+
+def configure(link: FrameLink, wiring: Wiring) -> None:
+    """Send the board its configuration; a refusal names the device concerned."""
+    try:
+        ack = link.request(wiring.configure, p.ConfigureAck)
+    except BoardRefused as exc:
+        entry = exc.error.detail
+        ports = wiring.configure.ports
+        what = f"port {ports[entry].port}" if entry < len(ports) else "the timing fields"
+        raise HardwareError(
+            f"board {link.board} refused its configuration at {what}: {exc.error.describe()}",
+            "check the device's pin and limits against docs/hardware.md",
+        ) from None
+    assert isinstance(ack, p.ConfigureAck)
+    words = len(wiring.input_layout)
+    if (ack.n_outputs, ack.n_input_words) != (len(wiring.outputs), words):
+        raise LinkError(
+            f"board {link.board} configured {ack.n_outputs} outputs and {ack.n_input_words} input words, "
+            f"expected {len(wiring.outputs)} and {words}"
+        )

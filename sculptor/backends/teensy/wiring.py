@@ -1,0 +1,128 @@
+"""From the pins a `.sculpt` file names to the protocol's numbered ports.
+
+A designer writes the Teensy pin an actuator or sensor is soldered to
+(``pin = 3``, ``pin = 14 + j``); the protocol addresses numbered ports
+(docs/protocol.md "Device kinds and ports"). The Control Module wiring
+below translates one into the other; ``port:N`` names a port directly for
+other boards. Every port is then checked against the port map the board
+itself reports in IDENTIFY, so a wrong pin is caught on connect, named, and
+never driven.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from sculptor.backends.teensy import protocol as p
+from sculptor.backends.teensy.errors import HardwareError
+from sculptor.backends.teensy.layout import BoardLayout, Slot
+
+KIND_CODES = {
+    "led": p.KIND_LED,
+    "high_power_led": p.KIND_LED,
+    "sma_wire": p.KIND_SMA,
+    "vibration_motor": p.KIND_MOTOR,
+    "ir_proximity": p.KIND_IR,
+    "ambient_light": p.KIND_ALS,
+    "accelerometer": p.KIND_ACC,
+}
+NATIVE_PWM_PINS = (3, 4, 5, 6, 9, 10, 25, 32)  # ports 0-7
+PCA9685_PORT0, ADC_PORT0, ACC_PORT0 = 8, 24, 36
+ANALOG_PIN0 = 14  # Teensy 3.x: A0..A9 are digital pins 14..23
+PIN_HINT = (
+    "use a native PWM pin (3, 4, 5, 6, 9, 10, 25, 32) or pca:0..15 for outputs, "
+    "pin 14..23 or A0..A11 for IR and light sensors, the multiplexer channel 0..5 for "
+    "an accelerometer, or port:N; see docs/hardware.md"
+)
+
+
+@dataclass(frozen=True)
+class Wiring:
+    """A board's configuration and the channel of every wire position."""
+
+    configure: p.Configure
+    outputs: tuple[str, ...]  # channel of each WRITE value, in port order
+    inputs: tuple[str, ...]  # channel of each INPUTS word, in port order
+    input_layout: tuple[tuple[int, int, int], ...]
+    safe_levels: tuple[int, ...]
+    devices: tuple[str, ...]  # device on each configured port, in configure.ports order
+
+
+def port_of(slot: Slot) -> int | None:
+    """The protocol port for a slot's pin label, or None when it has no meaning."""
+    label = (slot.pin or "").strip()
+    kind = KIND_CODES[slot.kind]
+    if m := re.fullmatch(r"port:(\d+)", label):
+        return int(m.group(1))
+    if kind in p.OUTPUT_KINDS:
+        if m := re.fullmatch(r"pca(?:9685)?:(\d+)", label):
+            return PCA9685_PORT0 + int(m.group(1)) if int(m.group(1)) < 16 else None
+        if label.isdigit() and int(label) in NATIVE_PWM_PINS:
+            return NATIVE_PWM_PINS.index(int(label))
+        return None
+    if kind == p.KIND_ACC:
+        m = re.fullmatch(r"(?:mux:)?(\d+)", label)
+        return ACC_PORT0 + int(m.group(1)) if m and int(m.group(1)) < 6 else None
+    if m := re.fullmatch(r"[Aa](\d+)", label):
+        return ADC_PORT0 + int(m.group(1)) if int(m.group(1)) < 12 else None
+    if label.isdigit() and ANALOG_PIN0 <= int(label) < ANALOG_PIN0 + 10:
+        return ADC_PORT0 + int(label) - ANALOG_PIN0
+    return None
+
+
+def _ms(seconds: float, lo: int, hi: int) -> int:
+    return min(max(round(seconds * 1000), lo), hi)
+
+
+def _port_config(slot: Slot, port: int) -> p.PortConfig:
+    """A port's configuration; SMA limits are the declared ones, never looser than the firmware's."""
+    kind = KIND_CODES[slot.kind]
+    if kind != p.KIND_SMA or slot.sma is None:
+        return p.PortConfig(port, kind)
+    return p.PortConfig(
+        port,
+        kind,
+        max_on_ms=_ms(slot.sma.max_on_time, 1, 2000),
+        min_cool_ms=_ms(slot.sma.cooldown, 8000, 60000),
+        duty_permille=min(max(round(slot.sma.max_level * 1000), 1), 200),
+    )
+
+
+def plan(layout: BoardLayout, host_timeout_ms: int = 200) -> Wiring:
+    """Give every device of a board its port and build the board's configuration.
+
+    Raises :class:`HardwareError` naming the device and pin when a pin names
+    no port or two devices share one. Needs no board: a wrong pin is found
+    before anything is opened.
+    """
+    board = layout.board.name
+    ports: dict[str, int] = {}
+    owner: dict[int, str] = {}
+    slots = {s.device: s for s in layout.outputs + layout.inputs}
+    for slot in slots.values():
+        port = port_of(slot)
+        where = f"device {slot.device} ({slot.kind}, pin {slot.pin}) on board {board}"
+        if port is None:
+            raise HardwareError(f"{where}: the pin names no port of the board", PIN_HINT)
+        if port in owner:
+            raise HardwareError(f"{where}: port {port} is already used by {owner[port]}", PIN_HINT)
+        owner[port], ports[slot.device] = slot.device, port
+    configs = tuple(sorted((_port_config(slots[d], port) for d, port in ports.items()), key=lambda c: c.port))
+    configure = p.Configure(host_timeout_ms=host_timeout_ms, ports=configs)
+    axis_order = {None: 0, "x": 0, "y": 1, "z": 2}
+    outputs = tuple(s.channel for s in sorted(layout.outputs, key=lambda s: ports[s.device]))
+    inputs = tuple(s.channel for s in sorted(layout.inputs, key=lambda s: (ports[s.device], axis_order[s.axis])))
+    devices = tuple(owner[c.port] for c in configs)
+    return Wiring(configure, outputs, inputs, tuple(p.input_layout(configure)), (0,) * len(outputs), devices)
+
+
+def check_ports(board: str, wiring: Wiring, identity: p.Identify) -> None:
+    """Refuse a configuration the board's own port map cannot take, naming the port."""
+    for config, device in zip(wiring.configure.ports, wiring.devices):
+        if config.port >= len(identity.ports) or not identity.ports[config.port].supports(config.kind):
+            raise HardwareError(
+                f"device {device} on board {board} ({identity.board_id}): the board's port {config.port} "
+                f"cannot take a {p.KIND_NAMES[config.kind]} (the board reports {len(identity.ports)} ports)",
+                PIN_HINT,
+            )
