@@ -79,10 +79,9 @@ def binned_levels(log: LogReader, session: int, start: float, end: float, width:
     sums = np.zeros(len(names) * n_bins)
     counts = np.zeros(len(names) * n_bins)
     lo, hi = first * width, (first + n_bins) * width
-    cur = log.conn.execute(
-        "SELECT node, time, output FROM ticks WHERE session = ? AND time >= ? AND time < ? AND output IS NOT NULL",
-        (session, lo, hi))
-    while chunk := cur.fetchmany(_FETCH):
+    for chunk in log.rows(
+            "SELECT node, time, output FROM ticks WHERE session = ? AND time >= ? AND time < ? AND output IS NOT NULL",
+            (session, lo, hi), _FETCH):
         a = np.array(chunk, dtype=float)
         rows = row_of[a[:, 0].astype(np.int64)]
         keep = rows >= 0

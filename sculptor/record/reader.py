@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -45,6 +46,15 @@ class LogReader:
         """Run one read query; SQLite damage becomes a :class:`LogFileError`."""
         try:
             return self.conn.execute(sql, params).fetchall()
+        except sqlite3.DatabaseError as exc:
+            raise corrupted(self.path, exc) from None
+
+    def rows(self, sql: str, params: Any = (), size: int = 10_000) -> Iterator[list[tuple]]:
+        """Stream a read query in chunks of ``size`` rows; damage becomes a :class:`LogFileError`."""
+        try:
+            cur = self.conn.execute(sql, params)
+            while chunk := cur.fetchmany(size):
+                yield chunk
         except sqlite3.DatabaseError as exc:
             raise corrupted(self.path, exc) from None
 

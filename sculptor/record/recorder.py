@@ -268,6 +268,9 @@ def _new_file(path: Path) -> None:
         raise LogFileError(path, "cannot be created: its folder does not exist", "Create the folder or choose another path.")
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".new", dir=path.parent)
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a log is an ordinary file
     try:
         conn = sqlite3.connect(tmp, isolation_level=None)
         schema.create(conn)

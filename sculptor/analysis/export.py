@@ -1,0 +1,36 @@
+"""Tick rows as CSV, one row per node tick, streamed so any log size fits in memory."""
+
+from __future__ import annotations
+
+import csv
+import os
+from typing import TextIO
+
+from sculptor.record.reader import LogReader
+
+#: Columns of the export, in order (docs/data.md describes each).
+COLUMNS = (
+    "session", "time", "node", "cluster", "engine", "output", "prediction_error", "action_value", "region",
+    "regions", "epsilon", "explored", "m_max", "idle", "best_action", "relative_action_value", "sensors", "prediction",
+)
+
+_SQL = """SELECT t.session, t.time, n.name, n.cluster, t.engine, t.output, t.error, t.action_value, t.region,
+                 t.regions, t.epsilon, t.explored, t.m_max, t.idle, t.best_action, t.relative_action_value,
+                 t.sensors, t.prediction
+          FROM ticks t JOIN nodes n ON n.id = t.node {where} ORDER BY t.session, t.time"""
+
+
+def export_csv(path: str | os.PathLike, out: TextIO, *, session: int | None = None) -> int:
+    """Write the tick rows of ``session`` (all sessions when None) to ``out``; return the row count."""
+    with LogReader(path, integrity=False) as log:
+        params: tuple = ()
+        where = ""
+        if session is not None:
+            where, params = "WHERE t.session = ?", (log.session(session).id,)
+        writer = csv.writer(out, lineterminator="\n")
+        writer.writerow(COLUMNS)
+        count = 0
+        for rows in log.rows(_SQL.format(where=where), params):
+            writer.writerows(("" if v is None else v for v in row) for row in rows)
+            count += len(rows)
+    return count

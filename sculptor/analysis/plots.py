@@ -1,0 +1,167 @@
+"""The thesis' figures from a log (Fig. 5.1-5.4, 5.6-5.8), drawn with matplotlib's Agg canvas.
+
+Each function returns a :class:`matplotlib.figure.Figure` and never touches
+pyplot's global state; :func:`plot` picks one by kind and saves it.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from sculptor.analysis.activation import AnalysisError, analyze
+from sculptor.analysis.series import learning_node, node_series, trigger_times
+from sculptor.record.reader import LogReader
+
+_PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf")
+
+
+def region_colour(region: int) -> str:
+    """The colour of a region id, the same in every figure (as the thesis keys 5.3/5.4 to 5.1)."""
+    return _PALETTE[int(region) % len(_PALETTE)]
+
+
+def _figure(title: str) -> tuple[Figure, object]:
+    fig = Figure(figsize=(8, 4.5), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    ax.set_title(title)
+    return fig, ax
+
+
+def exemplars(log: LogReader, session: int, node: str | None) -> Figure:
+    """Fig. 5.1: the exemplars of the node's latest snapshot, coloured by region, with each region's model.
+
+    x is the first action M(t), y the first sensor's S(t+1); a region's model
+    is drawn as its prediction along M with S(t) held at the region's mean.
+    """
+    from sculptor.cbla import CBLAEngine
+
+    node = learning_node(log, session, node)
+    snap = log.latest_snapshots(session).get(node)
+    if snap is None:
+        raise AnalysisError(f"session {session} has no snapshot of node {node}; exemplars come from engine snapshots")
+    engine = CBLAEngine.from_state(snap.meta, snap.arrays)
+    ns = engine.n_sensors
+    fig, ax = _figure(f"{node}: exemplars and prediction models by region (snapshot at t = {snap.time:g} s)")
+    for r in engine.regions():
+        if not len(r.sm):
+            continue
+        colour = region_colour(r.id)
+        m, y = r.sm[:, ns], r.s_next[:, 0]
+        ax.scatter(m, y, s=8, color=colour, label=f"region {r.id} ({len(m)})")
+        grid = np.linspace(m.min(), m.max(), 20)
+        if np.any(r.coef) or np.any(r.intercept):
+            s_mean = r.sm[:, :ns].mean(axis=0)
+            others = r.sm[:, ns + 1:].mean(axis=0)
+            line = r.coef[0, :ns] @ s_mean + r.coef[0, ns] * grid + r.coef[0, ns + 1:] @ others + r.intercept[0]
+        else:  # a refit model (lasso) exposes no coefficients: show the exemplars' least-squares line
+            slope, icpt = np.polyfit(m, y, 1) if np.ptp(m) > 0 else (0.0, y.mean())
+            line = slope * grid + icpt
+        ax.plot(grid, line, color="black", linewidth=1.5)
+    ax.set_xlabel("action M(t)")
+    ax.set_ylabel("sensor S(t+1)")
+    ax.legend(loc="best", fontsize=8)
+    return fig
+
+
+def actions(log: LogReader, session: int, node: str | None) -> Figure:
+    """Fig. 5.2: the action taken and the best action vs time."""
+    node = learning_node(log, session, node)
+    d = node_series(log, session, node, ("time", "output", "best_action"))
+    fig, ax = _figure(f"{node}: action and best action vs time")
+    ax.scatter(d["time"], d["best_action"], s=6, color="#1f77b4", label="best action")
+    ax.scatter(d["time"], d["output"], s=6, color="#ff7f0e", label="action taken")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("output M(t)")
+    ax.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def errors(log: LogReader, session: int, node: str | None, window: int = 10) -> Figure:
+    """Fig. 5.3: mean prediction error per region vs time (running mean of ``window`` ticks in the region)."""
+    node = learning_node(log, session, node)
+    d = node_series(log, session, node, ("time", "error", "region"))
+    fig, ax = _figure(f"{node}: mean prediction error per region (running mean of {window} ticks)")
+    for region, t, v in _by_region(d, "error"):
+        ax.plot(t, _trailing_mean(v, window), color=region_colour(region), marker=".", markersize=3,
+                label=f"region {region}")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("mean error")
+    ax.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def action_values(log: LogReader, session: int, node: str | None) -> Figure:
+    """Fig. 5.4 / 5.6: action value per region vs time, idle ticks marked below."""
+    node = learning_node(log, session, node)
+    d = node_series(log, session, node, ("time", "action_value", "region", "idle"))
+    fig, ax = _figure(f"{node}: action value per region vs time (dots below: idle)")
+    for region, t, v in _by_region(d, "action_value"):
+        ax.plot(t, v, color=region_colour(region), linewidth=1, label=f"region {region}")
+    idle = d["idle"] == 1
+    if idle.any():
+        finite = d["action_value"][np.isfinite(d["action_value"])]
+        lo = finite.min() if len(finite) else 0.0
+        span = (np.ptp(finite) if len(finite) else 0.0) or 1.0
+        ax.scatter(d["time"][idle], np.full(idle.sum(), lo - 0.08 * span), s=6, color="#1f77b4", marker="o",
+                   label="idle")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("action value")
+    ax.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def activation(log: LogReader, session: int, node: str | None, width: float = 1.0) -> Figure:
+    """Fig. 5.7 / 5.8: total and per-cluster activation (eq. 5.1, 5.3) vs time, triggers marked."""
+    report = analyze(log.path, session=session, width=width)
+    fig, ax = _figure(f"session {session}: total and cluster activation ({width:g} s bins)")
+    for name, series in report.series.items():
+        if name == "total":
+            continue
+        ax.plot(report.times, series, linewidth=1, label=f"cluster {name}")
+    ax.plot(report.times, report.series["total"], color="black", linewidth=2, label="total")
+    for i, t in enumerate(trigger_times(log, session, report.start, report.end)):
+        ax.axvline(t, color="red", linestyle="--", linewidth=1, label="trigger" if i == 0 else None)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("activation (mean output level)")
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def _trailing_mean(v: np.ndarray, window: int) -> np.ndarray:
+    """Mean of the last ``window`` values at each point (fewer at the start)."""
+    c = np.concatenate([[0.0], np.cumsum(v)])
+    i = np.arange(1, len(v) + 1)
+    lo = np.maximum(i - window, 0)
+    return (c[i] - c[lo]) / (i - lo)
+
+
+def _by_region(d: dict[str, np.ndarray], field: str):
+    keep = np.isfinite(d["region"]) & np.isfinite(d[field])
+    for region in np.unique(d["region"][keep]).astype(int):
+        sel = keep & (d["region"] == region)
+        yield region, d["time"][sel], d[field][sel]
+
+
+#: Plot kinds for ``sculptor plot --kind``.
+KINDS: dict[str, Callable[..., Figure]] = {
+    "exemplars": exemplars, "action": actions, "error": errors, "action-value": action_values,
+    "activation": activation,
+}
+
+
+def plot(path: str | os.PathLike, kind: str, out: str | os.PathLike, *, session: int | None = None,
+         node: str | None = None) -> Figure:
+    """Draw figure ``kind`` of a session and save it as a PNG at ``out``."""
+    if kind not in KINDS:
+        raise AnalysisError(f"unknown plot kind {kind!r}; choose one of {', '.join(KINDS)}")
+    with LogReader(path, integrity=False) as log:
+        fig = KINDS[kind](log, log.session(session).id, node)
+    fig.savefig(out, format="png")
+    return fig

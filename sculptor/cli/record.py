@@ -1,0 +1,169 @@
+"""`sculptor analyze`, `plot` and `export`: thin commands over sculptor.analysis."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import re
+import sys
+
+import click
+from rich.table import Table
+
+from sculptor.analysis.activation import AnalysisError, Report, analyze as analyze_log
+from sculptor.analysis.export import export_csv
+from sculptor.analysis.plots import KINDS, plot as plot_log
+from sculptor.analysis.ratings import RatingsError, Sample, read_ratings
+from sculptor.cli import main
+from sculptor.cli.console import err, out
+from sculptor.record.errors import LogFileError
+
+_UNITS = {"ms": 0.001, "s": 1.0, "m": 60.0, "min": 60.0, "h": 3600.0}
+_PART = re.compile(r"(\d+(?:\.\d*)?|\.\d+)\s*(ms|min|s|m|h)?")
+
+
+class Duration(click.ParamType):
+    """Seconds written as ``30``, ``30s``, ``500ms``, ``2m``, ``1h30m``, ``7m30s``."""
+
+    name = "duration"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, (int, float)):
+            return float(value)
+        text = value.strip().lower()
+        parts = list(_PART.finditer(text))
+        if not text or "".join(p.group(0) for p in parts).replace(" ", "") != text.replace(" ", ""):
+            self.fail(f"{value!r} is not a duration; write e.g. 30, 30s, 500ms, 2m or 1h30m", param, ctx)
+        return sum(float(p.group(1)) * _UNITS[p.group(2) or "s"] for p in parts)
+
+
+class Point(click.ParamType):
+    """A position ``x,y`` or ``x,y,z``."""
+
+    name = "x,y[,z]"
+
+    def convert(self, value, param, ctx):
+        try:
+            point = tuple(float(v) for v in value.split(","))
+        except ValueError:
+            point = ()
+        if len(point) not in (2, 3):
+            self.fail(f"{value!r} is not a position; write x,y or x,y,z (e.g. 1.5,2)", param, ctx)
+        return point
+
+
+DURATION = Duration()
+
+
+def _fail(exc: Exception) -> None:
+    err.print(f"error: {exc}", markup=False)
+    raise click.exceptions.Exit(1)
+
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--session", type=int, help="Session id (default: the newest).")
+@click.option("--from", "start", type=DURATION, help="Window start, run time (e.g. 450s).")
+@click.option("--to", "end", type=DURATION, help="Window end, run time (e.g. 480s).")
+@click.option("--trigger", type=DURATION, help="Trigger time: the window is --trigger .. --trigger + --window.")
+@click.option("--window", type=DURATION, default="30s", show_default=True, help="Window length after --trigger.")
+@click.option("--bin", "width", type=DURATION, default="1s", show_default=True, help="Bin width (the time step).")
+@click.option("--nodes", "select", help="Only nodes whose name matches this glob (e.g. '*.light*').")
+@click.option("--sample", "sample_times", type=DURATION, multiple=True, help="Sample time for eq. 5.5-5.8 (repeatable).")
+@click.option("--ratings", type=click.Path(dir_okay=False), help="CSV time,rating[,x,y[,z]]: samples with ratings (Pearson r).")
+@click.option("--visitor", type=Point(), help="Visitor position for the proximal metrics (eq. 5.7, 5.8).")
+@click.option("--format", "fmt", type=click.Choice(["table", "json", "csv"]), default="table", show_default=True)
+def analyze(file, session, start, end, trigger, window, width, select, sample_times, ratings, visitor, fmt):
+    """Activation metrics of a logged run (thesis eq. 5.1-5.8).
+
+    The table and JSON give the window's average total activation and per-cluster
+    activation (plus sample metrics and correlations when asked); CSV gives the
+    per-bin series.
+    """
+    if trigger is not None:
+        if start is not None or end is not None:
+            raise click.UsageError("give either --trigger (with --window) or --from/--to, not both")
+        start, end = trigger, trigger + window
+    try:
+        samples = [Sample(t) for t in sample_times] + (read_ratings(ratings) if ratings else [])
+        report = analyze_log(file, session=session, start=start, end=end, width=width, select=select,
+                             samples=samples, visitor=visitor)
+    except (LogFileError, AnalysisError, RatingsError) as exc:
+        _fail(exc)
+    if fmt == "json":
+        out.print(json.dumps(report.to_dict(), indent=2), markup=False)
+    elif fmt == "csv":
+        out.print(_series_csv(report), markup=False, end="")
+    else:
+        out.print(_table(report))
+
+
+def _series_csv(report: Report) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    names = list(report.series)
+    writer.writerow(["time", *names])
+    for i, t in enumerate(report.times):
+        writer.writerow([f"{t:g}", *("" if v != v else f"{v:.6g}" for v in (report.series[n][i] for n in names))])
+    return buf.getvalue()
+
+
+def _table(report: Report) -> Table:
+    d = report.to_dict()
+    table = Table(title=f"session {report.session}: {report.start:g}..{report.end:g} s, "
+                        f"{report.width:g} s bins, {report.nodes} nodes")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    table.add_row("total activation (eq. 5.2)", _fmt(d["total"]))
+    for name, v in d["clusters"].items():
+        table.add_row(f"cluster {name} (eq. 5.4)", _fmt(v))
+    for s in d["samples"]:
+        for key, label in [("average", "5.5"), ("peak", "5.6"), ("proximal_average", "5.7"), ("proximal_peak", "5.8")]:
+            if s[key] is not None:
+                table.add_row(f"sample {s['time']:g} s {key.replace('_', ' ')} (eq. {label})", _fmt(s[key]))
+    for metric, c in d["correlation"].items():
+        table.add_row(f"Pearson r, {metric.replace('_', ' ')} vs rating (n={c['n']})", f"{_fmt(c['r'])} (p {_fmt(c['p'])})")
+    return table
+
+
+def _fmt(v) -> str:
+    return "-" if v is None else f"{v:.4f}"
+
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--kind", type=click.Choice(list(KINDS)), required=True,
+              help="exemplars (Fig. 5.1), action (5.2), error (5.3), action-value (5.4, 5.6), activation (5.7, 5.8).")
+@click.option("-o", "--output", "target", type=click.Path(dir_okay=False), required=True, help="PNG file to write.")
+@click.option("--session", type=int, help="Session id (default: the newest).")
+@click.option("--node", help="Node for the per-node figures (default: the first CBLA node).")
+def plot(file, kind, target, session, node):
+    """Draw one of the thesis' figures from a logged run as a PNG."""
+    try:
+        plot_log(file, kind, target, session=session, node=node)
+    except (LogFileError, AnalysisError) as exc:
+        _fail(exc)
+    except OSError as exc:
+        _fail(f"{target}: cannot write the PNG ({exc.strerror})")
+    err.print(f"wrote {target}", markup=False)
+
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--format", "fmt", type=click.Choice(["csv"]), default="csv", show_default=True)
+@click.option("-o", "--output", "target", type=click.Path(dir_okay=False, writable=True), help="File (default: stdout).")
+@click.option("--session", type=int, help="Only this session (default: all).")
+def export(file, fmt, target, session):
+    """Export the tick rows, one row per node tick."""
+    try:
+        if target is None:
+            count = export_csv(file, sys.stdout, session=session)
+        else:
+            with open(target, "w", newline="") as fh:
+                count = export_csv(file, fh, session=session)
+    except LogFileError as exc:
+        _fail(exc)
+    except OSError as exc:
+        _fail(f"{target}: cannot write ({exc.strerror})")
+    err.print(f"exported {count} tick rows", markup=False)

@@ -1,0 +1,116 @@
+"""The figures render from a real engine's log and show what they claim (artists and pixels)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.collections import PathCollection
+from matplotlib.image import imread
+
+from sculptor.analysis.activation import AnalysisError
+from sculptor.analysis.plots import plot, region_colour
+from sculptor.cbla import CBLAEngine
+from sculptor.record import Recorder, SessionInfo
+
+
+@pytest.fixture(scope="module")
+def engine_log(tmp_path_factory):
+    """A light-like node learning S(t+1) = 0.2 + 0.6 M with noise growing with M, seed 3, 600 ticks."""
+    path = tmp_path_factory.mktemp("plots") / "engine.sqlite"
+    rng = np.random.default_rng(0)
+    engine = CBLAEngine(n_sensors=1, n_actions=1, seed=3, model="linear", split_threshold=40, split_lock_count=1,
+                        activation="idle", idle_enter_threshold=1.5, idle_exit_threshold=20.0, idle_min_active=20,
+                        idle_window=30)
+    s = np.array([0.1])
+    with Recorder.create(path, SessionInfo(clusters={"c1.light0": "c1", "c2.led": "c2"})) as rec:
+        for k in range(600):
+            r = engine.tick(s)
+            m = float(r.action[0])
+            rec.tick({"time": k * 0.5, "node": "c1.light0", "engine": "cbla", "sensors": s, "output": m,
+                      "prediction": r.prediction, "error": r.error, "region": r.region, "regions": r.regions,
+                      "action_value": r.action_value, "best_action": r.best_action, "epsilon": r.epsilon,
+                      "explored": r.explored, "relative_action_value": r.relative_action_value, "m_max": r.m_max,
+                      "idle": r.idle})
+            rec.tick({"time": k * 0.5, "node": "c2.led", "engine": "prescribed", "sensors": [0.0],
+                      "output": 1.0 if 100 <= k * 0.5 < 130 else 0.0})
+            s = np.array([np.clip(0.2 + 0.6 * m + rng.normal(0, 0.01 + 0.1 * m), 0, 1)])
+        rec.event(100.0, "trigger", None, {"where": "c2"})
+        meta, arrays = engine.get_state()
+        rec.snapshot("c1.light0", meta, arrays, time=299.5)
+    return path, engine
+
+
+def _ink(png, colour=None):
+    """Fraction of pixels that are not white (or, with ``colour``, close to that colour)."""
+    img = imread(png)[:, :, :3]
+    if colour is None:
+        return float(np.mean(img.min(axis=2) < 0.9))
+    rgb = np.array([int(colour[i:i + 2], 16) / 255 for i in (1, 3, 5)])
+    return float(np.mean(np.abs(img - rgb).max(axis=2) < 0.06))
+
+
+def test_exemplars_by_region_with_models(engine_log, tmp_path):
+    path, engine = engine_log
+    regions = engine.regions()
+    assert len(regions) >= 2, "the fixture should have split at least once"
+    out = tmp_path / "ex.png"
+    fig = plot(path, "exemplars", out)
+    ax = fig.axes[0]
+    scatters = [c for c in ax.collections if isinstance(c, PathCollection)]
+    drawn = [r for r in regions if len(r.sm)]
+    assert [len(c.get_offsets()) for c in scatters] == [len(r.sm) for r in drawn]
+    assert len(ax.lines) == len(drawn)  # one model line per region
+    assert sum(len(r.sm) for r in drawn) == sum(r.n_exemplars for r in drawn)
+    big = max(drawn, key=lambda r: len(r.sm))
+    assert _ink(out, region_colour(big.id)) > 0.002
+    assert _ink(out) > 0.02
+
+
+def test_action_and_best_action(engine_log, tmp_path):
+    path, _ = engine_log
+    out = tmp_path / "a.png"
+    fig = plot(path, "action", out, node="c1.light0")
+    offsets = [c.get_offsets() for c in fig.axes[0].collections]
+    assert [len(o) for o in offsets] == [600, 600]
+    assert _ink(out, "#ff7f0e") > 0.002 and _ink(out, "#1f77b4") > 0.002
+
+
+def test_error_per_region(engine_log, tmp_path):
+    path, _ = engine_log
+    out = tmp_path / "e.png"
+    fig = plot(path, "error", out)
+    labels = [line.get_label() for line in fig.axes[0].lines]
+    assert len(labels) >= 2 and all(lab.startswith("region ") for lab in labels)
+    assert _ink(out, region_colour(int(labels[0].split()[1]))) > 0.0005
+
+
+def test_action_value_with_idle_marks(engine_log, tmp_path):
+    path, _ = engine_log
+    out = tmp_path / "q.png"
+    fig = plot(path, "action-value", out)
+    ax = fig.axes[0]
+    idle = [c for c in ax.collections if c.get_label() == "idle"]
+    assert len(ax.lines) >= 2
+    assert idle and len(idle[0].get_offsets()) > 0, "the fixture's engine should have idled"
+    assert _ink(out) > 0.01
+
+
+def test_activation_with_trigger(engine_log, tmp_path):
+    path, _ = engine_log
+    out = tmp_path / "act.png"
+    fig = plot(path, "activation", out)
+    ax = fig.axes[0]
+    by_label = {line.get_label(): line for line in ax.lines}
+    assert {"total", "cluster c1", "cluster c2", "trigger"} <= set(by_label)
+    x, y = by_label["cluster c2"].get_data()
+    assert np.all(np.asarray(y)[(np.asarray(x) >= 100) & (np.asarray(x) < 130)] == 1.0)
+    assert np.asarray(by_label["trigger"].get_xdata())[0] == 100.0
+    assert _ink(out, "#ff0000") > 0.0005  # the red trigger line is visible
+
+
+def test_exemplars_need_a_snapshot(tmp_path):
+    path = tmp_path / "nosnap.sqlite"
+    with Recorder.create(path, SessionInfo()) as rec:
+        rec.tick({"time": 0.0, "node": "c1.n", "engine": "cbla", "output": 0.1, "region": 0})
+    with pytest.raises(AnalysisError, match="no snapshot"):
+        plot(path, "exemplars", tmp_path / "x.png")
