@@ -1,0 +1,78 @@
+// The protocol core: reads frames from the HAL's serial port, answers them,
+// drives outputs through the safety limits, samples inputs on a schedule and
+// feeds the watchdog. The same source runs on the Teensy and on the host.
+#pragma once
+#include <stdint.h>
+
+#include "frame.h"
+#include "hal.h"
+#include "messages.h"
+#include "portmap.h"
+#include "sma_limiter.h"
+
+namespace sculptor {
+
+struct OutputCounters {
+  uint32_t activations, on_ms, limit_hits;
+};
+
+class Board {
+ public:
+  explicit Board(Hal& hal) : hal_(hal) {}
+  // Safe state first, then the watchdog; never waits for a host.
+  void begin();
+  // One pass of the main loop; call it as often as possible.
+  void poll();
+  BoardState state() const { return state_; }
+  // True while an input sweep is running (the loop should not sleep).
+  bool busy() const;
+  const DecoderStats& link_stats() const { return decoder_.stats; }
+
+ private:
+  void handle(const Frame& f);
+  void on_rejected();
+  void on_identify(uint16_t seq);
+  void on_configure(const Frame& f);
+  void on_write(const Frame& f);
+  void on_heartbeat(uint16_t seq);
+  void on_counters(uint16_t seq);
+  bool validate(const Configure& c, uint8_t* bad) const;
+  void apply(const Configure& c, uint32_t now);
+  void send(uint8_t type, uint16_t seq, const uint8_t* payload, size_t n);
+  template <typename M>
+  void reply(uint8_t type, uint16_t seq, const M& m);
+  void send_error(uint8_t code, uint8_t detail, uint16_t ref_seq);
+  void all_safe();
+  void enforce(uint32_t now);
+  void drive(uint8_t port, uint16_t value);
+  void sample(uint32_t now);
+
+  Hal& hal_;
+  FrameDecoder decoder_;
+  BoardState state_ = kStateUnconfigured;
+  uint32_t host_timeout_ms_ = kHostTimeoutMs.fallback;
+  uint32_t sample_period_ms_ = kSamplePeriodMs.fallback;
+  uint32_t last_rx_ = 0;
+  uint32_t last_enforce_ = 0;
+  uint32_t host_timeouts_ = 0;
+  uint32_t tx_dropped_ = 0;
+  uint32_t payload_rejects_ = 0;
+  uint8_t flags_ = 0;  // latched InputFlag bits reported by the next INPUTS
+
+  uint8_t kind_[kPortCount] = {};
+  uint8_t n_outputs_ = 0;
+  uint8_t n_input_words_ = 0;
+  uint16_t requested_[kOutputPorts] = {};
+  uint16_t driven_[kOutputPorts] = {};
+  SmaLimiter limiter_[kOutputPorts];
+  OutputCounters counters_[kOutputPorts] = {};
+
+  uint16_t words_[kMaxInputWords] = {};
+  uint8_t word_at_[kPortCount] = {};  // first word of each input port
+  uint32_t sweep_start_ = 0;
+  uint8_t next_sample_ = kPortCount;  // port the running sweep reads next
+
+  uint8_t tx_[kMaxEncoded + 1];
+};
+
+}  // namespace sculptor

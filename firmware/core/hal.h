@@ -1,0 +1,37 @@
+// The hardware-abstraction layer the protocol core runs on. Two
+// implementations: firmware/teensy (Arduino APIs) and firmware/host (POSIX
+// pty, simulated pins). Every call must return promptly: the core's safety
+// timing depends on its loop running.
+#pragma once
+#include <stddef.h>
+#include <stdint.h>
+
+namespace sculptor {
+
+class Hal {
+ public:
+  virtual uint32_t millis() = 0;
+  // Reads what has arrived, at most cap bytes, without waiting.
+  virtual size_t serial_read(uint8_t* buf, size_t cap) = 0;
+  // Sends all n bytes or none (returns false: no host or no room); never blocks long.
+  virtual bool serial_write(const uint8_t* buf, size_t n) = 0;
+  // Drives an output port at a 12-bit level (0 = safe state).
+  virtual void write_output(uint8_t port, uint16_t value) = 0;
+  // Samples an input port of the given kind into 1 (ir, als) or 3 (acc) words.
+  virtual bool read_input(uint8_t port, uint8_t kind, uint16_t* words) = 0;
+  virtual void watchdog_begin(uint32_t timeout_ms) = 0;
+  virtual void watchdog_feed() = 0;
+  virtual uint8_t reset_cause() = 0;
+  virtual const char* board_id() = 0;
+  virtual uint16_t capabilities() = 0;
+  // Diagnostics hook for events (safe state, limit hits); the host build logs them.
+  virtual void note(const char* event, uint32_t detail) {
+    (void)event;
+    (void)detail;
+  }
+
+ protected:
+  ~Hal() = default;
+};
+
+}  // namespace sculptor

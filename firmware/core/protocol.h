@@ -1,0 +1,82 @@
+// Constants of the sculptor board protocol, version 1 (docs/protocol.md).
+// Mirrors sculptor/backends/teensy/protocol.py; tests/vectors/ pins both.
+#pragma once
+#include <stddef.h>
+#include <stdint.h>
+
+namespace sculptor {
+
+constexpr uint8_t kProtocolVersion = 1;
+constexpr uint8_t kFirmwareMajor = 1, kFirmwareMinor = 0, kFirmwarePatch = 0;
+
+constexpr size_t kHeaderSize = 6;  // version, type, seq u16, length u16
+constexpr size_t kCrcSize = 2;
+constexpr size_t kMaxBody = 512;
+constexpr size_t kMaxPayload = kMaxBody - kHeaderSize - kCrcSize;
+constexpr size_t kMaxEncoded = kMaxBody + (kMaxBody + 253) / 254;
+constexpr uint16_t kUnsolicitedSeq = 0xFFFF;
+constexpr uint16_t kMaxValue = 4095;
+constexpr size_t kMaxBoardId = 32;
+
+enum MsgType : uint8_t {
+  kIdentifyReq = 0x01,
+  kIdentify = 0x81,
+  kConfigure = 0x02,
+  kConfigureAck = 0x82,
+  kWrite = 0x03,
+  kInputs = 0x83,
+  kHeartbeat = 0x04,
+  kHeartbeatAck = 0x84,
+  kCountersReq = 0x05,
+  kCounters = 0x85,
+  kError = 0xE0,
+};
+
+bool known_type(uint8_t type);
+bool version_free(uint8_t type);
+
+enum Kind : uint8_t { kNone = 0, kLed, kSma, kMotor, kIr, kAls, kAcc, kKindCount };
+
+inline bool is_output(uint8_t kind) { return kind == kLed || kind == kSma || kind == kMotor; }
+inline uint8_t input_words(uint8_t kind) { return kind == kAcc ? 3 : (kind == kIr || kind == kAls) ? 1 : 0; }
+
+enum Capability : uint16_t {
+  kCapNativePwm = 1 << 0,
+  kCapPca9685 = 1 << 1,
+  kCapAdxl345 = 1 << 2,
+  kCapWatchdog = 1 << 3,
+  kCapSimulated = 1 << 4,
+  kCapSmaLimits = 1 << 5,
+};
+
+enum ResetCause : uint8_t { kResetPowerOn = 0, kResetPin, kResetWatchdog, kResetSoftware };
+
+enum InputFlag : uint8_t { kFlagLimited = 1, kFlagTimedOut = 2, kFlagSensorFault = 4 };
+
+enum BoardState : uint8_t { kStateUnconfigured = 0, kStateRunning, kStateSafe };
+
+enum ErrorCode : uint8_t {
+  kErrBadFrame = 1,
+  kErrUnknownType,
+  kErrVersionMismatch,
+  kErrNotConfigured,
+  kErrConfigInvalid,
+  kErrWriteCount,
+  kErrValueRange,
+  kErrHostTimeout,
+  kErrBadPayload,
+};
+
+// Defaults and the board's own accepted ranges (docs/protocol.md, CONFIGURE).
+struct Range {
+  uint32_t lo, hi, fallback;
+};
+constexpr Range kHostTimeoutMs{10, 5000, 200};
+constexpr Range kSamplePeriodMs{1, 1000, 1};
+constexpr Range kSmaMaxOnMs{1, 5000, 2000};
+constexpr Range kSmaMinCoolMs{500, 60000, 8000};
+constexpr Range kSmaDutyPermille{1, 500, 200};
+constexpr Range kSmaDutyWindowMs{1000, 65535, 60000};
+constexpr uint32_t kWatchdogMs = 100;
+
+}  // namespace sculptor

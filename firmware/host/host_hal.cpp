@@ -1,0 +1,198 @@
+#include "host_hal.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "../core/protocol.h"
+
+namespace sculptor {
+
+namespace {
+
+uint64_t now_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<uint64_t>(ts.tv_sec) * 1000000000u + static_cast<uint64_t>(ts.tv_nsec);
+}
+
+const char* const kCauseNames[] = {"power-on", "pin", "watchdog", "software"};
+
+}  // namespace
+
+HostHal::HostHal(const HostOptions& opt) : opt_(opt), start_ns_(now_ns()) {
+  for (uint8_t p = 0; p < kPortCount; ++p) input_ok_[p] = true;
+  for (uint8_t p = kFirstAccPort; p < kPortCount; ++p) inputs_[p][2] = 256;  // 1 g on z, at rest
+  fcntl(0, F_SETFL, fcntl(0, F_GETFL) | O_NONBLOCK);
+}
+
+HostHal::~HostHal() {
+  if (slave_ >= 0) close(slave_);
+  if (master_ >= 0) close(master_);
+}
+
+bool HostHal::open_port() {
+  master_ = opt_.fd >= 0 ? opt_.fd : posix_openpt(O_RDWR | O_NOCTTY);
+  if (master_ < 0 || grantpt(master_) != 0 || unlockpt(master_) != 0) return false;
+  const char* path = ptsname(master_);
+  if (path == nullptr) return false;
+  std::string name = path;
+  // Hold the slave open so the master never sees a hang-up when the host closes it.
+  slave_ = open(name.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
+  if (slave_ < 0) return false;
+  termios t;
+  if (tcgetattr(slave_, &t) != 0) return false;
+  cfmakeraw(&t);
+  if (tcsetattr(slave_, TCSANOW, &t) != 0) return false;
+  fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
+  line("ready pty=%s", name.c_str());
+  return true;
+}
+
+uint32_t HostHal::millis() { return static_cast<uint32_t>((now_ns() - start_ns_) / 1000000u); }
+
+size_t HostHal::serial_read(uint8_t* buf, size_t cap) {
+  const ssize_t n = read(master_, buf, cap);
+  return n > 0 ? static_cast<size_t>(n) : 0;
+}
+
+bool HostHal::serial_write(const uint8_t* buf, size_t n) {
+  size_t done = 0;
+  const uint64_t give_up = now_ns() + 5000000u;  // a host that does not read costs at most 5 ms
+  while (done < n) {
+    const ssize_t k = write(master_, buf + done, n - done);
+    if (k > 0) {
+      done += static_cast<size_t>(k);
+      continue;
+    }
+    if (k < 0 && errno != EAGAIN && errno != EINTR) return false;
+    if (now_ns() > give_up) return false;
+    pollfd p{master_, POLLOUT, 0};
+    poll(&p, 1, 1);
+  }
+  return true;
+}
+
+void HostHal::write_output(uint8_t port, uint16_t value) {
+  if (port >= kOutputPorts) return;
+  outputs_[port] = value;
+  if (opt_.log_outputs) line("out %u %u %u", millis(), port, value);
+}
+
+bool HostHal::read_input(uint8_t port, uint8_t kind, uint16_t* words) {
+  if (port >= kPortCount || !input_ok_[port]) return false;
+  for (uint8_t k = 0; k < input_words(kind); ++k) words[k] = inputs_[port][k];
+  return true;
+}
+
+void HostHal::watchdog_begin(uint32_t timeout_ms) {
+  watchdog_feed();
+  watchdog_ms_ = timeout_ms;
+  std::thread([this] { watchdog_loop(); }).detach();
+}
+
+void HostHal::watchdog_feed() { fed_ns_.store(now_ns(), std::memory_order_relaxed); }
+
+void HostHal::watchdog_loop() {
+  for (;;) {
+    struct timespec tick = {0, 5000000};
+    nanosleep(&tick, nullptr);
+    const uint64_t silent = now_ns() - fed_ns_.load(std::memory_order_relaxed);
+    if (silent > static_cast<uint64_t>(watchdog_ms_.load()) * 1000000u) reset();
+  }
+}
+
+void HostHal::reset() {
+  line("event %u watchdog %u", millis(), watchdog_ms_.load());
+  // Re-execute on the same pty master, as a board reboots on the same USB port.
+  const std::string fd = std::to_string(master_);
+  std::vector<std::string> args = {opt_.self, "--id", opt_.id, "--fd", fd, "--reset-cause", "watchdog"};
+  if (!opt_.log_outputs) args.push_back("--quiet");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(&a[0]);
+  argv.push_back(nullptr);
+  execv(opt_.self.c_str(), argv.data());
+  _exit(3);  // could not re-execute: a dead board is still a safe board
+}
+
+uint16_t HostHal::capabilities() {
+  return kCapNativePwm | kCapPca9685 | kCapAdxl345 | kCapWatchdog | kCapSimulated | kCapSmaLimits;
+}
+
+void HostHal::note(const char* event, uint32_t detail) {
+  if (strcmp(event, "boot") == 0 && detail < 4) return line("event %u boot %s", millis(), kCauseNames[detail]);
+  line("event %u %s %u", millis(), event, detail);
+}
+
+void HostHal::wait(int timeout_ms) {
+  pollfd fds[2] = {{master_, POLLIN, 0}, {0, POLLIN, 0}};
+  poll(fds, stdin_open_ ? 2 : 1, timeout_ms);
+}
+
+bool HostHal::commands() {
+  if (stdin_open_) {
+    char buf[512];
+    ssize_t n;
+    while ((n = read(0, buf, sizeof buf)) > 0) pending_.append(buf, static_cast<size_t>(n));
+    if (n == 0) stdin_open_ = false;  // no controller: keep running as a board without one
+  }
+  size_t end;
+  while ((end = pending_.find('\n')) != std::string::npos) {
+    const std::string cmd = pending_.substr(0, end);
+    pending_.erase(0, end + 1);
+    command(cmd);
+  }
+  return !quit_;
+}
+
+void HostHal::command(const std::string& text) {
+  std::istringstream in(text);
+  std::string verb;
+  in >> verb;
+  if (verb == "quit") {
+    quit_ = true;
+  } else if (verb == "hang") {
+    hung_ = true;
+  } else if (verb == "pins") {
+    std::string s = "pins " + std::to_string(millis());
+    for (uint16_t v : outputs_) s += " " + std::to_string(v);
+    line("%s", s.c_str());
+  } else if (verb == "in" || verb == "fail") {
+    unsigned port = kPortCount;
+    in >> port;
+    if (port >= kPortCount) return line("event %u bad_command %u", millis(), port);
+    input_ok_[port] = verb == "in";
+    for (unsigned k = 0, w; k < 3 && in >> w; ++k) inputs_[port][k] = static_cast<uint16_t>(w);
+  } else if (!verb.empty()) {
+    line("event %u bad_command 0", millis());
+  }
+}
+
+void HostHal::line(const char* fmt, ...) {
+  char buf[512];
+  va_list ap;
+  va_start(ap, fmt);
+  int n = vsnprintf(buf, sizeof buf - 1, fmt, ap);
+  va_end(ap);
+  if (n < 0) return;
+  if (n > static_cast<int>(sizeof buf) - 2) n = sizeof buf - 2;
+  buf[n++] = '\n';
+  for (ssize_t done = 0; done < n;) {
+    const ssize_t k = ::write(1, buf + done, static_cast<size_t>(n - done));
+    if (k <= 0 && errno != EINTR) return;
+    if (k > 0) done += k;
+  }
+}
+
+}  // namespace sculptor

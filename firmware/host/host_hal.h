@@ -1,0 +1,68 @@
+// The host HAL: a pseudo-terminal stands in for the Teensy's USB serial port,
+// pins are simulated, and a thread plays the hardware watchdog. The test
+// interface (stdout lines, stdin commands) is described in docs/firmware.md.
+#pragma once
+#include <atomic>
+#include <stdint.h>
+#include <string>
+
+#include "../core/hal.h"
+#include "../core/portmap.h"
+
+namespace sculptor {
+
+struct HostOptions {
+  std::string id = "host";
+  int fd = -1;  // an open pty master to reuse (after a simulated watchdog reset)
+  uint8_t reset_cause = kResetPowerOn;
+  bool log_outputs = true;
+  std::string self;  // path of this executable, for the simulated reset
+};
+
+class HostHal : public Hal {
+ public:
+  explicit HostHal(const HostOptions& opt);
+  ~HostHal();
+  // Opens (or adopts) the pty and prints "ready pty=PATH"; false on failure.
+  bool open_port();
+
+  uint32_t millis() override;
+  size_t serial_read(uint8_t* buf, size_t cap) override;
+  bool serial_write(const uint8_t* buf, size_t n) override;
+  void write_output(uint8_t port, uint16_t value) override;
+  bool read_input(uint8_t port, uint8_t kind, uint16_t* words) override;
+  void watchdog_begin(uint32_t timeout_ms) override;
+  void watchdog_feed() override;
+  uint8_t reset_cause() override { return opt_.reset_cause; }
+  const char* board_id() override { return opt_.id.c_str(); }
+  uint16_t capabilities() override;
+  void note(const char* event, uint32_t detail) override;
+
+  // Waits up to timeout_ms for serial bytes or a stdin command.
+  void wait(int timeout_ms);
+  // Runs pending stdin commands; false after "quit".
+  bool commands();
+  bool hung() const { return hung_; }
+
+ private:
+  void command(const std::string& line);
+  void line(const char* fmt, ...);
+  void watchdog_loop();
+  [[noreturn]] void reset();
+
+  HostOptions opt_;
+  int master_ = -1;
+  int slave_ = -1;
+  bool stdin_open_ = true;
+  bool quit_ = false;
+  bool hung_ = false;
+  std::string pending_;
+  uint64_t start_ns_ = 0;
+  uint16_t outputs_[kOutputPorts] = {};
+  uint16_t inputs_[kPortCount][3] = {};
+  bool input_ok_[kPortCount] = {};
+  std::atomic<uint64_t> fed_ns_{0};
+  std::atomic<uint32_t> watchdog_ms_{0};
+};
+
+}  // namespace sculptor

@@ -1,0 +1,73 @@
+// Host build of the firmware: the protocol core on a pseudo-terminal with
+// simulated pins, for tests and benchmarks (docs/firmware.md, "Host build").
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+#ifdef __linux__
+#include <signal.h>
+#include <sys/prctl.h>
+#endif
+
+#include "../core/board.h"
+#include "host_hal.h"
+
+namespace {
+
+int usage(const char* why) {
+  fprintf(stderr,
+          "sculptor-fw: %s\n"
+          "usage: sculptor-fw [--id NAME] [--quiet] [--fd N] [--reset-cause power-on|pin|watchdog|software]\n",
+          why);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sculptor::HostOptions opt;
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  opt.self = n > 0 ? std::string(self, static_cast<size_t>(n)) : std::string(argv[0]);
+  for (int i = 1; i < argc; ++i) {
+    const char* a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (strcmp(a, "--quiet") == 0) {
+      opt.log_outputs = false;
+    } else if (strcmp(a, "--id") == 0 && has_value) {
+      opt.id = argv[++i];
+    } else if (strcmp(a, "--fd") == 0 && has_value) {
+      opt.fd = atoi(argv[++i]);
+    } else if (strcmp(a, "--reset-cause") == 0 && has_value) {
+      const char* c = argv[++i];
+      const char* names[] = {"power-on", "pin", "watchdog", "software"};
+      for (uint8_t k = 0; k < 4; ++k) {
+        if (strcmp(c, names[k]) == 0) opt.reset_cause = k;
+      }
+    } else {
+      return usage(a);
+    }
+  }
+  if (opt.id.size() > sculptor::kMaxBoardId) return usage("--id: at most 32 characters");
+#ifdef __linux__
+  prctl(PR_SET_PDEATHSIG, SIGTERM);  // no orphaned boards after a crashed test
+#endif
+  sculptor::HostHal hal(opt);
+  if (!hal.open_port()) {
+    perror("sculptor-fw: cannot open a pseudo-terminal");
+    return 1;
+  }
+  sculptor::Board board(hal);
+  board.begin();
+  while (hal.commands()) {
+    if (hal.hung()) {  // simulated hang: the loop stops, nothing feeds the watchdog
+      struct timespec ms = {0, 1000000};
+      nanosleep(&ms, nullptr);
+      continue;
+    }
+    board.poll();
+    if (!board.busy()) hal.wait(1);
+  }
+  return 0;
+}
