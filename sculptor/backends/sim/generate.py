@@ -1,0 +1,38 @@
+"""Test-bed-shaped sculptures built without the compiler, for benchmarks and physics tests.
+
+Each cluster is one board with three Fin units (two SMA wires, Fin IR
+``ir_f``, scout IR ``ir_s``, accelerometer ``acc``, vibration motor
+``motor``, LED pair ``led``) and three Light units (high-power LED ``led``,
+ambient light sensor ``als``), named as in examples/testbed.sculpt
+(``c1.f0.sma_l``, ``c1.l2.als`` ...) and placed by :mod:`layout`.
+"""
+
+from __future__ import annotations
+
+from sculptor.backends.sim.layout import default_positions
+from sculptor.backends.sim.sculpture import AXES, SimDevice, SimSculpture, SmaSpec
+
+FIN_DEVICES = (("sma_l", "sma_wire"), ("sma_r", "sma_wire"), ("ir_f", "ir_proximity"), ("ir_s", "ir_proximity"),
+               ("acc", "accelerometer"), ("motor", "vibration_motor"), ("led", "led"))
+LIGHT_DEVICES = (("led", "high_power_led"), ("als", "ambient_light"))
+
+
+def testbed_sculpture(clusters: int = 4, fins: int = 3, lights: int = 3) -> SimSculpture:
+    """``clusters`` boards ``c1``, ``c2`` ... of ``fins`` Fin and ``lights`` Light units each."""
+    plan: dict[str, list[tuple[str, tuple[tuple[str, str], ...]]]] = {}
+    for k in range(1, clusters + 1):
+        board = f"c{k}"
+        plan[board] = [(f"{board}.f{j}", FIN_DEVICES) for j in range(fins)]
+        plan[board] += [(f"{board}.l{j}", LIGHT_DEVICES) for j in range(lights)]
+    units = {b: [u for u, _ in us] for b, us in plan.items()}
+    kinds = {u: {k for _, k in ds} for us in plan.values() for u, ds in us}
+    positions = default_positions(units, kinds)
+    devices = []
+    for board, us in plan.items():
+        for unit, ds in us:
+            for short, kind in ds:
+                name = f"{unit}.{short}"
+                channels, axes = ((tuple(f"{name}.{a}" for a in AXES), AXES) if kind == "accelerometer" else ((name,), ()))
+                sma = SmaSpec() if kind == "sma_wire" else None
+                devices.append(SimDevice(name, kind, board, unit, positions[unit], channels, axes, sma=sma))
+    return SimSculpture(tuple(devices))

@@ -1,0 +1,85 @@
+"""IR proximity sensors: distance to the nearest target in the beam, through a Sharp-like curve.
+
+The GP2Y0A21YK's output voltage follows the datasheet fit d_cm = a V^-b
+(a = 27.86, b = 1.15), i.e. V(d) = (a / d_cm)^(1/b), between about 6 cm and
+80 cm; closer than ``peak_distance`` the output falls again. A 12-bit ADC at
+3.3 V turns it into counts = 4095 V / 3.3. A sensor with nothing in its beam
+sees the background (a wall or floor) at ``background`` metres.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sculptor.backends.sim.constants import ADC_MAX, IrConstants
+
+
+def ir_counts(distance: np.ndarray | float, c: IrConstants) -> np.ndarray:
+    """Noise-free 12-bit reading for a target at ``distance`` metres."""
+    d = np.maximum(np.asarray(distance, dtype=float), 1e-3)
+    scale = ADC_MAX / c.vref
+    far = scale * (c.curve_a / (100.0 * np.maximum(d, c.peak_distance))) ** (1.0 / c.curve_b)
+    near = np.where(d < c.peak_distance, 0.4 + 0.6 * d / c.peak_distance, 1.0)
+    return np.minimum(far * near, ADC_MAX)
+
+
+class IrSensors:
+    """The IR proximity sensors of one board.
+
+    Parameters
+    ----------
+    positions : ndarray of shape (n, 2)
+        Plan positions in metres.
+    facing : ndarray of shape (n, 2)
+        Plan directions of the beams (normalised here).
+    constants : IrConstants
+    signal, sigma : ndarray, optional
+        Where :meth:`write` puts the readings and their noise (the board's
+        reading vectors); new arrays when omitted.
+    """
+
+    def __init__(self, positions: np.ndarray, facing: np.ndarray, constants: IrConstants,
+                 signal: np.ndarray | None = None, sigma: np.ndarray | None = None) -> None:
+        self.positions = positions.reshape(-1, 2).astype(float)
+        norm = np.linalg.norm(facing, axis=1, keepdims=True) if len(facing) else np.ones((0, 1))
+        self.facing = facing.reshape(-1, 2) / np.where(norm > 0, norm, 1.0)
+        self.c = constants
+        self.size = len(self.positions)
+        self._cos_half = np.cos(constants.half_angle)
+        self._background = float(ir_counts(constants.background, constants))
+        self._clear = False
+        self.signal = np.zeros(self.size) if signal is None else signal
+        self.sigma = np.zeros(self.size) if sigma is None else sigma
+
+    def distance(self, targets: np.ndarray, radii: np.ndarray) -> np.ndarray:
+        """Metres from each sensor to the nearest target surface in its beam, or the background.
+
+        A target is a disc (plan centre, radius); it is in the beam when the
+        disc overlaps the cone of half-angle ``half_angle`` in front of the sensor.
+        """
+        v = targets[None, :, :] - self.positions[:, None, :]
+        centre = np.sqrt((v * v).sum(axis=2))
+        along = (v * self.facing[:, None, :]).sum(axis=2)
+        safe = np.maximum(centre, 1e-9)
+        # angle between beam and target centre, less the angle the disc subtends
+        angle = np.arccos(np.clip(along / safe, -1.0, 1.0))
+        subtended = np.arcsin(np.minimum(radii[None, :] / safe, 1.0))
+        seen = (angle - subtended <= self.c.half_angle) & (along > -radii[None, :])
+        surface = np.where(seen, np.maximum(centre - radii[None, :], 0.0), np.inf)
+        return np.minimum(surface.min(axis=1), self.c.background)
+
+    def write(self, targets: np.ndarray, radii: np.ndarray) -> None:
+        """Noise-free counts and noise standard deviation into :attr:`signal`, :attr:`sigma`.
+
+        With no targets the background is written only when the last call had targets.
+        """
+        signal, sigma = self.signal, self.sigma
+        if len(targets):
+            signal[:] = ir_counts(self.distance(targets, radii), self.c)
+            np.multiply(signal, self.c.noise_slope, out=sigma)
+            sigma += self.c.noise_floor
+            self._clear = False
+        elif not self._clear:
+            signal[:] = self._background
+            sigma[:] = self.c.noise_floor + self.c.noise_slope * self._background
+            self._clear = True

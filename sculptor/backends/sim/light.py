@@ -1,0 +1,56 @@
+"""Ambient light sensors lit by their own LED, their neighbours' LEDs and the room.
+
+Reading of sensor i in 12-bit counts (clipped to 0..4095):
+
+    S_i = dark + lux_gain * E(t) + own_gain * sum_j W_ij * s_j * u_j**gamma + noise
+    noise ~ N(0, sigma_i),  sigma_i = noise_floor + noise_slope * (S_i - dark)
+
+u_j is LED j's level, s_j its relative brightness (1 for a high-power LED),
+W_ij the distance coupling of :func:`neighbour_coupling` (1 for the
+sensor's own unit) and E(t) the ambient light in lux.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sculptor.backends.sim.constants import LightConstants
+
+
+class LightSensors:
+    """The ambient light sensors of one board.
+
+    Parameters
+    ----------
+    led_index : ndarray of int
+        Global indices of the LEDs any of these sensors can see.
+    weights : ndarray of shape (n_sensors, len(led_index))
+        Coupling W times brightness s of each of those LEDs.
+    constants : LightConstants
+    signal, sigma : ndarray, optional
+        Where :meth:`write` puts the readings and their noise (the board's
+        reading vectors); new arrays when omitted.
+    """
+
+    def __init__(self, led_index: np.ndarray, weights: np.ndarray, constants: LightConstants,
+                 signal: np.ndarray | None = None, sigma: np.ndarray | None = None) -> None:
+        self.led_index = led_index
+        self.gain = weights * constants.own_gain
+        self.c = constants
+        self.size = weights.shape[0]
+        self.signal = np.zeros(self.size) if signal is None else signal
+        self.sigma = np.zeros(self.size) if sigma is None else sigma
+
+    def write(self, led_levels: np.ndarray, lux: float) -> None:
+        """Noise-free counts and noise standard deviation into :attr:`signal`, :attr:`sigma`.
+
+        ``led_levels`` holds every LED level of the sculpture.
+        """
+        c, signal, sigma = self.c, self.signal, self.sigma
+        if self.led_index.size:
+            np.matmul(self.gain, led_levels[self.led_index] ** c.gamma, out=signal)
+            signal += c.dark + c.lux_gain * lux
+        else:
+            signal[:] = c.dark + c.lux_gain * lux
+        np.multiply(signal, c.noise_slope, out=sigma)
+        sigma += c.noise_floor - c.noise_slope * c.dark

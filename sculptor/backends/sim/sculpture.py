@@ -1,0 +1,83 @@
+"""The sculpture as the physics sees it: devices with a kind, a board, a unit and a place.
+
+Kept independent of the runtime graph so the physics can be built and tested
+on its own; :mod:`sculptor.backends.sim.from_graph` is the one adapter.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+OUTPUT_KINDS = ("led", "high_power_led", "sma_wire", "vibration_motor")
+INPUT_KINDS = ("ambient_light", "ir_proximity", "accelerometer")
+AXES = ("x", "y", "z")
+
+
+@dataclass(frozen=True)
+class SmaSpec:
+    """Physical limits of one SMA wire, from which its thermal constants follow.
+
+    Attributes
+    ----------
+    max_on_time : float
+        Seconds at full power from cold until the wire reaches its limit.
+    cooldown : float
+        Seconds to cool from the limit back to 5 % of it (fin at rest).
+    """
+
+    max_on_time: float = 2.0
+    cooldown: float = 10.0
+
+
+@dataclass(frozen=True)
+class SimDevice:
+    """One physical device.
+
+    Attributes
+    ----------
+    name : str
+        Qualified device name, e.g. ``c1.f0.ir_f``.
+    kind : str
+        One of :data:`OUTPUT_KINDS` or :data:`INPUT_KINDS`.
+    board : str
+        The board that drives or samples it.
+    unit : str
+        Devices of one unit belong together physically (a Fin's wires,
+        accelerometer, IR sensors and motor; a Light's LED and sensor).
+    position : tuple of float
+        x, y, z in metres; y < 0 is the visitors' side, z is up.
+    channels : tuple of str
+        The channels it owns (one, or one per accelerometer axis).
+    axes : tuple of str
+        Accelerometer axes, in the order of ``channels``; empty otherwise.
+    facing : tuple of float
+        Plan direction (x, y) an IR sensor looks in.
+    sma : SmaSpec or None
+        Limits of an ``sma_wire``.
+    """
+
+    name: str
+    kind: str
+    board: str
+    unit: str
+    position: tuple[float, float, float]
+    channels: tuple[str, ...]
+    axes: tuple[str, ...] = ()
+    facing: tuple[float, float] = (0.0, -1.0)
+    sma: SmaSpec | None = None
+
+
+@dataclass(frozen=True)
+class SimSculpture:
+    """All devices of a sculpture; order is kept and defines array order."""
+
+    devices: tuple[SimDevice, ...]
+
+    @property
+    def boards(self) -> tuple[str, ...]:
+        """Board names in first-seen order."""
+        return tuple(dict.fromkeys(d.board for d in self.devices))
+
+    def all_of(self, *kinds: str) -> tuple[SimDevice, ...]:
+        """Devices of the given kinds on every board."""
+        return tuple(d for d in self.devices if d.kind in kinds)
