@@ -1,0 +1,106 @@
+"""`sculptor analyze / plot / export` through click's CliRunner."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import sqlite3
+
+import pytest
+from click.testing import CliRunner
+
+from sculptor.analysis.export import COLUMNS
+from sculptor.cli import main
+
+
+@pytest.fixture
+def run():
+    def invoke(*args):
+        return CliRunner().invoke(main, [str(a) for a in args])
+    return invoke
+
+
+def test_analyze_json_for_a_trigger_window(run, small_log):
+    result = run("analyze", small_log, "--trigger", "1s", "--window", "2s", "--format", "json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["from"] == 1.0 and data["to"] == 3.0
+    assert data["total"] == pytest.approx((1.7 / 3 + 0.4) / 2)
+    assert data["clusters"] == pytest.approx({"c1": (0.65 + 0.4) / 2, "c2": 0.4})
+
+
+def test_analyze_csv_series_and_table(run, small_log):
+    result = run("analyze", small_log, "--format", "csv")
+    rows = list(csv.reader(io.StringIO(result.stdout)))
+    assert rows[0] == ["time", "total", "c1", "c2"]
+    assert [float(r[1]) for r in rows[1:]] == pytest.approx([0.55, 1.7 / 3, 0.4, 0.2], abs=1e-5)
+    assert rows[1][3] == ""  # c2 has no level yet in the first bin
+    table = run("analyze", small_log, "--from", "0", "--to", "4s")
+    assert table.exit_code == 0 and "total activation (eq. 5.2)" in table.stdout and "0.4292" in table.stdout
+
+
+def test_analyze_ratings_and_visitor(run, sample_log, tmp_path):
+    ratings = tmp_path / "ratings.csv"
+    ratings.write_text("time,rating,x,y\n31.2,1,6,8\n33.9,3,6,8\n36.0,2,6,8\n38.7,5,6,8\n40.1,4,6,8\n")
+    result = run("analyze", sample_log, "--ratings", ratings, "--format", "json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert len(data["samples"]) == 5 and data["samples"][0]["rating"] == 1.0
+    assert set(data["correlation"]) == {"average", "peak", "proximal_average", "proximal_peak"}
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--trigger", "1", "--from", "0"], "either --trigger"),
+    (["--bin", "fast"], "not a duration"),
+    (["--visitor", "1"], "not a position"),
+    (["--session", "7"], "has no session 7"),
+])
+def test_analyze_bad_input_is_explained(run, small_log, args, message):
+    result = run("analyze", small_log, *args)
+    assert result.exit_code != 0 and message in result.output and "Traceback" not in result.output
+
+
+def test_bad_ratings_file_names_the_line(run, sample_log, tmp_path):
+    ratings = tmp_path / "r.csv"
+    ratings.write_text("time,rating\n35,4\n36,lots\n")
+    result = run("analyze", sample_log, "--ratings", ratings)
+    assert result.exit_code == 1 and f"{ratings}:3:" in result.stderr
+
+
+def test_a_foreign_file_is_explained_on_stderr(run, tmp_path):
+    path = tmp_path / "other.db"
+    conn = sqlite3.connect(path)
+    conn.execute("CREATE TABLE t (x)")
+    conn.commit()
+    conn.close()
+    before = path.read_bytes()
+    for command in (["analyze", path], ["export", path], ["plot", path, "--kind", "activation", "-o", tmp_path / "p.png"]):
+        result = run(*command)
+        assert result.exit_code == 1 and "another program" in result.stderr and result.stdout == ""
+    assert path.read_bytes() == before
+
+
+def test_export_csv_one_row_per_tick(run, small_log, tmp_path):
+    out = tmp_path / "ticks.csv"
+    result = run("export", small_log, "--format", "csv", "-o", out)
+    assert result.exit_code == 0 and "exported 10 tick rows" in result.stderr
+    rows = list(csv.DictReader(out.open()))
+    assert list(rows[0])[:14] == list(COLUMNS)[:14] == [
+        "session", "time", "node", "cluster", "engine", "output", "prediction_error", "action_value", "region",
+        "regions", "epsilon", "explored", "m_max", "idle"]
+    assert len(rows) == 10
+    first = rows[0]
+    assert (first["session"], first["node"], first["cluster"], first["engine"]) == ("1", "c1.a", "c1", "cbla")
+    assert float(first["output"]) == 0.2 and float(first["prediction_error"]) == 0.1
+    stdout = run("export", small_log)
+    assert stdout.stdout.count("\n") == 11
+
+
+def test_plot_writes_a_png(run, small_log, tmp_path):
+    out = tmp_path / "act.png"
+    result = run("plot", small_log, "--kind", "activation", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = run("plot", small_log, "--kind", "action", "--node", "nope", "-o", out)
+    assert bad.exit_code == 1 and "no node 'nope'" in bad.stderr
