@@ -7,6 +7,7 @@ driver (safety at each depth).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -46,7 +47,7 @@ def param_vector(
 def check_dt(dt: float) -> float:
     """A positive, finite time step in seconds."""
     dt = float(dt)
-    if not np.isfinite(dt) or dt <= 0.0:
+    if not math.isfinite(dt) or dt <= 0.0:
         raise ValueError(f"driver time step dt is {dt!r}; it must be a positive number of seconds")
     return dt
 

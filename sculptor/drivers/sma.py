@@ -154,13 +154,16 @@ class SmaControllerBank(BankState):
         # Limits 1 and 2: the declared level and the model temperature (next T <= T_LIMIT).
         guard = (T_LIMIT - temp * self._decay) / self._heat
         u = np.fmin(np.fmin(np.fmax(wanted, 0.0), self.max_level), guard)
-        # Limit 3: boost time and cool-down, independent of the model.
-        cooling = self.cooldown_left_ > 0.0
-        on_time = np.where((u > self.continuous_level_) & ~cooling, self.on_time_ + dt, 0.0)
+        # Limit 3: boost time and cool-down, independent of the model. A cooling
+        # wire gets 0, so it is never boosting and its on-time restarts at 0.
+        np.copyto(u, 0.0, where=self.cooldown_left_ > 0.0)
+        on_time = (self.on_time_ + dt) * (u > self.continuous_level_)
         trip = on_time > self.max_on_time
-        np.copyto(self.cooldown_left_, np.where(trip, self.cooldown, np.fmax(self.cooldown_left_ - dt, 0.0)))
-        np.copyto(self.on_time_, np.where(trip, 0.0, on_time))
-        np.copyto(u, 0.0, where=cooling | trip)
+        np.copyto(u, 0.0, where=trip)
+        np.copyto(on_time, 0.0, where=trip)
+        np.copyto(self.on_time_, on_time)
+        np.fmax(self.cooldown_left_ - dt, 0.0, out=self.cooldown_left_)
+        np.copyto(self.cooldown_left_, self.cooldown, where=trip)
         np.copyto(self.integral_, integral, where=u == wanted)
         np.copyto(self.levels_, u)
         temp *= self._decay
