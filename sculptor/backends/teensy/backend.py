@@ -10,7 +10,7 @@ the compiler's and the firmware's.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from sculptor.backends.teensy import protocol as p
@@ -30,8 +30,16 @@ def level_to_wire(level: float) -> int:
     return p.level_to_value(level) if math.isfinite(level) else 0
 
 
-def connect(board: Board, wiring: Wiring, options: LinkOptions, ports: Sequence[PortInfo] | None = None) -> BoardLink:
+def connect(
+    board: Board,
+    wiring: Wiring | Callable[[p.Identify], Wiring],
+    options: LinkOptions,
+    ports: Sequence[PortInfo] | None = None,
+) -> BoardLink:
     """Find, open, identify, version-check and configure one board.
+
+    ``wiring`` may be a function of the board's identity, for wiring checks
+    that configure whatever ports the board has.
 
     Raises :class:`HardwareError` for what a user must fix (missing board,
     busy port, wrong firmware, pins the board lacks) and
@@ -44,6 +52,8 @@ def connect(board: Board, wiring: Wiring, options: LinkOptions, ports: Sequence[
         port.reset_input_buffer()
         identity = identify(frames)
         check_version(board.name, target, identity)
+        if callable(wiring):
+            wiring = wiring(identity)
         check_ports(board.name, wiring, identity)
         configure(frames, wiring)
         return BoardLink(frames, identity, wiring)
@@ -107,7 +117,8 @@ class TeensyBackend:
                 b.session.start()
                 self._boards[b.layout.board.name] = b
         except BaseException:
-            for b in boards:
+            for b in boards:  # the boards already connected go safe at once, not after their timeout
+                b.session.safe_state()
                 b.session.close()
             self._boards.clear()
             raise

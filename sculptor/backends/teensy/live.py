@@ -1,0 +1,127 @@
+"""Run a compiled sculpture on its boards in real time: the library side of `sculptor run`.
+
+The runtime's scheduler runs on a wall clock in short chunks; after each
+chunk the caller gets a :class:`LiveState` (plain data) to show. However
+the run ends (duration reached, Ctrl-C, a fatal error) every output is set
+to its safe state before the boards are released.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from sculptor.backends.teensy.backend import TeensyBackend
+from sculptor.backends.teensy.session import LinkHealth
+from sculptor.graph import Graph
+from sculptor.runtime.clock import NS, WallClock
+from sculptor.runtime.records import Sink
+from sculptor.runtime.runtime import Runtime
+from sculptor.runtime.simulate import RunSummary, summarise
+
+
+@dataclass(frozen=True)
+class NodeState:
+    """One node as the live view shows it."""
+
+    name: str
+    engine: str
+    output: float
+    idle: bool
+    ticks: int
+
+
+@dataclass(frozen=True)
+class BoardState:
+    """One board's link as the live view shows it."""
+
+    name: str
+    connected: bool
+    stale: bool
+    exchanges: int
+    misses: int
+    losses: int
+    rtt_p50_ms: float
+    rtt_p99_ms: float
+    last_error: str
+
+
+@dataclass(frozen=True)
+class LiveState:
+    """Everything the live view of a hardware run shows, after each chunk."""
+
+    time: float
+    duration: float | None
+    nodes: tuple[NodeState, ...]
+    outputs: dict[str, float]
+    boards: tuple[BoardState, ...]
+    mean_lateness_ms: float
+    max_lateness_ms: float
+    overruns: int
+    events: int
+
+
+def _board_state(name: str, health: LinkHealth, stale: bool) -> BoardState:
+    return BoardState(
+        name,
+        health.connected,
+        stale,
+        health.exchanges,
+        health.misses,
+        health.losses,
+        health.rtt_percentile(50) * 1000,
+        health.rtt_percentile(99) * 1000,
+        health.last_error,
+    )
+
+
+def live_state(rt: Runtime, backend: TeensyBackend, duration: float | None) -> LiveState:
+    """A snapshot of a running sculpture for display."""
+    levels = rt.io.outputs()
+    nodes = tuple(
+        NodeState(r.name, r.engine, levels.get(r.plan.node.output, 0.0), r.idle, r.ticks) for r in rt.runners
+    )
+    boards = tuple(_board_state(n, h, n in rt.io.stale) for n, h in backend.health().items())
+    late = rt.scheduler.lateness
+    return LiveState(
+        rt.time, duration, nodes, levels, boards, late.mean_s * 1000, late.max_ns / NS * 1000, late.overruns, rt.events
+    )
+
+
+def run_on_boards(
+    graph: Graph,
+    backend: TeensyBackend,
+    *,
+    duration: float | None = None,
+    seed: int = 0,
+    engine: str | None = None,
+    sink: Sink | None = None,
+    update: Callable[[LiveState], None] | None = None,
+    chunk: float = 0.25,
+) -> RunSummary:
+    """Run ``graph`` on the boards in real time until ``duration`` (None: until Ctrl-C).
+
+    Returns the run's summary; ``interrupted`` is True when Ctrl-C ended it.
+    A :class:`~sculptor.backends.teensy.errors.HardwareError` from connecting
+    propagates (after the outputs of the boards already connected are safe).
+    """
+    rt = Runtime(graph, backend, seed=seed, sink=sink, engine=engine)
+    clock = WallClock(1.0)
+    interrupted = False
+    wall0 = time.perf_counter()
+    try:
+        rt.start()
+        clock.start()
+        t = 0.0
+        while duration is None or t < duration:
+            end = t + chunk if duration is None else min(t + chunk, duration)
+            t = rt.run(end, clock)
+            if update is not None:
+                update(live_state(rt, backend, duration))
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        wall = time.perf_counter() - wall0
+        rt.close()
+    return summarise(rt, wall, interrupted)

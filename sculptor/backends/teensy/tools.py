@@ -1,0 +1,204 @@
+"""Wiring checks and inventory: what `sculptor devices`, `poke` and `sample` do.
+
+Each function returns plain data; the CLI renders it. A board is named by a
+:class:`BoardTarget` (declared in a `.sculpt` file, or just a port or URL).
+Outside a declared sculpture, channels are named by pin label (``3``,
+``pca:2``, ``A0``, ``port:36``) and the device kind must be given, so the
+firmware knows which safety limits apply.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from sculptor.backends.teensy import protocol as p
+from sculptor.backends.teensy.backend import connect, level_to_wire
+from sculptor.backends.teensy.discovery import BoardTarget, PortInfo, teensy_ports
+from sculptor.backends.teensy.errors import HardwareError
+from sculptor.backends.teensy.layout import BoardLayout, Slot
+from sculptor.backends.teensy.link import FrameLink, identify
+from sculptor.backends.teensy.port import open_port
+from sculptor.backends.teensy.session import LinkError, LinkOptions
+from sculptor.backends.teensy.wiring import Wiring, plan, port_of
+from sculptor.graph import Board
+
+OUTPUT_KIND_NAMES = ("led", "high_power_led", "sma_wire", "vibration_motor")
+INPUT_KIND_CODES = {p.KIND_IR: "ir_proximity", p.KIND_ALS: "ambient_light", p.KIND_ACC: "accelerometer"}
+
+
+@dataclass(frozen=True)
+class BoardInfo:
+    """One board found: where it is and what it says about itself."""
+
+    port: str
+    serial: str | None
+    identity: p.Identify | None
+    counters: p.Counters | None
+    problem: str = ""  # why identity is missing (busy, silent, not sculptor firmware ...)
+
+
+@dataclass(frozen=True)
+class PokeResult:
+    """What a poke drove and what the board reported meanwhile."""
+
+    board: str
+    channel: str
+    port: int
+    kind: str
+    level: float
+    value: int
+    seconds: float
+    limited: bool
+
+
+def _board(target: BoardTarget) -> Board:
+    return Board(target.name, None, "teensy3", target.serial, target.port, p.PROTOCOL_VERSION)
+
+
+def inspect(target: str, name: str | None = None, serial: str | None = None, timeout: float = 0.1) -> BoardInfo:
+    """Identify the board at ``target`` and read its maintenance counters."""
+    try:
+        port = open_port(name or target, target, timeout=0.01)
+    except HardwareError as exc:
+        return BoardInfo(target, serial, None, None, exc.message)
+    try:
+        frames = FrameLink(name or target, port, timeout)
+        port.reset_input_buffer()
+        identity = identify(frames)
+        if identity.protocol_version != p.PROTOCOL_VERSION:
+            return BoardInfo(target, serial, identity, None, f"protocol version {identity.protocol_version}: reflash")
+        counters = frames.request(p.CountersRequest(), p.Counters)
+        assert isinstance(counters, p.Counters)
+        return BoardInfo(target, serial, identity, counters)
+    except LinkError as exc:
+        return BoardInfo(target, serial, None, None, f"no sculptor firmware answered ({exc})")
+    finally:
+        port.close()
+
+
+def list_boards(extra: Sequence[str] = (), ports: Sequence[PortInfo] | None = None) -> list[BoardInfo]:
+    """Every Teensy on USB (VID:PID 16C0:0483), then each port or URL in ``extra``."""
+    found = [inspect(pi.device, serial=pi.serial) for pi in teensy_ports(ports)]
+    return found + [inspect(target) for target in extra]
+
+
+def port_ranges(identity: p.Identify) -> list[tuple[int, int, str, int]]:
+    """The port map folded into runs: (first, last, kinds, bits) of equal ports."""
+    runs: list[tuple[int, int, str, int]] = []
+    for i, info in enumerate(identity.ports):
+        kinds = "/".join(n for k, n in enumerate(p.KIND_NAMES) if k and info.supports(k)) or "none"
+        if runs and runs[-1][1] == i - 1 and runs[-1][2:] == (kinds, info.bits):
+            runs[-1] = (runs[-1][0], i, kinds, info.bits)
+        else:
+            runs.append((i, i, kinds, info.bits))
+    return runs
+
+
+def _single_output(target: BoardTarget, channel: str, kind: str) -> BoardLayout:
+    """A layout of one output named by its pin label, for a board without a `.sculpt` file."""
+    return BoardLayout(_board(target), (), (Slot(channel, channel, kind, channel, None),), ())
+
+
+def poke(
+    target: BoardTarget,
+    channel: str,
+    level: float,
+    *,
+    layout: BoardLayout | None = None,
+    kind: str | None = None,
+    hold: float = 1.0,
+    period: float = 0.02,
+    options: LinkOptions = LinkOptions(),
+) -> PokeResult:
+    """Drive one output at ``level`` (0..1) for ``hold`` seconds, then every output safe.
+
+    With a declared ``layout`` the whole board is configured as declared
+    (so SMA limits are the declared ones) and ``channel`` is a channel name;
+    without, ``channel`` is a pin label and ``kind`` its device kind.
+    """
+    if not 0.0 <= level <= 1.0:
+        raise HardwareError(f"level {level} for {channel} is outside 0..1", "give a level such as 0.5 (half power)")
+    if layout is None:
+        if kind not in OUTPUT_KIND_NAMES:
+            raise HardwareError(
+                f"poke {channel} on {target.name}: the device kind is needed outside a .sculpt file",
+                f"pass --kind with one of {', '.join(OUTPUT_KIND_NAMES)}",
+            )
+        layout = _single_output(target, channel, kind)
+    slots = {s.channel: s for s in layout.outputs}
+    if channel not in slots:
+        raise HardwareError(
+            f"board {target.name} has no output channel {channel!r}",
+            f"its outputs: {', '.join(slots) or 'none'}",
+        )
+    wiring = plan(layout)
+    index = wiring.outputs.index(channel)
+    link = connect(layout.board, wiring, options)
+    levels = list(wiring.safe_levels)
+    levels[index] = level_to_wire(level)
+    limited = False
+    start = time.monotonic()
+    try:
+        while time.monotonic() - start < hold:
+            _, notes = link.exchange(levels)
+            limited |= "limited" in notes
+            time.sleep(period)
+    finally:
+        try:
+            link.exchange(list(wiring.safe_levels))
+        except LinkError:
+            pass  # the board's own host timeout makes it safe
+        link.close()
+    return PokeResult(target.name, channel, port_of(slots[channel]) or 0, slots[channel].kind, level,
+                      levels[index], hold, limited)
+
+
+def _all_inputs(target: BoardTarget) -> Callable[[p.Identify], Wiring]:
+    """A wiring factory: every input port the board offers, with its first input kind."""
+
+    def make(identity: p.Identify) -> Wiring:
+        slots = []
+        for port, info in enumerate(identity.ports):
+            kind = next((k for k in INPUT_KIND_CODES if info.supports(k)), None)
+            if kind is None:
+                continue
+            name = INPUT_KIND_CODES[kind]
+            axes = ("x", "y", "z") if kind == p.KIND_ACC else (None,)
+            slots += [Slot(f"port{port}" + (f".{a}" if a else ""), f"port{port}", name, f"port:{port}", None, a)
+                      for a in axes]
+        return plan(BoardLayout(_board(target), (), (), tuple(slots)))
+
+    return make
+
+
+def sample(
+    target: BoardTarget,
+    *,
+    layout: BoardLayout | None = None,
+    count: int = 10,
+    interval: float = 0.1,
+    options: LinkOptions = LinkOptions(),
+) -> tuple[tuple[str, ...], list[tuple[float, list[float]]]]:
+    """Read every input ``count`` times, ``interval`` seconds apart, outputs held safe.
+
+    Returns the channel names and (seconds since start, readings) rows;
+    without a declared ``layout`` every input port of the board is read.
+    """
+    if count < 1:
+        raise HardwareError(f"sample count {count} must be at least 1", "pass --count 10, for example")
+    wiring = plan(layout) if layout is not None else _all_inputs(target)
+    board = layout.board if layout is not None else _board(target)
+    link = connect(board, wiring, options)
+    rows = []
+    start = time.monotonic()
+    try:
+        for i in range(count):
+            values, _ = link.exchange(list(link.wiring.safe_levels))
+            rows.append((time.monotonic() - start, values))
+            if i < count - 1:
+                time.sleep(interval)
+    finally:
+        link.close()
+    return link.wiring.inputs, rows

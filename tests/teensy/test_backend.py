@@ -1,0 +1,88 @@
+"""The Teensy backend against the host-built firmware on a pty: real frames, real pins."""
+
+import pytest
+
+from sculptor.backends.teensy.backend import TeensyBackend
+from sculptor.backends.teensy.errors import HardwareError
+from sculptor.backends.teensy.session import LinkOptions
+
+from .hostfw import board_graph
+
+LED_PORT, SMA_PORT, IR_PORT, ALS_PORT, ACC_PORT = 0, 8, 24, 25, 36
+
+
+@pytest.fixture
+def backend():
+    b = TeensyBackend(LinkOptions(reply_timeout=0.1))
+    yield b
+    b.close()
+
+
+def test_outputs_reach_the_pins_and_inputs_come_back(board, backend):
+    backend.start(board_graph(board.pty), seed=0)
+    board.set_input(IR_PORT, 1234)
+    board.set_input(ALS_PORT, 4095)
+    board.set_input(ACC_PORT, 256, 0x10000 - 128, 0)  # +1 g, -0.5 g, 0 g
+    assert board.wait_for(lambda: backend.exchange("b0", {}, 0.0).values["b0.ir"] == 1234)
+    reading = backend.exchange("b0", {"b0.led": 0.5, "b0.sma": 0.25}, 0.01)
+    assert not reading.stale
+    assert reading.values == {"b0.ir": 1234.0, "b0.als": 4095.0, "b0.acc.x": 1.0, "b0.acc.y": -0.5, "b0.acc.z": 0.0}
+    assert board.wait_for(lambda: board.output(LED_PORT) == 2048 and board.output(SMA_PORT) == 1024)
+
+
+def test_missing_channels_keep_their_level_and_nonsense_levels_go_safe(board, backend):
+    backend.start(board_graph(board.pty), seed=0)
+    backend.exchange("b0", {"b0.led": 1.0}, 0.0)
+    backend.exchange("b0", {"b0.sma": 0.1}, 0.01)
+    assert board.wait_for(lambda: board.output(LED_PORT) == 4095)
+    backend.exchange("b0", {"b0.led": float("nan"), "b0.sma": 7.0}, 0.02)
+    assert board.wait_for(lambda: board.output(LED_PORT) == 0)
+    assert board.values_seen(SMA_PORT) <= {0, 410, 4095}  # 7.0 is clamped to full, never beyond
+
+
+def test_safe_state_turns_every_output_off(board, backend):
+    backend.start(board_graph(board.pty), seed=0)
+    backend.exchange("b0", {"b0.led": 1.0, "b0.sma": 0.2}, 0.0)
+    assert board.wait_for(lambda: board.output(LED_PORT) == 4095)
+    backend.safe_state()
+    assert board.wait_for(lambda: board.output(LED_PORT) == 0 and board.output(SMA_PORT) == 0, timeout=0.1)
+
+
+def test_heartbeats_keep_a_quiet_host_alive(board, backend):
+    backend.start(board_graph(board.pty), seed=0)
+    backend.exchange("b0", {"b0.led": 0.75}, 0.0)
+    assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
+    # No exchange for 0.6 s, three times the firmware's host timeout: the keeper's heartbeats hold it.
+    assert not board.wait_for(lambda: board.output(LED_PORT) == 0, timeout=0.6)
+    assert "safe" not in " ".join(board.events)
+
+
+def test_a_second_run_on_the_same_board_fails_loudly(board, backend):
+    backend.start(board_graph(board.pty), seed=0)
+    other = TeensyBackend()
+    with pytest.raises(HardwareError) as info:
+        other.start(board_graph(board.pty), seed=0)
+    assert "b0" in info.value.message and "already in use" in info.value.message
+
+
+def test_a_missing_board_is_named_with_the_way_to_find_it(backend):
+    graph = board_graph("/dev/sculptor-no-such-board", name="c3")
+    with pytest.raises(HardwareError) as info:
+        backend.start(graph, seed=0)
+    assert "c3" in info.value.message and "sculptor devices" in info.value.hint
+
+
+def test_a_declared_protocol_other_than_ours_is_refused(board, backend):
+    with pytest.raises(HardwareError, match="protocol 2"):
+        backend.start(board_graph(board.pty, protocol=2), seed=0)
+
+
+def test_a_pin_the_board_lacks_is_named_before_anything_is_driven(board, backend):
+    import dataclasses
+
+    graph = board_graph(board.pty)
+    bad = dataclasses.replace(graph.devices[0], pin="7")  # pin 7 has no PWM on the Control Module
+    graph = dataclasses.replace(graph, devices=(bad,) + graph.devices[1:])
+    with pytest.raises(HardwareError) as info:
+        backend.start(graph, seed=0)
+    assert "b0.led" in info.value.message and "pin 7" in info.value.message
