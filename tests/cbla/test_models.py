@@ -1,0 +1,96 @@
+"""The regional models agree with scikit-learn on the same data.
+
+Tolerances: OLS within 1e-8 of `LinearRegression`; Lasso within 1e-6 of
+`Lasso(tol=1e-12)` (sklearn's objective 1/(2n)||y - Xw - b||^2 + alpha||w||_1).
+"""
+
+import numpy as np
+import pytest
+from sklearn.linear_model import Lasso, LinearRegression
+
+from sculptor.cbla.kga import KGA
+from sculptor.cbla.models import LassoModel, LinearModel, SklearnModel
+from sculptor.cbla.params import ParameterError
+from sculptor.cbla.region import Region
+
+
+def _region(d, ns, capacity):
+    return Region(id=0, parent=None, depth=0, lo=np.full(d, -np.inf), hi=np.full(d, np.inf),
+                  split_threshold=40, quality_threshold=0.0, kga=KGA(2, 2, 1), capacity=capacity,
+                  n_sensors=ns)
+
+
+def _stream(seed, n, d, ns):
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(size=(n, d))
+    true = rng.normal(size=(d, ns))
+    true[0] = 0.0  # a useless input, which Lasso should drive to zero
+    Y = 0.2 + X @ true * 0.3 + 0.02 * rng.normal(size=(n, ns))
+    return X, Y
+
+
+def _feed(region, X, Y, model, fit_every=True):
+    z = np.ones(X.shape[1] + 1 + Y.shape[1])
+    for t, (x, y) in enumerate(zip(X, Y)):
+        z[:X.shape[1]] = x
+        z[X.shape[1] + 1:] = y
+        region.add(z, t)
+        if fit_every:
+            model.fit(region.M, region.count, region.W)
+
+
+@pytest.mark.parametrize("d,ns", [(2, 1), (4, 3)])
+def test_ols_on_sufficient_statistics_matches_linear_regression(d, ns):
+    X, Y = _stream(0, 900, d, ns)
+    region = _region(d, ns, capacity=300)  # ring drops the 600 oldest
+    model = LinearModel()
+    _feed(region, X, Y, model, fit_every=False)
+    model.fit(region.M, region.count, region.W)
+    ref = LinearRegression().fit(X[-300:], Y[-300:])
+    np.testing.assert_allclose(region.W[:d].T, ref.coef_, atol=1e-8)
+    np.testing.assert_allclose(region.W[d], ref.intercept_, atol=1e-8)
+
+
+@pytest.mark.parametrize("d,ns,alpha", [(2, 1, 0.02), (4, 3, 0.02), (4, 3, 0.002)])
+def test_incremental_lasso_matches_sklearn_lasso(d, ns, alpha):
+    X, Y = _stream(1, 700, d, ns)
+    region = _region(d, ns, capacity=250)
+    model = LassoModel(alpha)
+    _feed(region, X, Y, model)  # warm-started, a few sweeps per append, with removals
+    ref = Lasso(alpha=alpha, tol=1e-12, max_iter=100_000).fit(X[-250:], Y[-250:] if ns > 1 else Y[-250:, 0])
+    np.testing.assert_allclose(region.W[:d].T, ref.coef_, atol=1e-6)
+    np.testing.assert_allclose(region.W[d], ref.intercept_, atol=1e-6)
+    if alpha == 0.02:
+        assert np.all(region.W[0] == 0.0), "the useless input is dropped exactly"
+
+
+def test_lasso_from_cold_start_on_correlated_inputs():
+    rng = np.random.default_rng(5)
+    a = rng.uniform(size=400)
+    X = np.column_stack([a, a + 0.01 * rng.normal(size=400), rng.uniform(size=400)])
+    Y = (0.5 * a + 0.1 * X[:, 2])[:, None] + 0.01 * rng.normal(size=(400, 1))
+    region = _region(3, 1, capacity=400)
+    model = LassoModel(0.001)
+    _feed(region, X, Y, model, fit_every=False)
+    for _ in range(5):  # the engine refits after every append; a few calls converge it
+        model.fit(region.M, region.count, region.W)
+    ref = Lasso(alpha=0.001, tol=1e-12, max_iter=100_000).fit(X, Y[:, 0])
+    np.testing.assert_allclose(region.W[:3, 0], ref.coef_, atol=1e-6)
+
+
+def test_statistics_are_rebuilt_so_rounding_cannot_accumulate():
+    X, Y = _stream(2, 5000, 2, 1)
+    region = _region(2, 1, capacity=100)
+    _feed(region, X, Y, LinearModel(), fit_every=False)
+    Z = region.Z[:region.count]
+    np.testing.assert_allclose(region.M, Z.T @ Z, rtol=1e-12, atol=1e-10)
+
+
+def test_named_sklearn_regressor_is_refitted():
+    X, Y = _stream(3, 200, 2, 1)
+    model = SklearnModel("Ridge")
+    est = model.refit(X, Y)
+    pred = model.predict(est, X[0], 1)
+    assert pred.shape == (1,) and abs(pred[0] - Y[0, 0]) < 0.1
+    with pytest.raises(ParameterError, match="did you mean 'Ridge'"):
+        SklearnModel("Ridgee")
