@@ -57,9 +57,9 @@ def test_incremental_lasso_matches_sklearn_lasso(d, ns, alpha):
     region = _region(d, ns, capacity=250)
     model = LassoModel(alpha)
     _feed(region, X, Y, model)  # warm-started, a few sweeps per append, with removals
-    ref = Lasso(alpha=alpha, tol=1e-12, max_iter=100_000).fit(X[-250:], Y[-250:] if ns > 1 else Y[-250:, 0])
-    np.testing.assert_allclose(region.W[:d].T, ref.coef_, atol=1e-6)
-    np.testing.assert_allclose(region.W[d], ref.intercept_, atol=1e-6)
+    ref = Lasso(alpha=alpha, tol=1e-12, max_iter=100_000).fit(X[-250:], Y[-250:])
+    np.testing.assert_allclose(region.W[:d].T, ref.coef_.reshape(ns, d), atol=1e-6)
+    np.testing.assert_allclose(region.W[d], np.ravel(ref.intercept_), atol=1e-6)
     if alpha == 0.02:
         assert np.all(region.W[0] == 0.0), "the useless input is dropped exactly"
 
