@@ -146,6 +146,18 @@ class PrescribedEngine:
         self.time_ = t
         return self.output_
 
+    def resume(self, level: float | None = None) -> None:
+        """Pick up again after a pause (the node ran its CBLA engine meanwhile).
+
+        The next tick is treated like a first one: no ramp step over the
+        pause and no catch-up of the random checks it missed. `level`, when
+        given, is the node's output now, where ramps and `hold` continue from.
+        """
+        self.time_ = None
+        self.next_check_ = None
+        if level is not None:
+            self.output_ = min(max(float(level), 0.0), 1.0)
+
     def _winner(self, t: float, inputs: Mapping[str, float]) -> tuple[int | None, Action]:
         """Update every trigger, then the first rule in force and not vetoed by `unless`."""
         winner: tuple[int | None, Action] = (None, self.spec.otherwise)

@@ -4,6 +4,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from sculptor.graph import Action, Compare, Prescribed, RandomActivation, Rule, Trigger
 from sculptor.prescribed import PrescribedEngine
@@ -163,3 +165,37 @@ def test_bad_operator_is_refused():
     rule = Rule(Trigger((Compare(IR_F, "=>", 1000),), ()), Action("set", 1.0), ())
     with pytest.raises(ValueError, match="operator '=>'"):
         PrescribedEngine(Prescribed((rule,), testbed.OFF, RandomActivation(1.0, 0.1, testbed.OFF, (), 0.0)), seed=1)
+
+
+def test_resume_after_a_pause_neither_catches_up_nor_jumps():
+    rule = Rule(Trigger((Compare(IR_F, ">", 1000),), ()), Action("ramp", 1.0, rate=0.1), ())
+    spec = Prescribed((rule,), Action("hold", 0.0), RandomActivation(1.0, 0.5, Action("set", 1.0), (), 0.0))
+    engine = PrescribedEngine(spec, seed=3)
+    engine.tick(0.0, {IR_F: 0})
+    engine.resume(level=0.4)  # the CBLA engine ran for 100 s and left the output at 0.4
+    assert engine.tick(100.0, {IR_F: 1500}) == 0.4  # no 100 s ramp step
+    assert engine.tick(101.0, {IR_F: 1500}) == pytest.approx(0.5)
+    paused = PrescribedEngine(testbed.light(probability=0.5), seed=3)
+    quiet = {IR_F: 0}
+    paused.tick(0.0, quiet)
+    paused.resume(level=0.0)
+    assert paused.tick(1000.0, quiet) == 0.0  # 1000 missed checks are not drawn at once
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    readings=st.lists(st.sampled_from([0.0, 799.0, 800.0, 900.0, 1000.0, 1001.0, 4095.0]), min_size=2, max_size=120),
+    cut=st.integers(1, 119),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_levels_stay_in_range_and_a_restored_engine_continues_identically(readings, cut, seed):
+    spec = testbed.light(probability=0.3)
+    a = PrescribedEngine(spec, seed=seed)
+    levels = [a.tick(0.5 * i, {IR_F: r}) for i, r in enumerate(readings[:cut])]
+    b = PrescribedEngine(spec, seed=0)
+    b.set_state(json.loads(json.dumps(a.get_state())))
+    for i, r in enumerate(readings[cut:], start=cut):
+        level = a.tick(0.5 * i, {IR_F: r})
+        assert level == b.tick(0.5 * i, {IR_F: r})
+        levels.append(level)
+    assert all(0.0 <= x <= 1.0 for x in levels)
