@@ -1,1 +1,18 @@
-"""sculptor.runtime"""
+"""The runtime: scheduler, clocks, channels, engine switching (docs/runtime.md).
+
+    from sculptor.runtime import simulate, Runtime, VirtualClock, WallClock
+"""
+
+from sculptor.runtime.backend import Backend, BoardReading, Event
+from sculptor.runtime.clock import VirtualClock, WallClock
+from sculptor.runtime.plan import PlanError
+from sculptor.runtime.records import ListSink, Sink, TickRecord, TraceHash
+from sculptor.runtime.runtime import Runtime
+from sculptor.runtime.simulate import Progress, RunSummary, SpeedError, parse_speed, simulate
+from sculptor.runtime.switching import Switch, SwitchError
+
+__all__ = [
+    "Backend", "BoardReading", "Event", "ListSink", "PlanError", "Progress", "RunSummary", "Runtime",
+    "Sink", "SpeedError", "Switch", "SwitchError", "TickRecord", "TraceHash", "VirtualClock", "WallClock",
+    "parse_speed", "simulate",
+]

@@ -60,7 +60,7 @@ class IoCycle:
         self.banks, driven = _banks(plan)
         self.direct = np.array(sorted(set(range(n)) - driven), dtype=np.intp)
         self.activities = Activities(plan, values, self.levels)
-        self.guard = SmaGuard(plan.sma_index, plan.sma_max_level, plan.sma_max_on_time, plan.sma_cooldown)
+        self.guard = SmaGuard(plan.sma_index, plan.sma_max_level)
         self.on_sample: list[Callable[[], None]] = []
         self.on_event: Callable[[Event], None] | None = None
         self.stale: set[str] = set()
@@ -74,7 +74,7 @@ class IoCycle:
             for bank in self.banks:
                 bank.step(targets, levels, dt)
             levels[self.direct] = np.clip(targets[self.direct], 0.0, 1.0)
-            self.guard.apply(levels, dt)
+            self.guard.apply(levels)
         self.cycles += 1
         values, exchange = self.values, self.backend.exchange
         for board in self.plan.boards:

@@ -54,8 +54,6 @@ class Plan:
     nodes: tuple[NodePlan, ...]
     sma_index: np.ndarray  # level slots of SMA wires
     sma_max_level: np.ndarray
-    sma_max_on_time: np.ndarray
-    sma_cooldown: np.ndarray
 
     def value_slot(self, name: str) -> int:
         return self.values.index(name)
@@ -126,7 +124,7 @@ def plan(graph: Graph) -> Plan:
     smas = [(level_slot[c.name], device[c.device].sma) for c in outputs if device[c.device].kind == "sma_wire"]
     for i, limits in smas:
         if limits is None:
-            raise PlanError(f"SMA wire {levels[i]!r} has no safety limits; declare max_level, max_on_time and cooldown")
+            raise PlanError(f"SMA wire {levels[i]!r} has no safety limits; declare its limits (max_level ...)")
     return Plan(
         graph=graph,
         values=values,
@@ -137,6 +135,4 @@ def plan(graph: Graph) -> Plan:
         nodes=tuple(nodes),
         sma_index=np.array([i for i, _ in smas], dtype=np.intp),
         sma_max_level=np.array([s.max_level for _, s in smas], dtype=float),
-        sma_max_on_time=np.array([s.max_on_time for _, s in smas], dtype=float),
-        sma_cooldown=np.array([s.cooldown for _, s in smas], dtype=float),
     )

@@ -22,6 +22,8 @@ from sculptor.runtime.records import Sink
 from sculptor.runtime.runtime import Runtime
 from sculptor.runtime.switching import Switch
 
+SnapshotHandler = Callable[[str, dict, dict, float], None]
+
 DEFAULT_DURATION = 900.0
 """Seconds simulated when neither the caller nor the scenario says (the thesis' 5.3 runs)."""
 
@@ -141,6 +143,8 @@ def simulate(
     learners: Mapping[str, Learner] | None = None,
     progress: Callable[[Progress], None] | None = None,
     chunk: float = 10.0,
+    snapshot: SnapshotHandler | None = None,
+    snapshot_every: float = 120.0,
     **runtime_options: Any,
 ) -> RunSummary:
     """Run ``graph`` against the simulated sculpture (or ``backend``) and summarise.
@@ -163,29 +167,46 @@ def simulate(
         The recorder, a trace hash ...; closed at the end.
     progress : callable, optional
         Called with a :class:`Progress` after every ``chunk`` simulated seconds.
+    snapshot : callable, optional
+        ``snapshot(node, meta, arrays, t)`` with every CBLA engine's state
+        every ``snapshot_every`` seconds and once at the end (``--resume``
+        continues from the newest).
 
     Returns
     -------
     RunSummary
         ``interrupted`` is True when Ctrl-C ended the run early.
     """
-    length = run_length(graph, scenario, duration, steps)
-    scale = parse_speed(speed)
+    try:
+        length = run_length(graph, scenario, duration, steps)
+        scale = parse_speed(speed)
+    except ValueError:
+        if sink is not None:
+            sink.close()
+        raise
     clock: Clock = VirtualClock() if scale is None else WallClock(scale)
-    rt = Runtime(
-        graph,
-        backend if backend is not None else default_backend(scenario),
-        seed=seed,
-        sink=sink,
-        engine=engine,
-        switches=scenario_switches(scenario),
-        learners=learners,
-        **runtime_options,
-    )
+    try:
+        rt = Runtime(
+            graph,
+            backend if backend is not None else default_backend(scenario),
+            seed=seed,
+            sink=sink,
+            engine=engine,
+            switches=scenario_switches(scenario),
+            learners=learners,
+            **runtime_options,
+        )
+    except BaseException:
+        if sink is not None:
+            sink.close()
+        raise
     interrupted = False
     wall0 = time.perf_counter()
     try:
         rt.start()
+        if snapshot is not None:
+            rt.scheduler.add("snapshot", snapshot_every, lambda t: _snapshot(rt, snapshot, t),
+                             phase=snapshot_every, priority=2)
         clock.start()
         t = 0.0
         while t < length:
@@ -198,8 +219,19 @@ def simulate(
         interrupted = True
     finally:
         wall = time.perf_counter() - wall0
-        rt.close()
+        try:
+            if snapshot is not None and rt.started:
+                _snapshot(rt, snapshot, rt.time)
+        finally:
+            rt.close()
     return summarise(rt, wall, interrupted)
+
+
+def _snapshot(rt: Runtime, handler: SnapshotHandler, t: float) -> None:
+    """Hand every CBLA engine's plain-data state to ``handler``."""
+    for name, engine in rt.engines().items():
+        meta, arrays = engine.get_state()
+        handler(name, meta, arrays, t)
 
 
 def summarise(rt: Runtime, wall: float, interrupted: bool = False) -> RunSummary:

@@ -1,0 +1,166 @@
+"""`sculptor simulate`: compile a .sculpt file and run it on the simulated sculpture.
+
+Thin: compiling, the scenario, the recorder and the run are library calls;
+this module only turns options into arguments, shows progress on stderr
+and prints the summary table on stdout.
+"""
+
+from __future__ import annotations
+
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
+
+import click
+import platformdirs
+from rich.progress import BarColumn, Progress as Bar, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from sculptor.cli import main
+from sculptor.cli.console import err, out
+from sculptor.cli.record import DURATION
+from sculptor.runtime.simulate import Progress, RunSummary, SpeedError, parse_speed, simulate as run_simulation
+
+EXIT_INTERRUPTED = 130
+
+
+def find_scenario(name: str, sculpt: Path) -> Path:
+    """A scenario path, or a shipped scenario's name looked up beside the .sculpt file.
+
+    Raises
+    ------
+    click.BadParameter
+        Naming the places searched.
+    """
+    given = Path(name)
+    places = [given, sculpt.parent / "scenarios" / f"{name}.toml", sculpt.parent / f"{name}.toml"]
+    for place in places:
+        if place.is_file():
+            return place
+    shipped = sorted(p.stem for p in (sculpt.parent / "scenarios").glob("*.toml"))
+    hint = f"shipped scenarios: {', '.join(shipped)}" if shipped else "give the path of a scenario .toml file"
+    raise click.BadParameter(f"no scenario {name!r} (looked in {', '.join(map(str, places))}); {hint}",
+                             param_hint="'--scenario'")
+
+
+def default_log(sculpt: Path) -> Path:
+    """Where a run is recorded when no --log is given: the user's data folder, one file per run."""
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    return platformdirs.user_data_path("sculptor") / "runs" / f"{sculpt.stem}-{stamp}.sqlite"
+
+
+@main.command()
+@click.argument("file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--scenario", "-s", "scenario_name", metavar="S", help="Scenario file or shipped scenario name.")
+@click.option("--duration", type=DURATION, help="Simulated time, e.g. 900s, 15m (default: the scenario's, else 900 s).")
+@click.option("--steps", type=click.IntRange(min=1), help="Run for N ticks of the slowest node instead.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seeds engines and physics.")
+@click.option("--links", metavar="NAME", help="Link set to use (declared in the file).")
+@click.option("--profile", metavar="NAME", help="Parameter profile to use (declared in the file).")
+@click.option("--engine", type=click.Choice(["cbla", "prescribed"]), help="Start every node on this engine.")
+@click.option("--speed", default="max", show_default=True, help="max, realtime or xN (N times real time).")
+@click.option("--log", "log_path", type=click.Path(dir_okay=False, path_type=Path),
+              help="Record the run into this SQLite file (default: a new file in the user data folder).")
+@click.option("--no-log", is_flag=True, help="Do not record the run.")
+@click.option("--resume", "resume_path", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              help="Continue learning from the newest snapshots in this log (a new session in it).")
+def simulate(file, scenario_name, duration, steps, seed, links, profile, engine, speed, log_path, no_log, resume_path):
+    """Run FILE on the simulated sculpture and print a summary."""
+    from sculptor.backends.sim import ScenarioError, load_scenario
+    from sculptor.lang import compile_file, render_diagnostics
+
+    if duration is not None and steps is not None:
+        raise click.UsageError("give --duration or --steps, not both")
+    try:
+        parse_speed(speed)
+    except SpeedError as exc:
+        raise click.BadParameter(str(exc), param_hint="'--speed'") from None
+    result = compile_file(file, links=links, profile=profile)
+    if result.diagnostics:
+        err.print(render_diagnostics(result.diagnostics), markup=False, highlight=False)
+    if result.graph is None:
+        sys.exit(1)
+    graph = result.graph
+    scenario = None
+    if scenario_name is not None:
+        try:
+            scenario = load_scenario(find_scenario(scenario_name, file))
+            scenario.validate_against(graph)
+        except ScenarioError as exc:
+            err.print(f"error: {exc}", markup=False)
+            sys.exit(2)
+    recorder, learners = _recorder(file, graph, scenario_name, seed, links, profile, log_path, no_log, resume_path)
+    try:
+        summary = _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learners)
+    except ValueError as exc:  # a bad duration, a scenario switch to a missing engine ...
+        err.print(f"error: {exc}", markup=False)
+        sys.exit(2)
+    _print_summary(summary, recorder)
+    if summary.interrupted:
+        sys.exit(EXIT_INTERRUPTED)
+
+
+def _recorder(file, graph, scenario_name, seed, links, profile, log_path, no_log, resume_path):
+    """The recorder to write to (or None) and the CBLA engines restored by --resume."""
+    if no_log and resume_path is None:
+        return None, None
+    from sculptor.cbla import CBLAEngine
+    from sculptor.record import LogFileError, Recorder, SessionInfo
+
+    info = SessionInfo(source=file.read_text(encoding="utf-8"), graph=graph, seed=seed, scenario=scenario_name,
+                       links=links, profile=profile, backend="sim")
+    try:
+        if resume_path is not None:
+            rec = Recorder.resume(resume_path, info)
+            learners = {name: CBLAEngine.from_state(s.meta, s.arrays) for name, s in rec.snapshots.items()}
+            return rec, learners
+        path = log_path or default_log(file)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return Recorder.create(path, info), None
+    except LogFileError as exc:
+        err.print(f"error: {exc}", markup=False)
+        sys.exit(2)
+
+
+def _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learners) -> RunSummary:
+    columns = (TextColumn("[bold]simulating"), BarColumn(), TextColumn("{task.fields[status]}"), TimeElapsedColumn())
+    with Bar(*columns, console=err, transient=True) as bar:
+        task = bar.add_task("run", total=None, status="starting")
+
+        def progress(p: Progress) -> None:
+            bar.update(task, total=p.duration, completed=p.time,
+                       status=f"{p.time:,.0f}/{p.duration:,.0f} s  {p.ticks_per_second:,.0f} ticks/s  "
+                              f"{p.active_nodes}/{p.nodes} nodes active")
+
+        snapshot = None
+        if recorder is not None:
+            def snapshot(node, meta, arrays, t):
+                recorder.snapshot(node, meta, arrays, time=t)
+
+        return run_simulation(graph, scenario, duration=duration, steps=steps, seed=seed, engine=engine, speed=speed,
+                              sink=recorder, learners=learners, progress=progress, snapshot=snapshot)
+
+
+def _print_summary(s: RunSummary, recorder) -> None:
+    table = Table(title="simulation" + (" (interrupted)" if s.interrupted else ""), show_header=False)
+    table.add_column("what", style="bold")
+    table.add_column("value", justify="right")
+    rows = [
+        ("simulated time", f"{s.duration:,.1f} s"),
+        ("wall time", f"{s.wall_time:,.2f} s"),
+        ("real-time factor", f"{s.real_time_factor:,.0f}x"),
+        ("node ticks", f"{s.node_ticks:,}"),
+        ("ticks per second", f"{s.ticks_per_second:,.0f}"),
+        ("nodes / boards", f"{s.nodes} / {s.boards}"),
+        ("active at the end", f"{s.active_nodes}"),
+        ("engines at the end", ", ".join(f"{k} {v}" for k, v in s.engines.items())),
+        ("I/O cycle", f"{s.io_period * 1000:.1f} ms ({s.io_cycles:,} cycles)"),
+        ("events", f"{s.events:,}"),
+        ("SMA clamps", f"{s.sma_limit_hits:,}"),
+        ("seed", f"{s.seed}"),
+    ]
+    if recorder is not None:
+        rows.append(("log", f"{recorder.path} (session {recorder.session})"))
+    for row in rows:
+        table.add_row(*row)
+    out.print(table)

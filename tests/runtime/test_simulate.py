@@ -1,0 +1,90 @@
+"""simulate() on the real simulated sculpture: determinism, prescribed response, scenario switches, Ctrl-C."""
+
+from __future__ import annotations
+
+import pytest
+
+from graphs import small_graph
+from sculptor.backends.sim import Scenario, SimBackend
+from sculptor.backends.sim.scenario import EngineSwitch, PlacedObject
+from sculptor.runtime import ListSink, TraceHash, simulate
+from sculptor.runtime.simulate import SpeedError, parse_speed, run_length
+
+
+def _trace(graph, scenario, seed, duration=60.0):
+    h = TraceHash()
+    simulate(graph, scenario, duration=duration, seed=seed, sink=h)
+    return h.hexdigest(), h.ticks
+
+
+def test_same_file_scenario_and_seed_give_an_identical_trace():
+    g = small_graph(clusters=2, lights=2, fins=2)
+    sc = Scenario(objects=(PlacedObject("c1.f0.ir_f", 20.0, 30.0),))
+    a, b, c = _trace(g, sc, 5), _trace(g, sc, 5), _trace(g, sc, 6)
+    assert a == b
+    assert a[1] == 2 * (2 * 60 + 2 * 12)
+    assert c[0] != a[0]  # the seed matters
+
+
+def test_a_prescribed_trigger_is_answered_within_one_node_period():
+    """An object appears in front of the Light's IR at 10.3 s; the Light (period 1 s)
+    must command full output at its first tick after that, i.e. by 11.3 s."""
+    g = small_graph(start_engine="prescribed")
+    sink, backend = ListSink(), SimBackend(Scenario(objects=(PlacedObject("c1.l0.ir", 10.3, 20.0, distance=0.15),)))
+    simulate(g, duration=25.0, seed=1, sink=sink, backend=backend)
+    light = [(r.time, r.output) for r in sink.records if r.node == "c1.l0.light"]
+    assert all(level == 0.0 for t, level in light if t < 10.3)
+    first_on = min(t for t, level in light if level == 1.0)
+    assert 10.3 < first_on <= 10.3 + 1.0
+    # and it lets go after the object left (set 1.0 hold 3 s, then off)
+    assert all(level == 0.0 for t, level in light if t >= 24.0)
+
+
+def test_scenario_switches_are_applied_at_their_time():
+    g = small_graph(clusters=2)
+    sc = Scenario(switches=(EngineSwitch(10.0, "c2", "prescribed"), EngineSwitch(20.0, "all", "cbla")))
+    sink = ListSink()
+    simulate(g, sc, duration=30.0, seed=2, sink=sink)
+    eng = {(r.node, r.time): r.engine for r in sink.records}
+    assert eng[("c2.l0.light", 9.0)] == "cbla" and eng[("c2.l0.light", 10.0)] == "prescribed"
+    assert eng[("c2.l0.light", 19.0)] == "prescribed" and eng[("c2.l0.light", 20.0)] == "cbla"
+    assert all(e == "cbla" for (n, t), e in eng.items() if n.startswith("c1."))
+    assert [e.source for e in sink.events if e.kind == "switch"][:2] == ["c2.l0.light", "c2.f0.half_fin"]
+
+
+def test_ctrl_c_ends_cleanly_with_safe_outputs_and_a_closed_sink():
+    class Safe(SimBackend):
+        def safe_state(self):
+            super().safe_state()
+            self.was_made_safe = True
+
+    def interrupt(p):
+        if p.time >= 20.0:
+            raise KeyboardInterrupt
+
+    sink, backend = ListSink(), Safe()
+    summary = simulate(small_graph(), duration=100.0, seed=1, sink=sink, backend=backend, progress=interrupt, chunk=5.0)
+    assert summary.interrupted and 20.0 <= summary.duration < 100.0
+    assert backend.was_made_safe and sink.closed
+
+
+def test_speed_and_length_options():
+    assert parse_speed("max") is None and parse_speed("realtime") == 1.0 and parse_speed("x10") == 10.0
+    for bad in ("fast", "x0", "-2"):
+        with pytest.raises(SpeedError, match="max, realtime or xN"):
+            parse_speed(bad)
+    g = small_graph()
+    assert run_length(g, None, None, 10) == 50.0  # ten ticks of the 5 s Half-Fin
+    assert run_length(g, Scenario(duration=42.0), None, None) == 42.0
+    assert run_length(g, None, None, None) == 900.0
+    with pytest.raises(ValueError, match="positive"):
+        run_length(g, None, -1.0, None)
+
+
+def test_realtime_speed_keeps_to_the_wall_clock():
+    import time
+
+    t0 = time.perf_counter()
+    s = simulate(small_graph(), duration=1.0, seed=1, speed="x4")
+    assert 0.2 <= time.perf_counter() - t0 < 1.0
+    assert s.duration == 1.0 and s.overruns == 0
