@@ -1,0 +1,72 @@
+"""Action selection, activation (output cap, idle mode) and resume."""
+
+import numpy as np
+
+from sculptor.cbla import CBLAEngine
+
+
+def test_tick_result_fields_and_first_tick_learns_nothing():
+    e = CBLAEngine(n_sensors=2, seed=0)
+    r = e.tick([0.1, 0.2])
+    assert r.error is None and r.regions == 1 and r.region == 0
+    assert r.action.shape == (1,) and r.prediction.shape == (2,) and r.best_action.shape == (1,)
+    assert 0.0 <= r.action[0] <= 1.0 and r.m_max == 1.0 and r.idle is False
+    r2 = e.tick([0.3, 0.2])
+    assert isinstance(r2.error, float)
+    assert e.regions()[0].n_exemplars == 1
+
+
+def test_resume_forgets_the_pending_prediction():
+    e = CBLAEngine(n_sensors=1, seed=0)
+    e.tick([0.1])
+    e.tick([0.2])
+    r = e.resume([0.9])          # the prescribed engine acted meanwhile
+    assert r.error is None
+    assert e.regions()[0].n_exemplars == 1
+    r = e.tick([0.4])            # learns from the transition the engine caused after resume
+    assert r.error is not None and e.regions()[0].n_exemplars == 2
+    sm = e.regions()[0].sm
+    assert sm[-1, 0] == 0.9      # S(t) of the new exemplar is the resume reading
+
+
+def test_discrete_actions_are_taken_from_the_list():
+    e = CBLAEngine(n_sensors=1, seed=0, actions=[0, 1, 2, 3], action_range=(0, 3))
+    seen = {float(e.tick([0.5]).action[0]) for _ in range(200)}
+    assert seen == {0.0, 1.0, 2.0, 3.0}
+
+
+def test_fixed_epsilon_one_is_a_random_policy():
+    e = CBLAEngine(n_sensors=1, seed=0, exploration="fixed", epsilon=1.0)
+    rs = [e.tick([0.5]) for _ in range(300)]
+    assert all(r.explored and r.epsilon == 1.0 for r in rs)
+
+
+def test_sigmoid_cap_limits_the_output_while_potential_is_low():
+    # a constant plant: nothing to learn, so the relative action value stays small
+    e = CBLAEngine(n_sensors=1, seed=0, activation="sigmoid", sigmoid_b=0.05, sigmoid_c=20.0,
+                   sigmoid_d=0.9, sensitivity=1.0)
+    rs = [e.tick([0.5]) for _ in range(400)]
+    for r in rs[50:]:
+        assert r.m_max < 0.2
+        assert r.action[0] <= r.m_max + 1e-12
+
+
+def test_idle_mode_chooses_the_least_power_action_when_nothing_is_left_to_learn():
+    e = CBLAEngine(n_sensors=1, seed=0, activation="idle", idle_min_active=5, idle_window=10,
+                   idle_probability=0.9, action_range=(0.2, 1.0))
+    rs = [e.tick([0.5]) for _ in range(600)]
+    late = rs[300:]
+    idle = [r for r in late if r.idle]
+    assert len(idle) > 0.5 * len(late)
+    at_idle_action = sum(r.action[0] == 0.2 for r in idle)
+    assert at_idle_action > 0.75 * len(idle)    # idle_probability 0.9, threshold with margin
+
+
+def test_no_global_random_state_is_used():
+    np.random.seed(0)
+    before = np.random.random()
+    np.random.seed(0)
+    e = CBLAEngine(n_sensors=1, seed=1)
+    for _ in range(50):
+        e.tick([0.3])
+    assert np.random.random() == before
