@@ -6,6 +6,7 @@ from typing import Any
 
 from sculptor.backends.sim.from_graph import unit_of
 from sculptor.backends.sim.scenario import ALL, Problem, Scenario, suggest
+from sculptor.runtime.switching import scope_nodes
 
 
 def check_names(scenario: Scenario, graph: Any) -> list[Problem]:
@@ -15,7 +16,7 @@ def check_names(scenario: Scenario, graph: Any) -> list[Problem]:
     accelerometers = {d.name: unit_of(d.name) for d in graph.devices if d.kind == "accelerometer"}
     fins = sorted(set(accelerometers.values()))
     nodes = {n.name: n for n in graph.nodes}
-    clusters = sorted({c.name for c in graph.clusters} | {n.cluster for n in graph.nodes if n.cluster})
+    clusters = sorted(c.name for c in graph.clusters)
     problems: list[Problem] = []
     for i, v in enumerate(scenario.visitors, 1):
         for j, p in enumerate(v.path, 1):
@@ -33,11 +34,12 @@ def check_names(scenario: Scenario, graph: Any) -> list[Problem]:
         if s.target not in targets:
             problems.append(Problem(where, f"no cluster or node '{s.target}'", suggest(s.target, targets)))
             continue
-        lacking = [n for n in scenario.switch_nodes(s, graph) if getattr(nodes[n], s.engine) is None]
+        covered = scope_nodes(graph, None if s.target == ALL else s.target)
+        lacking = [n for n in covered if getattr(nodes[n], s.engine) is None]
         if lacking and s.target in nodes:
             problems.append(Problem(where, f"node '{s.target}' has no {s.engine} engine",
                                     f"declare {s.engine} behaviour for it in the .sculpt file or switch another node"))
-        elif lacking and len(lacking) == len(scenario.switch_nodes(s, graph)):
+        elif lacking and len(lacking) == len(covered):
             problems.append(Problem(where, f"no node of '{s.target}' has a {s.engine} engine",
                                     f"declare {s.engine} behaviour in the .sculpt file"))
     return problems

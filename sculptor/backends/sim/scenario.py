@@ -146,13 +146,6 @@ class Scenario:
         if problems:
             raise ScenarioError(problems, self.source)
 
-    def switch_nodes(self, switch: EngineSwitch, graph: Any) -> tuple[str, ...]:
-        """Names of the nodes a switch applies to."""
-        if switch.target == ALL:
-            return tuple(n.name for n in graph.nodes)
-        cluster = [n.name for n in graph.nodes if n.cluster == switch.target]
-        return tuple(cluster) if cluster else (switch.target,)
-
 
 def suggest(name: str, known: list[str] | tuple[str, ...]) -> str:
     """A "did you mean" hint, or a hint listing a few known names."""

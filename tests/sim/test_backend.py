@@ -1,0 +1,90 @@
+"""SimBackend against a small sculpture: the Backend protocol, determinism, bad calls."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import pytest
+
+from sculptor.backends.sim import SimBackend, SimDevice, SimSculpture, parse_scenario
+from sculptor.runtime.backend import Backend, BoardReading
+
+from .conftest import make_backend, run
+
+SCENARIO = parse_scenario(
+    '[[visitor]]\npath = [{at = 0, x = 0.0, y = -2.0}, {at = 30, near = "c2.f1.ir_f", distance = 0.2}]\n'
+    '[[touch]]\nfin = "c1.f0"\nfrom = 5\nuntil = 8\n'
+)
+
+
+def _trace_hash(seed: int) -> str:
+    backend = make_backend(SCENARIO, seed=seed, clusters=2)
+    h = hashlib.sha256()
+    for k in range(1, 301):
+        t = k * 0.1
+        for board in ("c1", "c2"):
+            level = (k % 17) / 16
+            outputs = {f"{board}.f0.sma_l": level, f"{board}.l0.led": 1 - level, f"{board}.f1.motor": level}
+            h.update(json.dumps(backend.exchange(board, outputs, t).values, sort_keys=True).encode())
+    return h.hexdigest()
+
+
+def test_is_a_backend_and_reads_every_input_of_a_board(backend):
+    assert isinstance(backend, Backend)
+    reading = backend.exchange("c1", {}, 0.1)
+    assert isinstance(reading, BoardReading) and not reading.stale and reading.events == []
+    expected = {f"c1.f{j}.{d}" for j in range(3) for d in ("ir_f", "ir_s", "acc.x", "acc.y", "acc.z")}
+    expected |= {f"c1.l{j}.als" for j in range(3)}
+    assert set(reading.values) == expected
+    assert all(isinstance(v, float) for v in reading.values.values())
+
+
+def test_same_seed_same_trace_other_seed_other_trace():
+    assert _trace_hash(11) == _trace_hash(11)
+    assert _trace_hash(11) != _trace_hash(12)
+
+
+def test_boards_are_independent_streams():
+    # exchanging c2 in between must not change what c1 reads
+    a, b = make_backend(seed=4, clusters=2), make_backend(seed=4, clusters=2)
+    for k in range(1, 50):
+        b.exchange("c2", {}, k * 0.1)
+        assert a.exchange("c1", {}, k * 0.1).values == b.exchange("c1", {}, k * 0.1).values
+
+
+def test_outputs_hold_until_changed_and_safe_state_turns_all_off(backend):
+    _, on = run(backend, {"c1.l0.led": 1.0}, until=1.0)
+    _, held = run(backend, {}, until=2.0, start=1.0)
+    assert held["c1.l0.als"].mean() == pytest.approx(on["c1.l0.als"].mean(), rel=0.05)
+    backend.safe_state()
+    _, off = run(backend, {}, until=3.0, start=2.0)
+    assert off["c1.l0.als"].mean() < 400
+
+
+def test_levels_outside_0_1_are_clamped_and_reported(backend):
+    reading = backend.exchange("c1", {"c1.l0.led": 1.7, "c1.l1.led": float("nan")}, 0.1)
+    assert [(e.kind, e.source) for e in reading.events] == [("fault", "c1.l0.led"), ("fault", "c1.l1.led")]
+    assert reading.values["c1.l0.als"] < 4000 and reading.values["c1.l1.als"] < 1500
+
+
+def test_bad_calls_name_the_problem(backend):
+    with pytest.raises(ValueError, match="no board 'c9'; boards: c1"):
+        backend.exchange("c9", {}, 0.1)
+    with pytest.raises(ValueError, match="no output channel 'c1.f0.ir_f'"):
+        backend.exchange("c1", {"c1.f0.ir_f": 1.0}, 0.1)
+    backend.exchange("c1", {}, 1.0)
+    with pytest.raises(ValueError, match="earlier than the last one"):
+        backend.exchange("c1", {}, 0.5)
+
+
+def test_a_lone_light_unit_without_a_dot_in_its_name():
+    sculpture = SimSculpture((
+        SimDevice("led", "high_power_led", "b", "lamp", (0.0, 0.0, 2.0), ("led",)),
+        SimDevice("als", "ambient_light", "b", "lamp", (0.0, 0.0, 2.0), ("als",)),
+    ))
+    backend = SimBackend()
+    backend.start_sculpture(sculpture, 0)
+    dark = backend.exchange("b", {"led": 0.0}, 0.1).values["als"]
+    lit = backend.exchange("b", {"led": 1.0}, 0.2).values["als"]
+    assert lit > dark + 2500
