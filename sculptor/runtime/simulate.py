@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -141,6 +141,7 @@ def simulate(
     sink: Sink | None = None,
     backend: Backend | None = None,
     learners: Mapping[str, Learner] | None = None,
+    switches: Iterable[Switch] = (),
     progress: Callable[[Progress], None] | None = None,
     chunk: float = 10.0,
     snapshot: SnapshotHandler | None = None,
@@ -161,6 +162,10 @@ def simulate(
         Seeds engines and physics; same graph, scenario and seed give the same trace.
     engine : {"cbla", "prescribed"}, optional
         Start every node on this engine.
+    learners : mapping, optional
+        Node name -> CBLA engine to continue with (restored by ``--resume``).
+    switches : iterable of Switch
+        Engine switches in addition to the scenario's.
     speed : "max" | "realtime" | "xN"
         Virtual clock (as fast as possible) or wall clock at N times real time.
     sink : Sink, optional
@@ -192,7 +197,7 @@ def simulate(
             seed=seed,
             sink=sink,
             engine=engine,
-            switches=scenario_switches(scenario),
+            switches=[*scenario_switches(scenario), *switches],
             learners=learners,
             **runtime_options,
         )

@@ -90,6 +90,7 @@ def small_graph(
     link_lights: bool = False,
     light_period: float = 1.0,
     fin_period: float = 5.0,
+    sma_driver: bool = True,
 ) -> Graph:
     """``clusters`` clusters of ``lights`` Light and ``fins`` Half-Fin nodes, one board each."""
     boards, devices, channels, drivers, nodes, cluster_list = [], [], [], [], [], []
@@ -101,6 +102,8 @@ def small_graph(
         units += [("half_fin", f"c{c}.f{j}", fin_unit, fin_period) for j in range(fins)]
         for kind, prefix, build, period in units:
             devs, chans, drvs, inputs, output, driver, rules = build(prefix, board)
+            if kind == "half_fin" and not sma_driver:  # the node writes the wire directly
+                drvs, driver = [], None
             devices += devs
             channels += chans
             drivers += drvs
