@@ -1,6 +1,16 @@
 """The .sculpt compiler: parse, resolve, check, lower (one driver, `compile_file`)."""
 
-from sculptor.lang.diagnostics import Diagnostic, render_diagnostics
+from sculptor.lang.compiler import CompileResult, compile_file, compile_source
+from sculptor.lang.diagnostics import Diagnostic, diagnostics_json, render_diagnostics
 from sculptor.lang.parse import ParseError, parse_source
 
-__all__ = ["Diagnostic", "ParseError", "parse_source", "render_diagnostics"]
+__all__ = [
+    "CompileResult",
+    "Diagnostic",
+    "ParseError",
+    "compile_file",
+    "compile_source",
+    "diagnostics_json",
+    "parse_source",
+    "render_diagnostics",
+]

@@ -149,7 +149,7 @@ class _ToAst(Transformer):
 
     @v_args(meta=True)
     def action(self, meta, c):
-        return ast.ActionBlock(tuple(c), self.s(meta))
+        return ast.ActionBlock(tuple(x for x in c if x is not None), self.s(meta))
 
     @v_args(meta=True)
     def clause(self, meta, c):
@@ -243,6 +243,7 @@ _COMMON_MISTAKES = {
         "x = [1, 2",
         "x = f(1, 2",
         "prescribed { when a > 1 { set 1 }",
+        "prescribed { when a > 1 { set 1, hold 2",
     ],
     "missing_value": [
         "x =",

@@ -1,0 +1,494 @@
+"""Check: every declaration's options (types, units, ranges), every name
+(bound through the name table, with "did you mean"), then the rules of the
+whole sculpture: one writer per actuator, exactly one output per node,
+sensors never written and actuators never read, SMA safety (a controller in
+between, its continuous limit, the node's safe period), possible random link
+requests, unused devices.
+
+The result, :class:`Checked`, holds validated plain values ready to lower.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from sculptor.graph import ACTUATOR_KINDS, DEVICE_KINDS, NODE_KINDS, SENSOR_KINDS, Prescribed, Span
+from sculptor.lang import rules
+from sculptor.lang.cbla_params import NAMES as CBLA_NAMES
+from sculptor.lang.cbla_params import TIMING, Params
+from sculptor.lang.diagnostics import Diagnostic, did_you_mean, error, warning
+from sculptor.lang.model import Entity, RProp, Resolved, RSection
+from sculptor.lang.names import NameTable, Target
+from sculptor.lang.options import Opt, OptionError, coerce
+from sculptor.lang.randomlinks import random_links
+from sculptor.lang.schemas import DEVICE_RANGES, SCHEMAS
+from sculptor.lang.values import RefVal
+
+
+@dataclass
+class CheckedNode:
+    entity: Entity
+    kind: str
+    output: str
+    driver: str | None
+    inputs: tuple[str, ...]
+    cbla: dict[str, Any] | None
+    prescribed: Prescribed | None
+    start: str
+
+
+@dataclass
+class Checked:
+    resolved: Resolved
+    opts: dict[str, dict[str, Any]] = field(default_factory=dict)
+    boards: dict[str, str] = field(default_factory=dict)  # device -> board
+    nodes: dict[str, CheckedNode] = field(default_factory=dict)
+    driver_channels: dict[str, str] = field(default_factory=dict)
+    activities: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    links: list[tuple[str, str, Span]] = field(default_factory=list)
+    link_set: str | None = None
+    profile: str | None = None
+
+
+def channel_of(t: Target) -> str:
+    return f"{t.entity.name}.{t.axis}" if t.axis else t.entity.name
+
+
+class Checker:
+    def __init__(self, resolved: Resolved):
+        self.r = resolved
+        self.names = NameTable(resolved.entities)
+        self.diags: list[Diagnostic] = []
+        self.used: set[str] = set()
+        self.out = Checked(resolved)
+
+    def err(self, code: str, message: str, hint: str, span: Span | None) -> None:
+        self.diags.append(error(code, message, hint, span))
+
+    def oerr(self, exc: OptionError) -> None:
+        self.err(exc.code, exc.message, exc.hint, exc.span)
+
+    # ---------------------------------------------------------- names
+    def bind(self, ref: RefVal, kinds: tuple[str, ...], what: str) -> Target | None:
+        """The declaration `ref` names, which must be one of `kinds`."""
+        t = self.names.lookup(ref)
+        if t is None:
+            self.err("E207", f"'{ref.dotted}' is not declared{(' in ' + ref.scope) if ref.scope else ''}.",
+                     (f"Declare it, or check the spelling." + self.names.suggestion(ref, kinds)).strip(), ref.span)
+            return None
+        if t.entity.kind not in kinds:
+            self.err("E301", f"'{ref.dotted}' is a {t.entity.kind}, but {what} must be {_kinds_words(kinds)}.",
+                     _wrong_kind_hint(t.entity.kind, what), ref.span)
+            return None
+        if t.entity.kind in DEVICE_KINDS:
+            self.used.add(t.entity.name)
+        return t
+
+    def input_channel(self, ref: RefVal, what: str = "an input") -> str | None:
+        t = self.bind(ref, SENSOR_KINDS + ("node", "average"), what)
+        if t is None:
+            return None
+        if t.entity.kind == "node":
+            return f"node:{t.entity.name}"
+        if t.entity.kind == "average":
+            return self.out.driver_channels.get(t.entity.name)
+        if t.entity.kind == "accelerometer" and t.axis is None:
+            self.err("E301", f"'{ref.dotted}' is an accelerometer with three axes.", f"Name one axis: {ref.dotted}.x, .y or .z.", ref.span)
+            return None
+        return channel_of(t)
+
+    def node_name(self, ref: RefVal) -> str | None:
+        t = self.bind(ref, ("node",), "a link end or neighbour")
+        return t.entity.name if t else None
+
+    # ---------------------------------------------------------- options
+    def options(self, ent: Entity, schema: tuple[Opt, ...]) -> dict[str, Any]:
+        known = {o.name: o for o in schema}
+        values: dict[str, Any] = {}
+        for key, p in ent.props.items():
+            if key not in known:
+                extra = " (CBLA parameters go in a 'cbla { }' block)" if ent.kind == "node" and key in CBLA_NAMES else ""
+                self.err("E209", f"'{key}' is not an option of {ent.kind} {ent.name}{extra}.",
+                         (f"Its options are: {', '.join(known) or 'none'}." + did_you_mean(key, known)), p.key_span)
+                continue
+            try:
+                values[key] = coerce(known[key], p.value)
+            except OptionError as exc:
+                self.oerr(exc)
+                values[key] = _FAILED
+        for o in schema:
+            if o.name not in values:
+                if o.required:
+                    self.err("E310", f"'{o.name}' is required in {ent.kind} {ent.name}.", f"Add '{o.name} = ...' to it.", ent.name_span)
+                    values[o.name] = _FAILED
+                else:
+                    values[o.name] = o.default
+        return values
+
+    def run(self, links: str | None, profile: str | None) -> Checked:
+        ents = list(self.r.entities.values())
+        header = Entity("header", "", "", None, None, _nospan(), _nospan(), _nospan(), dict(self.r.header))
+        hopts = self.options(header, SCHEMAS["header"])
+        for ent in ents:
+            self.out.opts[ent.name] = self.options(ent, SCHEMAS[ent.kind])
+        self.choose(links, profile, hopts)
+        self.boards(ents)
+        for ent in ents:
+            if ent.kind in ("led_driver", "sma_controller", "average"):
+                self.driver(ent)
+        writers: dict[str, list[tuple[str, Span]]] = {}
+        for ent in ents:
+            if ent.kind in ("led_driver", "sma_controller") and ent.name in self.out.driver_channels:
+                writers.setdefault(self.out.driver_channels[ent.name], []).append((ent.name, ent.name_span))
+        profile_sec = self.profiles()
+        for ent in ents:
+            if ent.kind == "node":
+                self.node(ent, profile_sec, writers)
+        for channel, who in writers.items():
+            if len(who) > 1:
+                names = ", ".join(w for w, _ in who)
+                what = f"driver '{channel[7:]}'" if channel.startswith("driver:") else f"actuator '{channel}'"
+                for _, span in who[1:]:
+                    self.err("E302", f"The {what} has {len(who)} writers: {names}.",
+                             "Give each actuator exactly one node or driver that writes it.", span)
+        for ent in ents:
+            if ent.kind == "activity":
+                self.activity(ent)
+        self.link_checks()
+        for ent in ents:
+            if ent.kind in DEVICE_KINDS and ent.name not in self.used:
+                self.diags.append(warning("W301", f"The device '{ent.name}' is declared but nothing reads or drives it.",
+                                          "Connect it to a node or driver, or remove it.", ent.name_span))
+        return self.out
+
+    # ---------------------------------------------------------- parts
+    def choose(self, links: str | None, profile: str | None, hopts: dict[str, Any]) -> None:
+        def pick(given, default, declared, what, option):
+            if given is not None:
+                if given not in declared:
+                    self.err("E213", f"There is no {what} called '{given}'.",
+                             (f"Declared: {', '.join(declared) or 'none'}." + did_you_mean(given, declared)), None)
+                    return None
+                return given
+            if isinstance(default, RefVal):
+                if default.dotted not in declared:
+                    self.err("E213", f"'{option}' names '{default.dotted}', which is not a declared {what}.",
+                             (f"Declared: {', '.join(declared) or 'none'}." + did_you_mean(default.dotted, declared)), default.span)
+                    return None
+                return default.dotted
+            return None
+
+        self.out.link_set = pick(links, hopts.get("default_links"), self.r.link_sets, "link set", "default_links")
+        if self.out.link_set is None and links is None and hopts.get("default_links") is None and self.r.link_sets:
+            self.out.link_set = self.r.link_sets[0]
+        self.out.profile = pick(profile, hopts.get("default_profile"), list(self.r.profiles), "profile", "default_profile")
+
+    def boards(self, ents: list[Entity]) -> None:
+        all_boards = [e.name for e in ents if e.kind == "board"]
+        by_cluster: dict[str | None, list[str]] = {}
+        for e in ents:
+            if e.kind == "board":
+                by_cluster.setdefault(e.cluster, []).append(e.name)
+        pins: dict[tuple[str, str], str] = {}
+        for e in ents:
+            if e.kind not in DEVICE_KINDS:
+                continue
+            o = self.out.opts[e.name]
+            board = None
+            if isinstance(o["board"], RefVal):
+                t = self.bind(o["board"], ("board",), "'board'")
+                board = t.entity.name if t else None
+            elif o["board"] is None:
+                choices = by_cluster.get(e.cluster) if e.cluster in by_cluster else all_boards
+                if len(choices or ()) == 1:
+                    board = choices[0]
+                else:
+                    self.err("E310", f"Device {e.name} needs a board{' (there are several)' if choices else ''}.",
+                             f"Add 'board = <name>' to it{(': ' + ', '.join(choices)) if choices else ', and declare a board'}.", e.name_span)
+            if board is None:
+                continue
+            self.out.boards[e.name] = board
+            pin = o.get("pin")
+            if isinstance(pin, str):
+                first = pins.setdefault((board, pin), e.name)
+                if first != e.name:
+                    self.err("E302", f"Pin {pin} of board {board} is used by both {first} and {e.name}.",
+                             "Give each device its own pin.", e.props["pin"].span)
+            if o["range"] is None:
+                o["range"] = DEVICE_RANGES[e.kind][0]
+
+    def driver(self, ent: Entity) -> None:
+        o = self.out.opts[ent.name]
+        if ent.kind == "average":
+            ref = o["reads"]
+            if isinstance(ref, RefVal):
+                t = self.bind(ref, SENSOR_KINDS, "what an average reads")
+                if t is not None:
+                    if t.entity.kind == "accelerometer" and t.axis is None:
+                        self.err("E301", "An average reads one axis of an accelerometer.", f"Write reads = {ref.dotted}.x.", ref.span)
+                    else:
+                        self.out.driver_channels[ent.name] = channel_of(t)
+            return
+        kinds = ("sma_wire",) if ent.kind == "sma_controller" else ("led", "high_power_led", "vibration_motor")
+        ref = o["drives"]
+        if not isinstance(ref, RefVal):
+            return
+        t = self.bind(ref, kinds, f"what a {ent.kind} drives")
+        if t is None:
+            return
+        self.out.driver_channels[ent.name] = t.entity.name
+        if ent.kind == "sma_controller":
+            wire = self.out.opts[t.entity.name]
+            if o["max_level"] is None:
+                o["max_level"] = wire["max_level"]
+            elif wire["max_level"] is not _FAILED and o["max_level"] is not _FAILED and o["max_level"] > wire["max_level"]:
+                self.err("E306", f"SMA controller {ent.name} may drive {t.entity.name} to {o['max_level']:g}, above the wire's continuous limit {wire['max_level']:g}.",
+                         f"Lower max_level to at most {wire['max_level']:g}, or raise the wire's max_level if it is rated for it.",
+                         ent.props["max_level"].span)
+
+    def profiles(self) -> RSection | None:
+        for name, sec in self.r.profiles.items():
+            probe = Params("generic")
+            for p in sec.props.values():
+                try:
+                    probe.apply(p)
+                except OptionError as exc:
+                    self.oerr(exc)
+            for kind, sub in sec.sections.items():
+                if kind not in NODE_KINDS:
+                    self.err("E208", f"'{kind}' in profile {name} is not a node kind.",
+                             f"Use one of: {', '.join(NODE_KINDS)}." + did_you_mean(kind, NODE_KINDS), sub.span)
+                    continue
+                probe = Params(kind)
+                for p in sub.props.values():
+                    try:
+                        probe.apply(p)
+                    except OptionError as exc:
+                        self.oerr(exc)
+        return self.r.profiles.get(self.out.profile) if self.out.profile else None
+
+    def node(self, ent: Entity, profile: RSection | None, writers: dict[str, list[tuple[str, Span]]]) -> None:
+        o = self.out.opts[ent.name]
+        kind = ent.hint or "generic"
+        if kind not in NODE_KINDS:
+            self.err("E208", f"'{kind}' is not a node kind.", f"Use one of: {', '.join(NODE_KINDS)}." + did_you_mean(kind, NODE_KINDS), ent.span)
+            return
+        period, samples = TIMING[kind]
+        o["period"] = period if o["period"] is None else o["period"]
+        o["samples"] = samples if o["samples"] is None else o["samples"]
+        inputs = tuple(self.input_channel(r, f"an input of node {ent.name}") for r in (o["inputs"] or ()))
+        for ref, ch in zip(o["inputs"] or (), inputs):
+            if ch == f"node:{ent.name}":
+                self.err("E301", f"Node {ent.name} reads its own output.", "Remove it from its inputs.", ref.span)
+        out = self.output(ent, o["output"], o["period"], writers)
+        cbla = None
+        sec = ent.sections.get("cbla")
+        if sec is not None or "prescribed" not in ent.sections:
+            cbla = self.cbla(ent, kind, sec, profile)
+        pres = None
+        if "prescribed" in ent.sections:
+            problems: list[OptionError] = []
+            pres = rules.prescribed(ent.sections["prescribed"], self.input_channel, self.node_name, problems)
+            for exc in problems:
+                self.oerr(exc)
+        start = o["start"] or ("cbla" if sec is not None or pres is None else "prescribed")
+        if start == "cbla" and cbla is None and "prescribed" in ent.sections and sec is None:
+            self.err("E310", f"Node {ent.name} starts with cbla but has no 'cbla {{ }}' block.",
+                     "Add 'cbla { }' (defaults of its kind) or write start = prescribed.", ent.props["start"].span)
+        if start == "prescribed" and "prescribed" not in ent.sections:
+            self.err("E310", f"Node {ent.name} starts with prescribed but has no 'prescribed {{ }}' block.",
+                     "Add its rules in 'prescribed { }' or write start = cbla.", ent.props["start"].span)
+        if out is None or None in inputs or o["period"] is _FAILED:
+            return
+        self.out.nodes[ent.name] = CheckedNode(ent, kind, out[0], out[1], inputs, cbla, pres, start)
+
+    def output(self, ent: Entity, value, period, writers) -> tuple[str, str | None] | None:
+        if value is _FAILED:
+            return None
+        refs = value.items if hasattr(value, "items") and not isinstance(value, RefVal) else (value,)
+        if len(refs) != 1 or not isinstance(refs[0], RefVal):
+            self.err("E303", f"Node {ent.name} must have exactly one output, not {len(refs)}.",
+                     "Split it into one node per actuator (thesis 3.2.1); link the nodes if they should share what they learn.",
+                     ent.props["output"].span)
+            return None
+        ref = refs[0]
+        t = self.bind(ref, ACTUATOR_KINDS + ("led_driver", "sma_controller"), f"the output of node {ent.name}")
+        if t is None:
+            return None
+        if t.entity.kind in ("led_driver", "sma_controller"):
+            channel, driver = self.out.driver_channels.get(t.entity.name), t.entity.name
+            if channel is None:
+                return None
+            writers.setdefault(f"driver:{driver}", []).append((ent.name, ref.span))
+        else:
+            channel, driver = t.entity.name, None
+            writers.setdefault(channel, []).append((ent.name, ref.span))
+            if t.entity.kind == "sma_wire":
+                self.err("E305", f"Node {ent.name} drives the SMA wire {channel} directly.",
+                         "Drive it through an sma_controller (thesis C.1), which keeps the wire within its limits.", ref.span)
+                return None
+        wire = self.r.entities.get(channel)
+        if wire is not None and wire.kind == "sma_wire" and period is not _FAILED:
+            safe = self.out.opts[wire.name]["min_period"]
+            if safe is not _FAILED and period < safe:
+                span = ent.props["period"].span if "period" in ent.props else ent.name_span
+                self.err("E304", f"Node {ent.name} has a period of {period:g} s, shorter than the {safe:g} s its SMA wire {channel} needs.",
+                         f"Make the period at least {safe:g} s (or lower the wire's min_period if it is rated for it).", span)
+        return channel, driver
+
+    def cbla(self, ent: Entity, kind: str, sec: RSection | None, profile: RSection | None) -> dict[str, Any] | None:
+        params = Params(kind)
+        props: list[RProp] = list(sec.props.values()) if sec else []
+        bad = False
+        for p in props:
+            try:
+                params.apply(p)
+            except OptionError as exc:
+                self.oerr(exc)
+                bad = True
+        if profile is not None:
+            for p in list(profile.props.values()) + list(profile.sections[kind].props.values() if kind in profile.sections else ()):
+                try:
+                    params.apply(p)
+                except OptionError:
+                    bad = True  # reported once by profiles()
+        if bad:
+            return None
+        problems = params.cross_check()
+        for exc in problems:
+            self.err(exc.code, exc.message, exc.hint, exc.span or (sec.span if sec else ent.name_span))
+        return None if problems else params.values
+
+    def activity(self, ent: Entity) -> None:
+        o = self.out.opts[ent.name]
+        if ent.cluster is None:
+            self.err("E210", f"Activity node {ent.name} is not inside a cluster.", "Declare it in the cluster whose outputs it counts.", ent.span)
+            return
+        for other, counted in self.out.activities.items():
+            if self.r.entities[other].cluster == ent.cluster:
+                self.err("E206", f"Cluster {ent.cluster} has two activity nodes ({other} and {ent.name}).", "Keep one.", ent.name_span)
+                return
+        if o["counts"] is None:
+            counted = tuple(sorted(n.output for n in self.out.nodes.values()
+                                   if n.entity.cluster == ent.cluster and self.r.entities[n.output].kind in ("high_power_led", "sma_wire")))
+        else:
+            chans = []
+            for ref in o["counts"]:
+                t = self.bind(ref, ACTUATOR_KINDS + ("node", "led_driver", "sma_controller"), "what an activity node counts")
+                if t is None:
+                    continue
+                if t.entity.kind == "node":
+                    n = self.out.nodes.get(t.entity.name)
+                    chans.append(n.output if n else None)
+                elif t.entity.kind in ("led_driver", "sma_controller"):
+                    chans.append(self.out.driver_channels.get(t.entity.name))
+                else:
+                    chans.append(t.entity.name)
+            if None in chans:
+                return
+            counted = tuple(chans)
+        lo, hi = o["clamp"] if o["clamp"] is not _FAILED else (0.0, 1.0)
+        if not (0 <= lo and hi <= 1):
+            self.err("E307", f"'clamp' of {ent.name} must lie within 0..1.", "Probabilities are 0..1.", ent.props["clamp"].span)
+        self.out.activities[ent.name] = counted
+
+    def link_checks(self) -> None:
+        chosen = self.out.link_set
+        seen: set[tuple[str, str]] = set()
+        for lk in self.r.links:
+            src, dst = self.node_name(lk.source), self.node_name(lk.destination)
+            if src is None or dst is None or lk.link_set != chosen:
+                continue
+            if src == dst:
+                self.err("E312", f"Node {src} is linked to itself.", "A link joins two different nodes; remove this one.", lk.span)
+            elif (src, dst) in seen:
+                self.diags.append(warning("W302", f"The link {src} -> {dst} appears twice in link set {chosen}.", "Remove the repeat.", lk.span))
+            else:
+                seen.add((src, dst))
+                self.out.links.append((src, dst, lk.span))
+        random_done = False
+        for g in self.r.generators:
+            call = g.call
+            try:
+                count, seed = self.random_request(call)
+            except OptionError as exc:
+                self.oerr(exc)
+                continue
+            nodes = sorted(e.name for e in self.r.entities.values() if e.kind == "node")
+            n = len(nodes)
+            pairs = random_links(nodes, count, seed)
+            if pairs is None:
+                lo, hi = n, min(2 * n, n * (n - 1))
+                self.err("E309", f"random({count}) cannot be met with {n} nodes: every node first gets one random source, "
+                         f"then the rest join distinct sources to distinct destinations, so the count must be between {lo} and {hi}.",
+                         f"Ask for between {lo} and {hi} links." if n >= 2 else "Random links need at least two nodes.", call.span)
+                continue
+            if g.link_set == chosen:
+                if random_done:
+                    self.err("E206", f"Link set {chosen} has two random(...) requests.", "Keep one.", call.span)
+                    continue
+                random_done = True
+                for src, dst in pairs:
+                    if (src, dst) in seen:
+                        self.diags.append(warning("W302", f"The random link {src} -> {dst} repeats an explicit link.", "Remove the explicit one.", call.span))
+                    seen.add((src, dst))
+                    self.out.links.append((src, dst, call.span))
+
+    def random_request(self, call) -> tuple[int, int]:
+        if len(call.args) != 1 or set(call.kwargs) - {"seed"}:
+            extra = sorted(set(call.kwargs) - {"seed"})
+            raise OptionError("E311" if not extra else "E209",
+                              "random() takes a count and a seed." if not extra else f"random() has no option '{extra[0]}'.",
+                              "Write random(111, seed = 7)." + (did_you_mean(extra[0], ["seed"]) if extra else ""), call.span)
+        count = coerce(Opt("count", "int", lo=1), call.args[0])
+        seed = coerce(Opt("seed", "int", lo=0), call.kwargs["seed"]) if "seed" in call.kwargs else 0
+        return count, seed
+
+
+class _Failed:
+    """Marks an option whose value was wrong (already reported)."""
+
+    def __repr__(self) -> str:
+        return "<failed>"
+
+
+_FAILED = _Failed()
+
+
+def _nospan() -> Span:
+    return Span("", 1, 1, 1, 1)
+
+
+def _kinds_words(kinds: tuple[str, ...]) -> str:
+    groups = []
+    if set(SENSOR_KINDS) <= set(kinds):
+        groups.append("a sensor")
+    if set(ACTUATOR_KINDS) & set(kinds):
+        groups.append("an actuator")
+    if "node" in kinds:
+        groups.append("a node")
+    rest = [k for k in kinds if k not in SENSOR_KINDS + ACTUATOR_KINDS + ("node",)]
+    if not groups or (rest and set(kinds) - set(SENSOR_KINDS) - set(ACTUATOR_KINDS) - {"node"} == set(kinds)):
+        return " or ".join(f"a {k}" for k in kinds)
+    return " or ".join(groups + [f"a {k}" for k in rest if k not in ("average",)])
+
+
+def _wrong_kind_hint(kind: str, what: str) -> str:
+    if kind in SENSOR_KINDS:
+        return "A sensor can only be read; name it in 'inputs' and write an actuator or driver instead."
+    if kind in ACTUATOR_KINDS:
+        return "An actuator is written, not read; to read what another node does, name that node instead."
+    if kind in ("led_driver", "sma_controller"):
+        return "A driver is written by a node; name the node to read its output."
+    return f"Name something that fits {what}."
+
+
+def check(resolved: Resolved, links: str | None = None, profile: str | None = None) -> tuple[Checked, list[Diagnostic]]:
+    """Validate a resolved sculpture; the Checked result is only lowered when there are no errors."""
+    c = Checker(resolved)
+    out = c.run(links, profile)
+    return out, c.diags
+
+
+__all__ = ["check", "Checked", "CheckedNode"]

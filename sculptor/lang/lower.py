@@ -1,0 +1,85 @@
+"""Lower: a checked sculpture becomes the runtime graph (sculptor.graph),
+with every default materialised and the chosen link set expanded (the
+thesis' Random Mode generated here from its seed)."""
+
+from __future__ import annotations
+
+from sculptor import graph as g
+from sculptor.lang.check import Checked
+from sculptor.lang.schemas import DEVICE_RANGES
+
+
+def lower(c: Checked) -> g.Graph:
+    r = c.resolved
+    ents = r.entities
+    opts = c.opts
+
+    boards = [g.Board(e.name, e.cluster, opts[e.name]["model"], opts[e.name]["serial"], opts[e.name]["port"],
+                      opts[e.name]["protocol"], e.span) for e in ents.values() if e.kind == "board"]
+    devices, channels = [], []
+    for e in ents.values():
+        if e.kind not in g.DEVICE_KINDS:
+            continue
+        o = opts[e.name]
+        lo, hi = o["range"]
+        names = tuple(f"{e.name}.{a}" for a in g.AXES) if e.kind == "accelerometer" else (e.name,)
+        direction = "input" if e.kind in g.SENSOR_KINDS else "output"
+        for ch in names:
+            channels.append(g.Channel(ch, e.name, direction, ch.rsplit(".", 1)[1] if ch != e.name else None, (lo, hi)))
+        sma = g.SmaLimits(o["max_on_time"], o["cooldown"], o["max_level"], o["min_period"]) if e.kind == "sma_wire" else None
+        devices.append(g.Device(e.name, e.kind, c.boards[e.name], o["pin"], o["address"], (lo, hi),
+                                DEVICE_RANGES[e.kind][1], o["position"], sma, names, e.span))
+    drivers = []
+    for e in ents.values():
+        if e.kind not in g.DRIVER_KINDS:
+            continue
+        o = opts[e.name]
+        keys = {"led_driver": ("rate",), "sma_controller": ("k_heat", "k_cool", "kp", "ki", "max_level"), "average": ("window",)}[e.kind]
+        drivers.append(g.Driver(e.name, e.kind, c.driver_channels[e.name], {k: o[k] for k in keys}, e.span))
+
+    node_names = sorted(c.nodes)
+    links = [g.Link(s, d, c.link_set, sp) for s, d, sp in c.links]
+    linked: dict[str, list[str]] = {}
+    for lk in links:
+        linked.setdefault(lk.destination, []).append(f"node:{lk.source}")
+
+    positions = {d.name: d.position for d in devices}
+    nodes = []
+    for name in node_names:
+        n = c.nodes[name]
+        o = opts[name]
+        position = o["position"] or positions.get(n.output)
+        nodes.append(g.Node(name, n.entity.cluster, n.kind, float(o["period"]), o["samples"], n.output, n.driver,
+                            n.inputs, tuple(sorted(set(linked.get(name, ())))), n.cbla, n.prescribed, n.start,
+                            position, n.entity.span))
+
+    activities = []
+    for name, counted in c.activities.items():
+        e, o = ents[name], opts[name]
+        activities.append(g.ClusterActivity(name, e.cluster, counted, o["active_above"], o["peak"], float(o["mean"]),
+                                            float(o["sigma"]), o["clamp"], e.span))
+    clusters = []
+    for e in ents.values():
+        if e.kind == "cluster":
+            act = [a.name for a in activities if a.cluster == e.name]
+            clusters.append(g.Cluster(e.name, tuple(sorted(b.name for b in boards if b.cluster == e.name)),
+                                      tuple(n.name for n in nodes if n.cluster == e.name), act[0] if act else None, e.span))
+
+    def by_name(items):
+        return tuple(sorted(items, key=lambda x: x.name))
+
+    return g.Graph(
+        sculpture=r.sculpture,
+        boards=by_name(boards),
+        devices=by_name(devices),
+        channels=by_name(channels),
+        drivers=by_name(drivers),
+        nodes=tuple(nodes),
+        activities=by_name(activities),
+        links=tuple(sorted(links, key=lambda lk: (lk.destination, lk.source))),
+        clusters=by_name(clusters),
+        link_set=c.link_set,
+        link_sets=tuple(r.link_sets),
+        profile=c.profile,
+        profiles=tuple(r.profiles),
+    )

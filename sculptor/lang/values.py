@@ -1,0 +1,192 @@
+"""Evaluated values: what an expression means once template parameters and
+loop variables are substituted. Names stay unbound (:class:`RefVal` keeps the
+scope it was written in) until the name table binds them."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Any, Mapping, Union
+
+from sculptor.graph import Span
+from sculptor.lang import ast
+
+
+@dataclass(frozen=True)
+class Quantity:
+    value: float
+    unit: str | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Text:
+    value: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class RefVal:
+    parts: tuple[str, ...]
+    scope: str
+    span: Span
+
+    @property
+    def dotted(self) -> str:
+        return ".".join(self.parts)
+
+
+@dataclass(frozen=True)
+class ListVal:
+    items: tuple[Value, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class TupleVal:
+    items: tuple[Value, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class RangeVal:
+    lo: Value
+    hi: Value
+    span: Span
+
+
+@dataclass(frozen=True)
+class CallVal:
+    name: str
+    args: tuple[Value, ...]
+    kwargs: Mapping[str, Value]
+    span: Span
+
+
+Value = Union[Quantity, Text, RefVal, ListVal, TupleVal, RangeVal, CallVal]
+
+
+class EvalError(Exception):
+    """An expression that cannot be evaluated; carries the span to blame."""
+
+    def __init__(self, message: str, hint: str, span: Span):
+        super().__init__(message)
+        self.message, self.hint, self.span = message, hint, span
+
+
+@dataclass(frozen=True)
+class Binding:
+    """A template parameter or loop variable: its value and the scope it came from."""
+
+    value: Value
+    scope: str
+
+
+def _arith(op: str, a: Value, b: Value, span: Span) -> Value:
+    if not (isinstance(a, Quantity) and isinstance(b, Quantity)):
+        if op == "+" and isinstance(a, Text) and isinstance(b, Text):
+            return Text(a.value + b.value, span)
+        raise EvalError(f"'{op}' needs two numbers here.", "Use arithmetic only on numbers.", span)
+    if op in "+-" and a.unit != b.unit and None not in (a.unit, b.unit):
+        raise EvalError(f"Cannot add '{a.unit}' and '{b.unit}'.", "Write both values in the same unit.", span)
+    unit = a.unit or b.unit
+    if op == "+":
+        return Quantity(a.value + b.value, unit, span)
+    if op == "-":
+        return Quantity(a.value - b.value, unit, span)
+    if op == "*":
+        return Quantity(a.value * b.value, unit, span)
+    if b.value == 0:
+        raise EvalError(f"Division by zero in '{op}'.", "Check the values of the parameters used here.", span)
+    if op == "/":
+        return Quantity(a.value / b.value, unit, span)
+    return Quantity(a.value % b.value, unit, span)
+
+
+_INTERP = re.compile(r"\{([^{}]*)\}")
+
+
+class Evaluator:
+    """Evaluates expressions in one environment (parameters, loop variables, scope)."""
+
+    def __init__(self, env: Mapping[str, Binding], scope: str, parse_expr):
+        self.env, self.scope, self.parse_expr = env, scope, parse_expr
+
+    def child(self, env: Mapping[str, Binding] | None = None, scope: str | None = None) -> Evaluator:
+        return Evaluator({**self.env, **(env or {})}, self.scope if scope is None else scope, self.parse_expr)
+
+    def interpolate(self, text: str, span: Span) -> str:
+        """Replace every `{expr}` in a string by its value."""
+
+        def one(m: re.Match) -> str:
+            expr = self.parse_expr(m.group(1), span)
+            value = self.eval(expr)
+            if isinstance(value, Quantity):
+                v = value.value
+                return str(int(v)) if float(v).is_integer() else repr(v)
+            if isinstance(value, Text):
+                return value.value
+            if isinstance(value, RefVal):
+                return value.dotted
+            raise EvalError(f"'{{{m.group(1)}}}' is not a number, name or string.",
+                            "Interpolate only numbers, names and strings into a string.", span)
+
+        return _INTERP.sub(one, text)
+
+    def eval(self, e: ast.Expr) -> Value:
+        if isinstance(e, ast.Number):
+            return Quantity(e.value, e.unit, e.span)
+        if isinstance(e, ast.Hex):
+            return Quantity(float(e.value), None, e.span)
+        if isinstance(e, ast.String):
+            return Text(self.interpolate(e.value, e.span), e.span)
+        if isinstance(e, ast.Ref):
+            return self.ref(e.parts, e.span)
+        if isinstance(e, ast.Call):
+            args = tuple(self.eval(a.value) for a in e.args if a.name is None)
+            kwargs = {a.name: self.eval(a.value) for a in e.args if a.name is not None}
+            return CallVal(e.name, args, kwargs, e.span)
+        if isinstance(e, ast.ListExpr):
+            return ListVal(tuple(self.eval(x) for x in e.items), e.span)
+        if isinstance(e, ast.TupleExpr):
+            return TupleVal(tuple(self.eval(x) for x in e.items), e.span)
+        if isinstance(e, ast.Range):
+            return RangeVal(self.eval(e.lo), self.eval(e.hi), e.span)
+        if isinstance(e, ast.BinOp):
+            return _arith(e.op, self.eval(e.left), self.eval(e.right), e.span)
+        if isinstance(e, ast.Neg):
+            v = self.eval(e.operand)
+            if not isinstance(v, Quantity):
+                raise EvalError("'-' needs a number here.", "Negate only numbers.", e.span)
+            return Quantity(-v.value, v.unit, e.span)
+        raise EvalError("This expression cannot be used here.", "Write a value.", e.span)  # pragma: no cover
+
+    def ref(self, parts: tuple[str, ...], span: Span) -> Value:
+        """A name: a parameter's value (extended by the rest of the path) or an unbound name."""
+        bound = self.env.get(parts[0])
+        if bound is None:
+            return RefVal(parts, self.scope, span)
+        value, rest = bound.value, parts[1:]
+        if not rest:
+            return value
+        if isinstance(value, RefVal):
+            return RefVal(value.parts + rest, value.scope, span)
+        if isinstance(value, Text):
+            return RefVal(tuple(value.value.split(".")) + rest, bound.scope, span)
+        raise EvalError(f"'{parts[0]}' is a value, so '{'.'.join(parts)}' names nothing.",
+                        f"Pass a name for '{parts[0]}' to use it as a prefix.", span)
+
+
+def as_plain(v: Value) -> Any:
+    """A value as plain Python data (numbers lose their unit), for messages and defaults."""
+    if isinstance(v, Quantity):
+        return v.value
+    if isinstance(v, Text):
+        return v.value
+    if isinstance(v, RefVal):
+        return v.dotted
+    if isinstance(v, (ListVal, TupleVal)):
+        return tuple(as_plain(x) for x in v.items)
+    if isinstance(v, RangeVal):
+        return (as_plain(v.lo), as_plain(v.hi))
+    return v.name
