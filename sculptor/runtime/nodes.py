@@ -33,6 +33,8 @@ class RuleEngine(Protocol):
 
     def tick(self, t: float, inputs: Mapping[str, float]) -> float: ...
 
+    def resume(self, level: float | None = None) -> None: ...
+
 
 class ValueView(Mapping[str, float]):
     """Read-only name -> current raw value over the run's value vector (no copy per tick)."""
@@ -73,7 +75,7 @@ class NodeRunner:
 
     __slots__ = (
         "name", "cluster", "plan", "cbla", "prescribed", "engine", "resume_pending",
-        "action_lo", "action_scale", "output_index", "virtual_index", "idle", "ticks",
+        "action_lo", "action_scale", "output_index", "virtual_index", "idle", "ticks", "level",
     )
 
     def __init__(self, plan: NodePlan, cbla: Learner | None, prescribed: RuleEngine | None, engine: EngineName):
@@ -91,6 +93,7 @@ class NodeRunner:
         self.virtual_index = plan.virtual_index
         self.idle = False
         self.ticks = 0
+        self.level = 0.0
 
     def has(self, engine: EngineName) -> bool:
         return (self.cbla if engine == "cbla" else self.prescribed) is not None
@@ -101,6 +104,8 @@ class NodeRunner:
             return False
         if engine == "cbla":
             self.resume_pending = True  # the pending prediction is stale after a pause
+        else:
+            self.prescribed.resume(self.level)  # ramps and holds continue from the output now
         self.engine = engine
         self.idle = False
         return True
@@ -117,12 +122,14 @@ class NodeRunner:
             level = (_first(res.action) - self.action_lo) * self.action_scale
             level = 0.0 if level < 0.0 else 1.0 if level > 1.0 else level
             self.idle = bool(res.idle)
+            self.level = level
             if sink is not None:
                 sink.tick(_cbla_record(t, self.name, sensors, level, res))
             return level
         level = float(self.prescribed.tick(t, raw))
         level = 0.0 if not level > 0.0 else 1.0 if level > 1.0 else level
         self.idle = level == 0.0
+        self.level = level
         if sink is not None:
             sink.tick(TickRecord(t, self.name, "prescribed", sensors.tolist(), level))
         return level

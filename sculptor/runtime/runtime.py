@@ -22,7 +22,7 @@ from sculptor.runtime.backend import Backend, Event
 from sculptor.runtime.clock import Clock
 from sculptor.runtime.iocycle import IoCycle, io_period_for
 from sculptor.runtime.nodes import Learner, NodeRunner, RateGroup, RuleEngine, ValueView, switch_event
-from sculptor.runtime.plan import plan as make_plan
+from sculptor.runtime.plan import PlanError, plan as make_plan
 from sculptor.runtime.records import Sink
 from sculptor.runtime.scheduler import Scheduler, Task
 from sculptor.runtime.switching import EngineName, Switch, check_engine, scope_nodes
@@ -40,8 +40,12 @@ def node_seeds(seed: int, n: int) -> list[int]:
 
 def cbla_factory(node: Node, seed: int) -> Learner:
     """The real CBLA engine of a node: ``CBLAEngine(n_sensors=..., **node.cbla)``."""
-    from sculptor.cbla import CBLAEngine
+    from sculptor.cbla import CBLAEngine, ParameterError, validate_params
 
+    try:
+        validate_params(node.cbla, len(node.sensors), 1)
+    except ParameterError as exc:
+        raise PlanError(f"node {node.name!r}: {exc}; fix it in the node's cbla block") from None
     return CBLAEngine(n_sensors=len(node.sensors), n_actions=1, seed=seed, **node.cbla)
 
 
