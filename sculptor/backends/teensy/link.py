@@ -3,7 +3,10 @@
 Every request gets a fresh sequence number; only an intact frame (COBS and
 CRC checked by the codec) carrying that number answers it. Late, duplicated
 and stray replies are counted and dropped, so a reply can never be matched
-to the wrong request, and a corrupted frame is never acted on.
+to the wrong request, and a corrupted frame is never acted on. A request
+the board reports damaged (ERROR ``bad_frame``) is sent again at once,
+once, instead of waiting out the timeout: every request is idempotent (a
+WRITE carries all outputs), so a repeat is harmless.
 """
 
 from __future__ import annotations
@@ -22,6 +25,9 @@ from sculptor.backends.teensy.wiring import Wiring
 FLAG_NOTES = {p.FLAG_LIMITED: "limited", p.FLAG_TIMED_OUT: "timed_out", p.FLAG_SENSOR_FAULT: "sensor_fault"}
 
 
+_GARBLED = p.Error(p.ERR_BAD_FRAME)  # marker: the board reported a damaged frame from us
+
+
 class BoardRefused(LinkError):
     """The board answered a request with an ERROR frame."""
 
@@ -35,6 +41,7 @@ class LinkStats:
     """Traffic of one link: what was sent, received, dropped and rejected."""
 
     requests: int = 0
+    resends: int = 0  # requests sent again at once because the board reported them damaged
     timeouts: int = 0
     stray: int = 0  # intact frames answering no pending request (late, duplicated)
     host_timeouts: int = 0  # unsolicited "host silent" reports from the board
@@ -62,6 +69,7 @@ class FrameLink:
         self._decoder = p.Decoder(stats=self.stats.decoder)
         self._seq = 0
         self._notes: set[str] = set()
+        self.resends = 1
 
     def request(self, message: p.Message, reply: type[p.Message]) -> p.Message:
         """Send ``message``; return its reply of type ``reply``.
@@ -73,14 +81,20 @@ class FrameLink:
         seq = self._seq
         self._seq = (seq + 1) % p.UNSOLICITED_SEQ  # 0..0xFFFE
         self.stats.requests += 1
+        wire = p.encode(message, seq)
+        resends = self.resends
         try:
-            self.port.write(p.encode(message, seq))
+            self.port.write(wire)
             deadline = time.perf_counter() + self.timeout
             while time.perf_counter() < deadline:
                 chunk = self.port.read(self.port.in_waiting or 1)
                 for frame in self._decoder.feed(chunk):
                     found = self._match(frame, seq, reply)
-                    if found is not None:
+                    if found is _GARBLED and resends:  # our request arrived damaged: send it again now
+                        resends -= 1
+                        self.stats.resends += 1
+                        self.port.write(wire)
+                    elif found is not None and found is not _GARBLED:
                         return found
         except (serial.SerialException, OSError) as exc:
             raise LinkError(f"board {self.board}: serial I/O failed: {exc}") from None
@@ -88,12 +102,13 @@ class FrameLink:
         raise LinkTimeout(f"no reply from board {self.board} within {self.timeout * 1000:.0f} ms")
 
     def _match(self, frame: p.Frame, seq: int, reply: type[p.Message]) -> p.Message | None:
+        """The reply to request ``seq``; _GARBLED when the board says it got a damaged frame."""
         message = frame.message
         if frame.seq == p.UNSOLICITED_SEQ and isinstance(message, p.Error):
             if message.code == p.ERR_HOST_TIMEOUT:
                 self.stats.host_timeouts += 1
                 self._notes.add("timed_out")
-            return None
+            return _GARBLED if message.code == p.ERR_BAD_FRAME else None
         if frame.seq != seq:
             self.stats.stray += 1
             return None

@@ -56,7 +56,7 @@ class LinkOptions:
     the board is back.
     """
 
-    reply_timeout: float = 0.05
+    reply_timeout: float = 0.025
     heartbeat_interval: float = 0.05
     max_misses: int = 3
     backoff_initial: float = 0.02

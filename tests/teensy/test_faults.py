@@ -1,0 +1,129 @@
+"""Fault injection between the backend and the host firmware, through the pty proxy.
+
+Stated thresholds: the host never raises, never takes a corrupted frame
+(every reading it accepts carries exactly the inputs the board was given and
+every value the board drove is one the host commanded, or 0), and is
+exchanging again within 1 s of the link coming back.
+"""
+
+import time
+
+import pytest
+
+from sculptor.backends.teensy.backend import TeensyBackend
+from sculptor.backends.teensy.session import LinkOptions
+
+from .faultproxy import FaultProxy
+from .hostfw import board_graph
+
+LED_PORT, IR_PORT, ALS_PORT = 0, 24, 25
+LEVELS = (0.25, 0.5, 0.75)
+VALUES = {0, 1024, 2048, 3071}  # the 12-bit values of LEVELS, and the safe state
+RECOVERY = 1.0
+
+
+@pytest.fixture
+def rig(board, tmp_path):
+    proxy = FaultProxy(board.pty, tmp_path / "b0", seed=11)
+    board.set_input(IR_PORT, 1234)
+    board.set_input(ALS_PORT, 777)
+    backend = TeensyBackend(LinkOptions(reply_timeout=0.05))
+    backend.start(board_graph(str(proxy.link)), seed=0)
+    yield board, proxy, backend
+    backend.close()
+    proxy.close()
+
+
+def drive(backend, seconds, rate=200.0, start=0.0):
+    """Exchange at ``rate`` Hz for ``seconds``, cycling the LED through LEVELS; returns the readings."""
+    readings, t0, k = [], time.monotonic(), 0
+    while time.monotonic() - t0 < seconds:
+        level = LEVELS[k % len(LEVELS)]
+        readings.append((time.monotonic(), level, backend.exchange("b0", {"b0.led": level}, start + k / rate)))
+        k += 1
+        time.sleep(1 / rate)
+    return readings
+
+
+def recovery_time(backend, since):
+    """Seconds from ``since`` until an exchange is fresh again (inf if not within 3 s)."""
+    while time.monotonic() - since < 3.0:
+        if not backend.exchange("b0", {"b0.led": 0.5}, 0.0).stale:
+            return time.monotonic() - since
+        time.sleep(0.005)
+    return float("inf")
+
+
+def assert_clean(readings, board):
+    fresh = [r for _, _, r in readings if not r.stale]
+    for r in fresh:
+        assert r.values["b0.ir"] == 1234.0 and r.values["b0.als"] == 777.0, r.values
+    assert board.values_seen(LED_PORT) <= VALUES, board.values_seen(LED_PORT)
+    return fresh
+
+
+def test_noisy_link_never_yields_a_corrupted_reading(rig):
+    board, proxy, backend = rig
+    proxy.set_faults("both", drop=0.003, corrupt=0.003, duplicate=0.003, reorder=0.05)
+    up, down = proxy.to_board.counts, proxy.to_host.counts
+    readings, t0 = [], time.monotonic()
+    while time.monotonic() - t0 < 8.0 and (up.corrupted + down.corrupted < 10 or up.dropped + down.dropped < 10):
+        readings += drive(backend, 0.5)  # until the link really was bad, however slow the machine
+    assert up.corrupted + down.corrupted >= 10 and up.dropped + down.dropped >= 10
+    fresh = assert_clean(readings, board)
+    assert len(fresh) > len(readings) // 2  # and most exchanges still got through
+    assert backend.health()["b0"].misses > 0
+    proxy.clear()
+    assert recovery_time(backend, time.monotonic()) < RECOVERY
+
+
+def test_unplug_marks_stale_goes_safe_and_replug_recovers_within_a_second(rig):
+    board, proxy, backend = rig
+    drive(backend, 0.2)
+    backend.exchange("b0", {"b0.led": 0.75}, 1.0)
+    assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
+    proxy.unplug()
+    readings = drive(backend, 0.5, start=2.0)
+    assert readings[-1][2].stale
+    events = [e for _, _, r in readings for e in r.events]
+    assert any(e.kind == "stale" and e.source == "b0" for e in events)
+    assert board.wait_for(lambda: board.output(LED_PORT) == 0, timeout=0.5)  # the board's own timeout
+    proxy.replug()
+    assert recovery_time(backend, time.monotonic()) < RECOVERY
+    backend.exchange("b0", {"b0.led": 0.75}, 3.0)
+    assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
+    later = drive(backend, 0.1, start=4.0)
+    assert any(e.kind == "reconnect" for _, _, r in later for e in r.events) or backend.health()["b0"].connects == 2
+
+
+def test_silent_link_is_detected_and_recovers(rig):
+    board, proxy, backend = rig
+    proxy.set_faults("both", drop=1.0)
+    readings = drive(backend, 0.5)
+    assert readings[-1][2].stale and not backend._boards["b0"].session.connected
+    proxy.clear()
+    assert recovery_time(backend, time.monotonic()) < RECOVERY
+    assert_clean(readings, board)
+
+
+def test_late_replies_are_never_matched_to_later_requests(rig):
+    board, proxy, backend = rig
+    proxy.set_faults("to_host", delay=0.03, reorder=0.3, reorder_delay=0.04)
+    readings = drive(backend, 1.0, rate=100.0)
+    assert_clean(readings, board)
+    assert any(r.stale for _, _, r in readings)  # some replies came too late ...
+    assert any(not r.stale for _, _, r in readings)  # ... and some in time
+    proxy.clear()
+    assert recovery_time(backend, time.monotonic()) < RECOVERY
+
+
+def test_a_hung_board_reboots_and_is_configured_again(rig):
+    board, proxy, backend = rig
+    backend.exchange("b0", {"b0.led": 0.75}, 0.0)
+    assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
+    board.command("hang")
+    since = time.monotonic()
+    drive(backend, 0.3)
+    assert recovery_time(backend, since) < RECOVERY + 0.3
+    backend.exchange("b0", {"b0.led": 0.75}, 1.0)
+    assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
