@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from sculptor.graph import Action, Prescribed
+from sculptor.graph import Action, Prescribed, Trigger
 from sculptor.prescribed.actions import check_action, level_at
 from sculptor.prescribed.conditions import all_hold, any_holds, check_compare, reading
 
@@ -40,6 +40,13 @@ NEIGHBOUR_ACTIVE_ABOVE = 0.5
 
 RANDOM = -1
 """Source id of a random activation (rules are 0..n-1; None is `otherwise`)."""
+
+
+def _released(trigger: Trigger, inputs: Mapping[str, float]) -> bool:
+    """An active trigger releases when any `off` holds, or with no `off`, when `on` stops holding."""
+    if trigger.off:
+        return any_holds(trigger.off, inputs)
+    return not all_hold(trigger.on, inputs)
 
 
 def _virtual(name: str) -> str:
@@ -134,11 +141,10 @@ class PrescribedEngine:
         if self.time_ is not None and t < self.time_:
             raise ValueError(f"{self.name}: prescribed tick at t={t} s is before the previous tick at {self.time_} s")
         dt = 0.0 if self.time_ is None else t - self.time_
-        if self.next_check_ is None and self.spec.random is not None:
-            self.next_check_ = t + self.spec.random.every
+        checks = self._checks_due(t)
         source, action = self._winner(t, inputs)
         if source is None and self.spec.random is not None:
-            source, action = self._random(t, inputs)
+            source, action = self._random(t, inputs, checks)
         if source != self.source_:
             self.source_, self.source_since_ = source, t
         level = level_at(action, self.output_, t - self.source_since_, dt)
@@ -166,7 +172,7 @@ class PrescribedEngine:
             if not self.active_[i]:
                 if all_hold(trig.on, inputs):
                     self.active_[i], self.since_[i] = True, t
-            elif any_holds(trig.off, inputs) if trig.off else not all_hold(trig.on, inputs):
+            elif _released(trig, inputs):
                 self.active_[i] = False
             since, hold = self.since_[i], rule.action.hold
             held = since is not None and hold is not None and t < since + hold
@@ -174,13 +180,22 @@ class PrescribedEngine:
                 winner = (i, rule.action)
         return winner
 
-    def _random(self, t: float, inputs: Mapping[str, float]) -> tuple[int | None, Action]:
+    def _checks_due(self, t: float) -> int:
+        """How many random checks fell since the previous tick; the schedule runs even while rules act."""
+        r = self.spec.random
+        if r is None:
+            return 0
+        if self.next_check_ is None:
+            self.next_check_ = t + r.every
+        if t < self.next_check_:
+            return 0
+        checks = int((t - self.next_check_) // r.every) + 1
+        self.next_check_ += checks * r.every
+        return checks
+
+    def _random(self, t: float, inputs: Mapping[str, float], checks: int) -> tuple[int | None, Action]:
         """A running or newly drawn random activation, else `otherwise`."""
         r = self.spec.random
-        checks = 0
-        if t >= self.next_check_:
-            checks = int((t - self.next_check_) // r.every) + 1
-            self.next_check_ += checks * r.every
         if t < self.random_until_:
             return RANDOM, r.action
         if checks:

@@ -106,3 +106,17 @@ def test_missing_counted_output_and_bad_sigma_are_clear_errors():
         node.update({f"c1.out{i}": 0.0 for i in range(8)})
     with pytest.raises(ValueError, match="'sigma'"):
         ClusterActivityNode(_activity(sigma=0.0))
+
+
+def test_random_checks_missed_while_a_rule_acts_are_not_drawn_at_once():
+    # p = 0.01 per check; a rule holds the output from 0 to 100 s. Drawing the 100 missed
+    # checks at the release tick would fire with 1 - 0.99^101 = 0.64; the schedule keeps
+    # running instead, so the release tick fires with 0.01. Over 200 seeds: expected 2
+    # (Poisson), allowed 10 (exceeded with probability about 1e-5).
+    fired = 0
+    for seed in range(200):
+        engine = PrescribedEngine(testbed.light(probability=0.01), seed=seed)
+        for t in range(101):
+            engine.tick(float(t), {IR_F: 1500.0})
+        fired += engine.tick(101.0, {IR_F: 0.0}) == 1.0
+    assert fired <= 10
