@@ -19,7 +19,8 @@ At every tick, in this order:
 Ticks that span several `every` intervals (a Half-Fin ticks every 5 s, its
 random check is every 1 s) draw once with 1 - (1 - p)^k for the k checks
 they span, so the activation rate per second does not depend on the node
-period. The engine draws from its own seeded numpy Generator; the same seed
+period; checks that fall while a rule or an activation acts are not drawn.
+The engine draws from its own seeded numpy Generator; the same seed
 and inputs give the same levels.
 """
 
