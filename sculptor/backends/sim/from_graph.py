@@ -9,8 +9,13 @@ from sculptor.backends.sim.sculpture import SimDevice, SimSculpture, SmaSpec
 
 
 def unit_of(device: str) -> str:
-    """The unit a device belongs to: its name without the last part (``c1.f0.ir_f`` -> ``c1.f0``)."""
-    return device.rpartition(".")[0] or device
+    """The unit a device belongs to: its name without the last part (``c1.f0.ir_f`` -> ``c1.f0``).
+
+    Devices declared at the top level of a file (no dot: ``led``, ``als``)
+    form the sculpture's root unit ``""`` together, so a one-Light file's LED
+    lights its own sensor.
+    """
+    return device.rpartition(".")[0]
 
 
 def sculpture_from_graph(graph: Any) -> SimSculpture:

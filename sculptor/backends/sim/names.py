@@ -12,9 +12,9 @@ from sculptor.runtime.switching import scope_nodes
 def check_names(scenario: Scenario, graph: Any) -> list[Problem]:
     """Every problem with the names in ``scenario``, in file order."""
     ir = [d.name for d in graph.devices if d.kind == "ir_proximity"]
-    places = sorted({d.name for d in graph.devices} | {unit_of(d.name) for d in graph.devices})
+    places = sorted(({d.name for d in graph.devices} | {unit_of(d.name) for d in graph.devices}) - {""})
     accelerometers = {d.name: unit_of(d.name) for d in graph.devices if d.kind == "accelerometer"}
-    fins = sorted(set(accelerometers.values()))
+    fins = sorted(set(accelerometers.values()) - {""})
     nodes = {n.name: n for n in graph.nodes}
     clusters = sorted(c.name for c in graph.clusters)
     problems: list[Problem] = []

@@ -13,6 +13,7 @@ and ``steps``.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import re
 import tomllib
@@ -130,6 +131,8 @@ class Scenario:
     ambient: Ambient = field(default_factory=Ambient)
     switches: tuple[EngineSwitch, ...] = ()
     source: str | None = None
+    lines: dict[str, int] = field(default_factory=dict, compare=False, repr=False)
+    """Line of each key path in the source file, for messages."""
 
     def validate_against(self, graph: Any) -> None:
         """Check every name against a compiled :class:`sculptor.graph.Graph`.
@@ -142,7 +145,7 @@ class Scenario:
         """
         from sculptor.backends.sim.names import check_names  # names need the graph's shape
 
-        problems = check_names(self, graph)
+        problems = [dataclasses.replace(p, line=line_of(self.lines, p.where)) for p in check_names(self, graph)]
         if problems:
             raise ScenarioError(problems, self.source)
 
@@ -171,11 +174,7 @@ class _Reader:
         self.lines = lines
 
     def problem(self, where: str, message: str, hint: str = "") -> None:
-        key, line = where, None
-        while key and line is None:
-            line = self.lines.get(key)
-            key = key[: key.rindex("[")] if key.endswith("]") else key.rpartition(".")[0]
-        self.problems.append(Problem(where, message, hint, line))
+        self.problems.append(Problem(where, message, hint, line_of(self.lines, where)))
 
     def table(self, data: Any, where: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict | None:
         if not isinstance(data, dict):
@@ -217,10 +216,10 @@ class _Reader:
         value = data[key]
         path = f"{where}.{key}"
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.problem(path, f"expected a number, got {_kind(value)}", f"write a number such as {max(low, 0.1)}")
+            self.problem(path, f"expected a number, got {_kind(value)}", f"write a plain number such as {max(low, 1.0):g}")
             return default
         if not low <= value <= high:
-            span = f"between {low} and {high}" if high != float("inf") else f"at least {low}"
+            span = f"between {low:g} and {high:g}" if high != float("inf") else f"at least {low:g}"
             self.problem(path, f"{value} is out of range", f"use a value {span}")
             return default
         return float(value)
@@ -241,10 +240,20 @@ class _Reader:
     def array(self, data: dict, key: str, where: str) -> list:
         value = data.get(key, [])
         if not isinstance(value, list):
-            self.problem(f"{where}.{key}" if where else key, f"expected a list, got {_kind(value)}",
-                         f"write [[{key}]] tables or {key} = [ ... ]")
+            hint = f"write {key} = [ ... ]" if where else f"write one [[{key}]] table per {key}"
+            self.problem(f"{where}.{key}" if where else key, f"expected a list, got {_kind(value)}", hint)
             return []
         return value
+
+
+def line_of(lines: dict[str, int], where: str) -> int | None:
+    """Line of the key path ``where`` or of its nearest enclosing key or table."""
+    key = where
+    while key:
+        if key in lines:
+            return lines[key]
+        key = key[: key.rindex("[")] if key.endswith("]") else key.rpartition(".")[0]
+    return None
 
 
 def _kind(value: Any) -> str:
@@ -312,7 +321,8 @@ def parse_scenario(text: str, source: str | None = None) -> Scenario:
         line = int(m.group(1)) if m else None
         where = f"column {m.group(2)}" if m else ""
         raise ScenarioError([Problem(where, f"not valid TOML: {message}", 'check quotes, "=" signs and [brackets] on this line', line)], source) from None
-    r = _Reader(_key_lines(text))
+    lines = _key_lines(text)
+    r = _Reader(lines)
     r.table(data, "", ("scenario", "ambient", "visitor", "object", "touch", "switch"))
     head = r.table(data.get("scenario", {}), "scenario", ("name", "description", "duration", "steps")) or {}
     steps = head.get("steps")
@@ -333,9 +343,10 @@ def parse_scenario(text: str, source: str | None = None) -> Scenario:
         ambient=_ambient(r, data.get("ambient", {})),
         switches=tuple(s for i, item in enumerate(r.array(data, "switch", ""), 1) if (s := _switch(r, item, i))),
         source=source,
+        lines=lines,
     )
     if r.problems:
-        raise ScenarioError(r.problems, source)
+        raise ScenarioError(sorted(r.problems, key=lambda p: p.line or 0), source)
     return scenario
 
 
@@ -354,8 +365,8 @@ def _visitor(r: _Reader, item: Any, i: int) -> Visitor | None:
     d = r.table(item, where, ("name", "radius", "path"), ("path",))
     if d is None:
         return None
-    points = []
-    for j, p in enumerate(r.array(d, "path", where), 1):
+    points, listed = [], r.array(d, "path", where)
+    for j, p in enumerate(listed, 1):
         pw = f"{where}.path[{j}]"
         q = r.table(p, pw, ("at", "x", "y", "near", "distance"), ("at",))
         if q is None:
@@ -369,14 +380,15 @@ def _visitor(r: _Reader, item: Any, i: int) -> Visitor | None:
             continue
         if at is not None:
             points.append(Waypoint(at, x, y, near, r.number(q, "distance", pw, default=0.3, high=10.0)))
-    if len(r.array(d, "path", where)) and not points:
+    if listed and not points:
         return None
     times = [p.at for p in points]
     if times != sorted(times):
         r.problem(f"{where}.path", "path points are not in time order", "list them from the earliest 'at' to the latest")
         return None
     if not points:
-        r.problem(f"{where}.path", "a visitor needs at least one path point", 'add path = [{at = "0s", x = 0.0, y = -2.0}]')
+        if "path" in d and isinstance(d["path"], list):
+            r.problem(f"{where}.path", "a visitor needs at least one path point", 'add path = [{at = "0s", x = 0.0, y = -2.0}]')
         return None
     return Visitor(r.text(d, "name", where, default=f"visitor{i}") or f"visitor{i}", tuple(points),
                    r.number(d, "radius", where, low=0.01, high=2.0))
