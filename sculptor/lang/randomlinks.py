@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import numpy as np
+import random
 
 ATTEMPTS = 1000
 
@@ -14,19 +14,21 @@ def random_links(nodes: list[str], count: int, seed: int) -> list[tuple[str, str
 
     Returns (source, destination) pairs, or None when no such set was found
     in :data:`ATTEMPTS` seeded tries (only possible for very small n).
+    Python's seeded Mersenne Twister keeps the result the same across
+    versions and machines, and keeps numpy out of `sculptor validate`.
     """
     n = len(nodes)
     extra = count - n
     if n < 2 or not 0 <= extra <= n:
         return None
-    rng = np.random.default_rng(seed)
+    rng = random.Random(seed)
     for _ in range(ATTEMPTS):
         links = []
         for i, dst in enumerate(nodes):
-            j = int(rng.integers(n - 1))
+            j = rng.randrange(n - 1)
             links.append((nodes[j if j < i else j + 1], dst))
-        sources = rng.choice(n, size=extra, replace=False)
-        dests = rng.choice(n, size=extra, replace=False)
+        sources = rng.sample(range(n), extra)
+        dests = rng.sample(range(n), extra)
         pairs = [(nodes[s], nodes[d]) for s, d in zip(sources, dests)]
         existing = set(links)
         if all(s != d for s, d in pairs) and not existing & set(pairs):

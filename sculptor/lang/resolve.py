@@ -9,6 +9,7 @@ file; names are bound afterwards by :mod:`sculptor.lang.names`.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import os
 from dataclasses import dataclass
 
@@ -38,15 +39,24 @@ MAX_TEMPLATE_DEPTH = 32
 MAX_REPEAT = 100_000
 
 
+@functools.lru_cache(maxsize=4096)
+def _expr_of(text: str) -> ast.Expr | None:
+    """The expression `text` (parsed once per distinct text), or None."""
+    try:
+        f = parse_source(f"_ = {text}", "<interpolation>")
+    except ParseError:
+        return None
+    if len(f.items) != 1 or not isinstance(f.items[0], ast.Prop):
+        return None
+    return f.items[0].value
+
+
 def _parse_expr(text: str, span: Span) -> ast.Expr:
     """Parse the expression inside a `{...}` interpolation."""
-    try:
-        f = parse_source(f"_ = {text}", span.file)
-    except ParseError:
-        f = None
-    if not f or len(f.items) != 1 or not isinstance(f.items[0], ast.Prop):
+    expr = _expr_of(text)
+    if expr is None:
         raise EvalError(f"'{{{text}}}' is not an expression.", "Write a name or arithmetic inside '{ }'.", span)
-    return _respan(f.items[0].value, span)
+    return _respan(expr, span)
 
 
 def _respan(e, span: Span):
