@@ -31,9 +31,9 @@ NATIVE_PWM_PINS = (3, 4, 5, 6, 9, 10, 25, 32)  # ports 0-7
 PCA9685_PORT0, ADC_PORT0, ACC_PORT0 = 8, 24, 36
 ANALOG_PIN0 = 14  # Teensy 3.x: A0..A9 are digital pins 14..23
 PIN_HINT = (
-    "use a native PWM pin (3, 4, 5, 6, 9, 10, 25, 32) or pca:0..15 for outputs, "
-    "pin 14..23 or A0..A11 for IR and light sensors, the multiplexer channel 0..5 for "
-    "an accelerometer, or port:N; see docs/hardware.md"
+    "use pwm0..pwm23 (or a native PWM pin 3, 4, 5, 6, 9, 10, 25, 32, or pca:0..15) for outputs, "
+    "A0..A11 (or pin 14..23) for IR and light sensors, mux0..mux5 for an accelerometer, "
+    "or port:N; see docs/hardware.md"
 )
 
 
@@ -50,25 +50,33 @@ class Wiring:
 
 
 def port_of(slot: Slot) -> int | None:
-    """The protocol port for a slot's pin label, or None when it has no meaning."""
-    label = (slot.pin or "").strip()
+    """The protocol port for a slot's pin label, or None when it names none.
+
+    Outputs: ``pwmN`` (the Control Module's N-th PWM output, ports 0-23),
+    ``pca:N`` (PCA9685 channel N) or a native Teensy PWM pin number. IR and
+    light sensors: ``AN`` or Teensy pin 14..23. Accelerometers: ``muxN`` or
+    N (multiplexer channel). Any kind: ``port:N``.
+    """
+    label = (slot.pin or "").strip().lower()
     kind = KIND_CODES[slot.kind]
+
+    def numbered(pattern: str, count: int, first: int) -> int | None:
+        m = re.fullmatch(pattern, label)
+        return first + int(m.group(1)) if m and int(m.group(1)) < count else None
+
     if m := re.fullmatch(r"port:(\d+)", label):
         return int(m.group(1))
     if kind in p.OUTPUT_KINDS:
-        if m := re.fullmatch(r"pca(?:9685)?:(\d+)", label):
-            return PCA9685_PORT0 + int(m.group(1)) if int(m.group(1)) < 16 else None
-        if label.isdigit() and int(label) in NATIVE_PWM_PINS:
-            return NATIVE_PWM_PINS.index(int(label))
-        return None
+        if label.isdigit():
+            return NATIVE_PWM_PINS.index(int(label)) if int(label) in NATIVE_PWM_PINS else None
+        return numbered(r"pwm(\d+)", ADC_PORT0, 0) if label.startswith("pwm") else numbered(
+            r"pca(?:9685)?:?(\d+)", 16, PCA9685_PORT0)
     if kind == p.KIND_ACC:
-        m = re.fullmatch(r"(?:mux:)?(\d+)", label)
-        return ACC_PORT0 + int(m.group(1)) if m and int(m.group(1)) < 6 else None
-    if m := re.fullmatch(r"[Aa](\d+)", label):
-        return ADC_PORT0 + int(m.group(1)) if int(m.group(1)) < 12 else None
-    if label.isdigit() and ANALOG_PIN0 <= int(label) < ANALOG_PIN0 + 10:
-        return ADC_PORT0 + int(label) - ANALOG_PIN0
-    return None
+        return numbered(r"(?:mux:?)?(\d+)", 6, ACC_PORT0)
+    if label.isdigit():
+        pin = int(label) - ANALOG_PIN0
+        return ADC_PORT0 + pin if 0 <= pin < 10 else None
+    return numbered(r"a(\d+)", 12, ADC_PORT0)
 
 
 def _ms(seconds: float, lo: int, hi: int) -> int:
