@@ -1,0 +1,124 @@
+"""The host-built firmware on a pty, driven through the real Python codec."""
+
+from __future__ import annotations
+
+import subprocess
+import time
+
+from sculptor.backends.teensy import protocol as p
+from tests.firmware.harness import Link
+
+CONFIG = p.Configure(
+    ports=(
+        p.PortConfig(0, p.KIND_LED),
+        p.PortConfig(8, p.KIND_SMA),
+        p.PortConfig(12, p.KIND_MOTOR),
+        p.PortConfig(24, p.KIND_IR),
+        p.PortConfig(25, p.KIND_ALS),
+        p.PortConfig(36, p.KIND_ACC),
+    )
+)
+
+
+def test_identify_reports_port_map_and_versions(board):
+    ident = board.request(p.IdentifyRequest())
+    assert isinstance(ident, p.Identify)
+    assert ident.protocol_version == p.PROTOCOL_VERSION
+    assert ident.board_id == "c1"
+    assert ident.capabilities & p.CAP_SIMULATED and ident.capabilities & p.CAP_SMA_LIMITS
+    assert ident.reset_cause == p.RESET_POWER_ON
+    assert len(ident.ports) == 42
+    assert ident.ports[0].supports(p.KIND_SMA) and ident.ports[0].bits == 8
+    assert ident.ports[8].bits == 12 and not ident.ports[8].supports(p.KIND_IR)
+    assert ident.ports[24].supports(p.KIND_IR) and ident.ports[24].supports(p.KIND_ALS)
+    assert ident.ports[41].supports(p.KIND_ACC)
+
+
+def test_boots_into_safe_state(board):
+    board.wait_line(lambda w: w[0] == "event" and w[2:] == ["boot", "power-on"])
+    for port in range(24):
+        assert [value for _, value in board.outputs(port)] == [0]
+    assert board.request(p.Heartbeat()).state == p.STATE_UNCONFIGURED
+
+
+def test_configure_write_read_round_trip(board):
+    ack = board.request(CONFIG)
+    assert ack == p.ConfigureAck(n_outputs=3, n_input_words=5)
+    board.command("in 24 1234")
+    board.command("in 25 77")
+    board.command("in 36 10 65526 256")
+    time.sleep(0.05)
+    reply = board.request(p.Write((4095, 100, 2048)))
+    assert isinstance(reply, p.Inputs)
+    layout = p.input_layout(CONFIG)
+    assert p.input_values(reply.words, layout) == [1234.0, 77.0, 10 / 256, -10 / 256, 1.0]
+    board.wait_line(lambda w: w[0] == "out" and w[2:] == ["12", "2048"])
+    assert board.outputs(0)[-1][1] == 4095
+    assert board.outputs(8)[-1][1] == 100
+    assert board.request(p.Heartbeat()).state == p.STATE_RUNNING
+
+
+def test_refused_requests_change_nothing(board):
+    assert board.request(p.Write((1,))) == p.Error(p.ERR_NOT_CONFIGURED, 0, board.seq)
+    board.request(CONFIG)
+    assert board.request(p.Write((1, 2))) == p.Error(p.ERR_WRITE_COUNT, 3, board.seq)
+    assert board.request(p.Write((1, 4096, 2))) == p.Error(p.ERR_VALUE_RANGE, 1, board.seq)
+    assert board.outputs(0)[-1][1] == 0 and board.outputs(12)[-1][1] == 0
+    too_long = p.Configure(ports=(p.PortConfig(8, p.KIND_SMA, max_on_ms=6000),))
+    assert board.request(too_long) == p.Error(p.ERR_CONFIG_INVALID, 0, board.seq)
+    wrong_kind = p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(30, p.KIND_ACC)))
+    assert board.request(wrong_kind) == p.Error(p.ERR_CONFIG_INVALID, 1, board.seq)
+    twice = p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(0, p.KIND_SMA)))
+    assert board.request(twice) == p.Error(p.ERR_CONFIG_INVALID, 1, board.seq)
+    assert board.request(p.Configure(host_timeout_ms=9)) == p.Error(p.ERR_CONFIG_INVALID, 0xFF, board.seq)
+    # the refused configurations left the accepted one in place
+    assert isinstance(board.request(p.Write((1, 2, 3))), p.Inputs)
+
+
+def test_version_mismatch_is_refused_but_identify_answers(board):
+    board.request(CONFIG)
+    reply = board.request(p.Write((4095, 0, 0)), version=2)
+    assert reply == p.Error(p.ERR_VERSION_MISMATCH, p.PROTOCOL_VERSION, board.seq)
+    assert board.outputs(0)[-1][1] == 0
+    ident = board.request(p.IdentifyRequest(), version=7)
+    assert isinstance(ident, p.Identify) and ident.protocol_version == p.PROTOCOL_VERSION
+
+
+def test_bad_frames_are_reported_and_counted(board):
+    board.port.write(b"\x00\x05\x01\x02\x00")  # truncated COBS
+    board.port.write(bytes.fromhex("0401040101010303b400"))  # bad CRC (tests/vectors/bad_frames.txt)
+    board.port.write(p.encode(p.Heartbeat(), 9)[:-1] + b"\x00")
+    assert isinstance(board.receive(9), p.HeartbeatAck)
+    errors = [f.message for f in board.unsolicited]
+    assert p.Error(p.ERR_BAD_FRAME, 2) in errors and p.Error(p.ERR_BAD_FRAME, 4) in errors
+    counters = board.request(p.CountersRequest())
+    assert counters.frames_bad == 2
+
+
+def test_maintenance_counters(board):
+    board.request(CONFIG)
+    for level in (4095, 0, 4095, 0, 4095):
+        board.request(p.Write((level, 0, level)))
+        time.sleep(0.02)
+    counters = board.request(p.CountersRequest())
+    by_port = {a.port: a for a in counters.actuators}
+    assert set(by_port) == {0, 8, 12}
+    assert by_port[0].activations == 3 and by_port[12].activations == 3 and by_port[8].activations == 0
+    assert 20 <= by_port[0].on_ms <= 2000
+    assert by_port[0].kind == p.KIND_LED and by_port[8].kind == p.KIND_SMA
+
+
+def test_runs_without_a_host_and_answers_later(build_dir):
+    proc = subprocess.Popen([str(build_dir / "host" / "sculptor-fw")], stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, text=True)
+    try:
+        pty = proc.stdout.readline().split("pty=")[1].strip()
+        time.sleep(0.5)  # nobody reads the port, stdin is closed
+        assert proc.poll() is None
+        link = Link(pty)
+        try:
+            assert isinstance(link.request(p.IdentifyRequest()), p.Identify)
+        finally:
+            link.close()
+    finally:
+        proc.kill()
+        proc.wait(5)
