@@ -22,9 +22,12 @@ Safety, three independent limits inside the controller:
 2. the output is capped so that the next modelled T never exceeds 1, whatever
    the target sequence (exact for the Euler step above);
 3. an on-time limiter that does not trust the model: output above u_c (a
-   boost, e.g. full power while heating) may last at most ``max_on_time``
-   seconds in a row; then the output is 0 for ``cooldown`` seconds (thesis
-   4.5.2: full power no longer than about 2 s, cooling about 10 s).
+   boost, e.g. full power while heating) fills a budget of ``max_on_time``
+   seconds that drains again at ``max_on_time / cooldown`` per second of no
+   boost; when a boost would overfill it, the output is 0 for ``cooldown``
+   seconds (thesis 4.5.2: full power no longer than about 2 s, cooling about
+   10 s). So no boost lasts longer than ``max_on_time`` in a row, and short
+   boosts with short gaps cannot add up to more than that 2 s : 10 s duty.
 
 The PI integral only accumulates on steps whose output was not limited
 (conditional integration), so limits never wind it up.
@@ -60,14 +63,15 @@ class SmaControllerBank(BankState):
     kp, ki : array_like
         PI gains on the temperature error.
     max_on_time : array_like
-        Longest run of steps, in seconds, with output above k_cool/k_heat.
+        Seconds of boost (output above k_cool/k_heat) the budget holds.
     cooldown : array_like
-        Seconds of zero output after the on-time limit trips.
+        Seconds of zero output after the budget overflows; also the time
+        without boost that drains a full budget.
     """
 
     KIND = "sma_controller_bank"
     PARAMS = ("max_level", "k_heat", "k_cool", "kp", "ki", "max_on_time", "cooldown")
-    STATE = ("levels_", "temp_", "integral_", "on_time_", "cooldown_left_")
+    STATE = ("levels_", "temp_", "integral_", "boost_time_", "cooldown_left_")
 
     def __init__(
         self,
@@ -88,6 +92,8 @@ class SmaControllerBank(BankState):
         self.max_on_time = param_vector("max_on_time", max_on_time, n, low=0.0, low_inclusive=False)
         self.cooldown = param_vector("cooldown", cooldown, n, low=0.0)
         self.continuous_level_ = self.k_cool * T_LIMIT / self.k_heat
+        with np.errstate(divide="ignore"):
+            self._drain_rate = np.where(self.cooldown > 0, self.max_on_time / self.cooldown, np.inf)
         for name in self.STATE:
             setattr(self, name, np.zeros(n))
         self._dt = None
@@ -118,7 +124,7 @@ class SmaControllerBank(BankState):
         return self.temp_.copy()
 
     def _prepare(self, dt: float) -> None:
-        """Per-dt constants: the Euler decay and the temperature guard's slope."""
+        """Per-dt constants: the Euler decay, the heating step and the budget drain."""
         decay = 1.0 - self.k_cool * dt
         if (decay <= 0.0).any():
             longest = float(np.min(1.0 / self.k_cool))
@@ -127,6 +133,7 @@ class SmaControllerBank(BankState):
             )
         self._decay = decay
         self._heat = self.k_heat * dt
+        self._drain = self._drain_rate * dt
         self._dt = dt
 
     def step(self, targets: Sequence[float] | np.ndarray, dt: float) -> np.ndarray:
@@ -154,14 +161,15 @@ class SmaControllerBank(BankState):
         # Limits 1 and 2: the declared level and the model temperature (next T <= T_LIMIT).
         guard = (T_LIMIT - temp * self._decay) / self._heat
         u = np.fmin(np.fmin(np.fmax(wanted, 0.0), self.max_level), guard)
-        # Limit 3: boost time and cool-down, independent of the model. A cooling
-        # wire gets 0, so it is never boosting and its on-time restarts at 0.
+        # Limit 3: the boost budget and cool-down, independent of the model.
+        # A cooling wire gets 0, so it never boosts while it cools.
         np.copyto(u, 0.0, where=self.cooldown_left_ > 0.0)
-        on_time = (self.on_time_ + dt) * (u > self.continuous_level_)
-        trip = on_time > self.max_on_time
+        boost = self.boost_time_
+        boost = np.where(u > self.continuous_level_, boost + dt, np.fmax(boost - self._drain, 0.0))
+        trip = boost > self.max_on_time
         np.copyto(u, 0.0, where=trip)
-        np.copyto(on_time, 0.0, where=trip)
-        np.copyto(self.on_time_, on_time)
+        np.copyto(boost, 0.0, where=trip)
+        np.copyto(self.boost_time_, boost)
         np.fmax(self.cooldown_left_ - dt, 0.0, out=self.cooldown_left_)
         np.copyto(self.cooldown_left_, self.cooldown, where=trip)
         np.copyto(self.integral_, integral, where=u == wanted)

@@ -66,6 +66,15 @@ def test_heats_from_cold_to_target_in_under_two_seconds_without_tripping():
     assert 0.98 <= c.temperature <= 1.0
 
 
+def test_a_half_fin_swinging_every_five_seconds_never_trips_the_limiter():
+    c = SmaController()
+    for k in range(120):  # ten minutes of 0, 1, 0, 1 ... at the Half-Fin period
+        for _ in range(100):
+            c.step(float(k % 2), 0.05)
+            assert c.get_state()["cooldown_left_"] == 0.0
+    assert c.get_state()["boost_time_"] <= 2.0
+
+
 def test_on_time_limiter_trips_when_the_model_heats_slowly():
     # A slow wire (k_heat 0.3) keeps the boost above k_cool/k_heat for longer than 2 s.
     c = SmaController(k_heat=0.3, k_cool=0.066, max_on_time=2.0, cooldown=10.0)
@@ -124,6 +133,32 @@ def test_from_state_refuses_another_kind():
         SmaControllerBank.from_state({**meta, "kind": "led_driver_bank"}, arrays)
 
 
+def test_short_boosts_with_short_gaps_cannot_add_up():
+    # A slow wire boosts for 1.5 s, rests 0.2 s, again and again: no single run is
+    # over 2 s, but the budget (2 s, draining 2 s per 10 s) still caps the total.
+    c = SmaController(k_heat=0.3, k_cool=0.066, max_on_time=2.0, cooldown=10.0)
+    dt, boost = 0.05, 0.0
+    for _ in range(40):
+        for target, seconds in ((1.0, 1.5), (0.0, 0.2)):
+            for _ in range(round(seconds / dt)):
+                boost += dt * (c.step(target, dt) > 0.22 + 1e-9)
+    window = 40 * 1.7
+    assert boost <= (2.0 + 0.2 * window) / 1.2 + dt  # bound derived in docs/drivers.md
+    assert boost < 0.5 * 40 * 1.5  # the consecutive-run limit alone would allow 60 s
+
+
+def _windows_without_trip_respect_the_duty(dts, boosting, tripped, max_on_time, cooldown):
+    """Boost time X in any window W with no trip obeys X <= (C + r W) / (1 + r) (r = C / cooldown)."""
+    r = max_on_time / cooldown
+    t = np.concatenate([[0.0], np.cumsum(dts)])
+    x = np.concatenate([[0.0], np.cumsum(dts * boosting)])
+    trips = np.concatenate([[0], np.cumsum(tripped)])
+    width, boost = t[None, :] - t[:, None], x[None, :] - x[:, None]
+    clean = (trips[None, :] - trips[:, None] == 0) & (width > 0)
+    bound = (max_on_time + r * width) / (1 + r) + 1e-9
+    return bool(np.all(~clean | (boost <= bound)))
+
+
 @settings(max_examples=150, deadline=None)
 @given(
     max_level=st.floats(0.05, 1.0),
@@ -139,20 +174,22 @@ def test_from_state_refuses_another_kind():
 )
 def test_modelled_wire_never_exceeds_its_limits_under_any_targets(max_level, k_heat, k_cool, kp, ki, steps):
     bank = SmaControllerBank([max_level], k_heat, k_cool, kp, ki, max_on_time=2.0, cooldown=10.0)
-    boost_run = 0.0
-    cooldown_left = 0.0
+    run = cooldown_left = 0.0
+    dts, boosting, tripped = [], [], []
     for target, dt, repeat in steps:
         for _ in range(repeat):
             level = float(bank.step([target], dt)[0])
             assert 0.0 <= level <= max_level
             assert 0.0 <= bank.temp_[0] <= 1.0 + 1e-12
+            trip = cooldown_left <= 1e-9 and bank.cooldown_left_[0] > 0
             if cooldown_left > 1e-9:
                 assert level == 0.0  # the cool-down is honoured
                 cooldown_left -= dt
-                continue
-            boost_run = boost_run + dt if level > bank.continuous_level_[0] else 0.0
-            assert boost_run <= 2.0 + 1e-9
-            if bank.cooldown_left_[0] > 0:
-                cooldown_left = 10.0
-                boost_run = 0.0
+            boost = level > bank.continuous_level_[0]
+            run = run + dt if boost else 0.0
+            assert run <= 2.0 + 1e-9  # no boost longer than max_on_time in a row
+            if trip:
                 assert level == 0.0
+                cooldown_left, run = 10.0, 0.0
+            dts.append(dt), boosting.append(boost), tripped.append(trip)
+    assert _windows_without_trip_respect_the_duty(np.array(dts), np.array(boosting), np.array(tripped), 2.0, 10.0)
