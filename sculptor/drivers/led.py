@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from sculptor.drivers.params import check_dt, clean_targets, param_vector
-from sculptor.drivers.state import BankState
+from sculptor.drivers.state import BankState, SingleDriver
 
 SEED_LEVEL = 1e-5
 """First case of (C.15): a dark LED asked to light starts from this level."""
@@ -58,8 +58,7 @@ class LedDriverBank(BankState):
         self.levels_ = np.zeros(n)
         self._up_log = np.log1p(self.rates) / self.step_period
         self._down_log = np.log1p(-self.rates) / self.step_period
-        self._dt = None
-        self._up = self._down = self._up_log
+        self._dt: float | None = None
         self._view = self.levels_.view()
         self._view.flags.writeable = False
 
@@ -92,7 +91,7 @@ class LedDriverBank(BankState):
         return self._view
 
 
-class LedDriver:
+class LedDriver(SingleDriver):
     """One LED driver: a bank of one, so the maths exists once.
 
     Parameters
@@ -103,27 +102,12 @@ class LedDriver:
         Seconds that one (C.15) step of `rate` stands for.
     """
 
+    BANK = LedDriverBank
+
     def __init__(self, rate: float = 0.05, step_period: float = STEP_PERIOD):
-        self.rate = rate
-        self.step_period = step_period
         self._bank = LedDriverBank([rate], step_period)
 
     @property
-    def level(self) -> float:
-        """The current output level."""
-        return float(self._bank.levels_[0])
-
-    def step(self, target: float, dt: float) -> float:
-        """Advance by `dt` seconds toward `target`; returns the new level."""
-        return float(self._bank.step([target], dt)[0])
-
-    def get_state(self) -> dict[str, float]:
-        """Plain JSON-able state."""
-        return {"rate": self.rate, "step_period": self.step_period, "level": self.level}
-
-    @classmethod
-    def from_state(cls, state: Mapping[str, float]) -> LedDriver:
-        """Rebuild from :meth:`get_state` output."""
-        driver = cls(state["rate"], state["step_period"])
-        driver._bank.levels_[0] = float(state["level"])
-        return driver
+    def rate(self) -> float:
+        """k of (C.15)."""
+        return float(self._bank.rates[0])

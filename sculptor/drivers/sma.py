@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from sculptor.drivers.params import check_dt, clean_targets, param_vector
-from sculptor.drivers.state import BankState
+from sculptor.drivers.state import BankState, SingleDriver
 
 T_LIMIT = 1.0
 """Model temperature of the fully contracted wire; never exceeded."""
@@ -179,11 +179,13 @@ class SmaControllerBank(BankState):
         return self._view
 
 
-class SmaController:
+class SmaController(SingleDriver):
     """One SMA controller: a bank of one, so the maths exists once.
 
     Parameters are those of :class:`SmaControllerBank`, as scalars.
     """
+
+    BANK = SmaControllerBank
 
     def __init__(
         self,
@@ -198,28 +200,6 @@ class SmaController:
         self._bank = SmaControllerBank(max_level, k_heat, k_cool, kp, ki, max_on_time, cooldown)
 
     @property
-    def level(self) -> float:
-        """The current output level."""
-        return float(self._bank.levels_[0])
-
-    @property
     def temperature(self) -> float:
-        """The modelled wire temperature."""
+        """The modelled wire temperature, 0 relaxed .. 1 contracted."""
         return float(self._bank.temp_[0])
-
-    def step(self, target: float, dt: float) -> float:
-        """Advance by `dt` seconds toward the target temperature; returns the output level."""
-        return float(self._bank.step([target], dt)[0])
-
-    def get_state(self) -> dict[str, float]:
-        """Plain JSON-able state (parameters and running state)."""
-        _, arrays = self._bank.get_state()
-        return {name: float(arr[0]) for name, arr in arrays.items()}
-
-    @classmethod
-    def from_state(cls, state: Mapping[str, float]) -> SmaController:
-        """Rebuild from :meth:`get_state` output."""
-        controller = cls(**{k: state[k] for k in SmaControllerBank.PARAMS})
-        for name in SmaControllerBank.STATE:
-            getattr(controller._bank, name)[0] = float(state[name])
-        return controller

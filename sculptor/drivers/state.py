@@ -56,3 +56,46 @@ class BankState:
 
     def __len__(self) -> int:
         return len(getattr(self, self.STATE[0]))
+
+
+class SingleDriver:
+    """A driver of one element: its bank's maths, with a flat dict of floats as state.
+
+    A subclass names its ``BANK`` class and builds ``self._bank`` (size 1) in
+    ``__init__``.
+    """
+
+    BANK: ClassVar[type[BankState]]
+    _bank: Any
+
+    @property
+    def level(self) -> float:
+        """The current output level."""
+        return float(self._bank.levels_[0])
+
+    def step(self, target: float, dt: float) -> float:
+        """Advance by `dt` seconds toward `target`; returns the new output level."""
+        return float(self._bank.step([target], dt)[0])
+
+    def get_state(self) -> dict[str, float]:
+        """Parameters and running state as plain JSON-able floats."""
+        _, arrays = self._bank.get_state()
+        return {name: float(np.ravel(arr)[0]) for name, arr in arrays.items()}
+
+    @classmethod
+    def from_state(cls, state: dict[str, float]) -> Any:
+        """Rebuild from :meth:`get_state` output; the driver continues bit-for-bit.
+
+        Raises
+        ------
+        ValueError
+            When a parameter or state value is missing.
+        """
+        names = cls.BANK.PARAMS + cls.BANK.STATE
+        missing = [n for n in names if n not in state]
+        if missing:
+            raise ValueError(f"{cls.__name__} state lacks {', '.join(missing)}")
+        driver = cls.__new__(cls)
+        meta = {"kind": cls.BANK.KIND, "version": cls.BANK.VERSION, "size": 1}
+        driver._bank = cls.BANK.from_state(meta, {n: np.array([float(state[n])]) for n in names})
+        return driver

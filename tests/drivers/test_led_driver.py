@@ -11,6 +11,13 @@ from sculptor.drivers import LedDriver, LedDriverBank
 from sculptor.drivers.led import SEED_LEVEL, STEP_PERIOD
 
 
+def _at(level: float, rate: float = 0.05) -> LedDriver:
+    """A driver that is at `level` now."""
+    state = LedDriver(rate).get_state()
+    state["levels_"] = level
+    return LedDriver.from_state(state)
+
+
 def test_hand_computed_steps_up_from_dark():
     d = LedDriver(rate=0.05)
     assert d.step(1.0, STEP_PERIOD) == pytest.approx(1e-5, rel=1e-12)  # first case of C.15
@@ -19,14 +26,14 @@ def test_hand_computed_steps_up_from_dark():
 
 
 def test_hand_computed_step_down_and_reflex_rate():
-    d = LedDriver.from_state({"rate": 0.1, "step_period": STEP_PERIOD, "level": 0.5})
+    d = _at(0.5, rate=0.1)
     assert d.step(0.2, STEP_PERIOD) == pytest.approx(0.45, rel=1e-12)
     assert d.step(0.2, STEP_PERIOD) == pytest.approx(0.405, rel=1e-12)
 
 
 def test_step_scales_with_dt():
-    one = LedDriver.from_state({"rate": 0.05, "step_period": STEP_PERIOD, "level": 0.1})
-    two = LedDriver.from_state({"rate": 0.05, "step_period": STEP_PERIOD, "level": 0.1})
+    one = _at(0.1, rate=0.05)
+    two = _at(0.1, rate=0.05)
     one.step(1.0, 2 * STEP_PERIOD)
     two.step(1.0, STEP_PERIOD)
     two.step(1.0, STEP_PERIOD)
@@ -35,10 +42,10 @@ def test_step_scales_with_dt():
 
 
 def test_never_overshoots_the_target():
-    d = LedDriver.from_state({"rate": 0.05, "step_period": STEP_PERIOD, "level": 0.99})
+    d = _at(0.99, rate=0.05)
     assert d.step(1.0, STEP_PERIOD) == 1.0
     assert d.step(1.0, STEP_PERIOD) == 1.0  # stays, no oscillation around the target
-    d2 = LedDriver.from_state({"rate": 0.05, "step_period": STEP_PERIOD, "level": 0.301})
+    d2 = _at(0.301, rate=0.05)
     assert d2.step(0.3, STEP_PERIOD) == 0.3
 
 
@@ -57,7 +64,7 @@ def test_converges_in_the_hand_computed_number_of_steps_and_reaches_zero():
 
 
 def test_targets_are_clipped_and_nan_is_off():
-    d = LedDriver.from_state({"rate": 0.1, "step_period": STEP_PERIOD, "level": 0.95})
+    d = _at(0.95, rate=0.1)
     for _ in range(10):
         assert d.step(3.0, STEP_PERIOD) <= 1.0
     assert d.level == 1.0
@@ -88,6 +95,14 @@ def test_state_round_trip_continues_bit_for_bit():
         assert np.array_equal(bank.step([0.2, 1.0], 0.05), copy.step([0.2, 1.0], 0.05))
 
 
+def test_scalar_state_is_plain_floats_and_refuses_gaps():
+    d = _at(0.3, rate=0.1)
+    assert d.get_state() == {"rates": 0.1, "step_period": STEP_PERIOD, "levels_": 0.3}
+    assert d.rate == 0.1
+    with pytest.raises(ValueError, match="lacks levels_"):
+        LedDriver.from_state({"rates": 0.1, "step_period": STEP_PERIOD})
+
+
 def test_levels_view_is_read_only():
     bank = LedDriverBank([0.05])
     with pytest.raises(ValueError):
@@ -115,7 +130,7 @@ def test_bad_dt_and_bad_target_shape_are_clear_errors():
     steps=st.lists(st.tuples(st.floats(-1.0, 2.0) | st.just(float("nan")), st.floats(0.001, 0.5)), max_size=50),
 )
 def test_each_step_moves_toward_the_clipped_target(rate, start, steps):
-    d = LedDriver.from_state({"rate": rate, "step_period": STEP_PERIOD, "level": start})
+    d = _at(start, rate=rate)
     for target, dt in steps:
         before = d.level
         after = d.step(target, dt)
