@@ -1,8 +1,9 @@
 """The `sculptor` command: a click group whose commands live one module per area.
 
-Each area module (lang, run, record, hardware) defines its commands and
-registers them on :data:`main` by importing it from here; commands stay thin
-and call library functions that return data.
+Each area module (lang, simulate, record, hardware) defines its commands on
+:data:`main` with ``@main.command()``. The group imports an area module only
+when one of its commands runs, so `sculptor validate` never pays for numpy,
+scikit-learn or matplotlib.
 """
 
 from __future__ import annotations
@@ -11,19 +12,28 @@ import importlib
 
 import click
 
-from sculptor import __version__
+#: command name -> the area module that defines it
+COMMANDS = {
+    "validate": "lang", "compile": "lang", "graph": "lang", "fmt": "lang",
+    "simulate": "simulate",
+    "analyze": "record", "plot": "record", "export": "record",
+    "devices": "hardware", "run": "hardware", "poke": "hardware", "sample": "hardware",
+}
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(__version__, prog_name="sculptor")
+class _AreaGroup(click.Group):
+    """A group that imports a command's area module on first use."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(set(COMMANDS) | set(self.commands))
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        if name not in self.commands and name in COMMANDS:
+            importlib.import_module(f"sculptor.cli.{COMMANDS[name]}")
+        return self.commands.get(name)
+
+
+@click.group(cls=_AreaGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="sculptor", prog_name="sculptor")
 def main() -> None:
     """Declare, learn and run interactive living sculptures."""
-
-
-# Area modules register their commands on `main` when imported.
-for _area in ("lang", "simulate", "record", "hardware"):
-    try:
-        importlib.import_module(f"sculptor.cli.{_area}")
-    except ModuleNotFoundError as exc:  # an area not built yet
-        if exc.name != f"sculptor.cli.{_area}":
-            raise
