@@ -159,8 +159,8 @@ def _print_summary(s: RunSummary, recorder) -> None:
         ("SMA clamps", f"{s.sma_limit_hits:,}"),
         ("seed", f"{s.seed}"),
     ]
-    if recorder is not None:
-        rows.append(("log", f"{recorder.path} (session {recorder.session})"))
     for row in rows:
         table.add_row(*row)
     out.print(table)
+    if recorder is not None:
+        out.print(f"log: {recorder.path} (session {recorder.session})", markup=False)

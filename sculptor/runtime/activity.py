@@ -1,8 +1,10 @@
-"""Cluster activity nodes at run time: count a cluster's big outputs each I/O cycle (thesis 4.5.5).
+"""Cluster activity nodes at run time: count a cluster's big outputs (thesis 4.5.5).
 
 The probability each activity node computes is written to its virtual
 input ``node:<activity>``, where the prescribed engines of its cluster read
-it for their random activations.
+it for their random activations. Only those read it, so it is recounted
+as often as the most frequent random activation checks (:meth:`period`),
+not every I/O cycle.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ class Activities:
     """Every cluster activity node of a graph, updated from the current levels and outputs."""
 
     def __init__(self, plan: Plan, values: np.ndarray, levels: np.ndarray):
-        self.values, self.levels = values, levels
+        self.values, self.levels, self.graph = values, levels, plan.graph
         value_slot = {name: i for i, name in enumerate(plan.values)}
         level_slot = {name: i for i, name in enumerate(plan.levels)}
         self.nodes = []
@@ -34,6 +36,12 @@ class Activities:
                         f"cluster activity {spec.name!r} counts {name!r}, which is neither an actuator channel nor a node"
                     )
             self.nodes.append((ClusterActivityNode(spec), sources, value_slot[f"node:{spec.name}"]))
+
+    def period(self) -> float:
+        """Seconds between recounts: the shortest ``every`` of any random activation (1 s if none)."""
+        checks = [n.prescribed.random.every for n in self.graph.nodes
+                  if n.prescribed is not None and n.prescribed.random is not None]
+        return min(checks, default=1.0)
 
     def update(self) -> None:
         """Recount every cluster and write each probability to its virtual input."""

@@ -14,7 +14,6 @@ import numpy as np
 
 from sculptor.drivers import LedDriverBank, SmaControllerBank
 from sculptor.graph import Graph
-from sculptor.runtime.activity import Activities
 from sculptor.runtime.backend import Backend, Event
 from sculptor.runtime.plan import Plan
 from sculptor.runtime.safety import SmaGuard
@@ -59,7 +58,6 @@ class IoCycle:
         self.levels = np.zeros(n)
         self.banks, driven = _banks(plan)
         self.direct = np.array(sorted(set(range(n)) - driven), dtype=np.intp)
-        self.activities = Activities(plan, values, self.levels)
         self.guard = SmaGuard(plan.sma_index, plan.sma_max_level)
         self.on_sample: list[Callable[[], None]] = []
         self.on_event: Callable[[Event], None] | None = None
@@ -92,8 +90,6 @@ class IoCycle:
             if reading.events and self.on_event is not None:
                 for event in reading.events:
                     self.on_event(event)
-        if self.activities.nodes:
-            self.activities.update()
         for sample in self.on_sample:
             sample()
 

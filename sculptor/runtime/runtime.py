@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from sculptor.graph import Graph, Node
+from sculptor.runtime.activity import Activities
 from sculptor.runtime.backend import Backend, Event
 from sculptor.runtime.clock import Clock
 from sculptor.runtime.iocycle import IoCycle, io_period_for
@@ -30,7 +31,7 @@ from sculptor.runtime.switching import EngineName, Switch, check_engine, scope_n
 LearnerFactory = Callable[[Node, int], Learner]
 RuleFactory = Callable[[Graph, Node, int], RuleEngine]
 
-IO_PRIORITY, NODE_PRIORITY = 0, 1
+IO_PRIORITY, ACTIVITY_PRIORITY, NODE_PRIORITY = 0, 1, 2
 
 
 def node_seeds(seed: int, n: int) -> list[int]:
@@ -107,6 +108,7 @@ class Runtime:
         self.values = np.zeros(len(self.plan.values))
         self.io = IoCycle(self.plan, backend, self.values, self.io_period)
         self.io.on_event = self._event
+        self.activities = Activities(self.plan, self.values, self.io.levels)
         self.switches = sorted(switches, key=lambda s: s.time)
         for s in self.switches:
             check_engine(s.engine)
@@ -158,6 +160,9 @@ class Runtime:
             return
         self.backend.start(self.graph, self.seed)
         self.scheduler.add("io", self.io_period, self._io, priority=IO_PRIORITY)
+        if self.activities.nodes:
+            self.scheduler.add("activity", self.activities.period(), lambda t: self.activities.update(),
+                               priority=ACTIVITY_PRIORITY)
         for g in self.groups:
             self.scheduler.add(f"nodes@{g.period:g}s", g.period, g.tick, priority=NODE_PRIORITY)
         self.started = True

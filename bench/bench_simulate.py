@@ -1,0 +1,96 @@
+"""Benchmark of `sculptor simulate`: the 60-node test bed and generated sculptures up to 60,000 nodes.
+
+    python bench/bench_simulate.py            # everything (several minutes on 2 cores)
+    python bench/bench_simulate.py --quick    # the test bed once, scaling to 6,000 nodes
+
+Prints, for each case, the median and the spread (min-max) of wall time,
+real-time factor (simulated seconds per wall second) and node ticks per
+wall second. The test bed is examples/testbed.sculpt when it compiles,
+else the generated test bed of bench/sculptures.py (same 60 nodes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from sculptures import testbed_graph  # noqa: E402
+
+from sculptor.backends.sim import SimBackend  # noqa: E402
+from sculptor.runtime import Runtime, simulate  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def testbed():
+    """The 60-node test bed: compiled from examples/testbed.sculpt if possible."""
+    path = ROOT / "examples" / "testbed.sculpt"
+    if path.is_file():
+        try:
+            from sculptor.lang import compile_file
+
+            result = compile_file(str(path))
+            if result.graph is not None:
+                Runtime(result.graph, SimBackend())  # builds every engine: refuses a graph it cannot run
+                return result.graph, str(path.relative_to(ROOT))
+            why = "it does not compile"
+        except (ImportError, ValueError) as exc:
+            why = str(exc)
+        print(f"note: examples/testbed.sculpt not used ({why})", file=sys.stderr)
+    return testbed_graph(4), "bench/sculptures.py testbed_graph(4)"
+
+
+def spread(values: list[float], fmt: str) -> str:
+    """median [min - max]"""
+    return f"{format(statistics.median(values), fmt)} [{format(min(values), fmt)} - {format(max(values), fmt)}]"
+
+
+def run_case(graph, duration: float, engine: str, repeats: int, chunk: float) -> dict[str, list[float]]:
+    """``repeats`` runs; per run the wall time, and ticks/s measured per ``chunk`` of simulated time."""
+    walls, rtfs, tps = [], [], []
+    for r in range(repeats):
+        marks: list[tuple[float, int]] = []
+        t0 = time.perf_counter()
+        s = simulate(graph, duration=duration, seed=r, engine=engine, chunk=chunk,
+                     progress=lambda p: marks.append((time.perf_counter(), p.node_ticks)))
+        walls.append(time.perf_counter() - t0)
+        rtfs.append(s.real_time_factor)
+        prev_t, prev_n = t0, 0
+        for t, n in marks:
+            tps.append((n - prev_n) / (t - prev_t))
+            prev_t, prev_n = t, n
+    return {"wall": walls, "rtf": rtfs, "tps": tps}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="one test-bed run, scaling up to 6,000 nodes")
+    args = parser.parse_args()
+
+    graph, source = testbed()
+    repeats = 1 if args.quick else 3
+    print(f"test bed: {len(graph.nodes)} nodes, {len(graph.boards)} boards ({source}), 900 s simulated, {repeats} runs")
+    for engine in ("cbla", "prescribed"):
+        res = run_case(graph, 900.0, engine, repeats, chunk=90.0)
+        print(f"  {engine:10s} wall {spread(res['wall'], '.2f')} s   real-time factor {spread(res['rtf'], '.0f')}x   "
+              f"ticks/s {spread(res['tps'], ',.0f')}")
+
+    sizes = (600, 6_000) if args.quick else (600, 6_000, 60_000)
+    print("scaling: generated test-bed clusters of 15 nodes, one board each")
+    for n in sizes:
+        g = testbed_graph(n // 15)
+        duration = {600: 60.0, 6_000: 20.0, 60_000: 5.0}[n]
+        for engine in ("cbla", "prescribed"):
+            t0 = time.perf_counter()
+            res = run_case(g, duration, engine, 1, chunk=duration / 5)
+            print(f"  {n:>6,} nodes {engine:10s} {duration:4.0f} s simulated: wall {res['wall'][0]:7.1f} s   "
+                  f"real-time factor {res['rtf'][0]:7.2f}x   ticks/s {spread(res['tps'], ',.0f')}")
+
+
+if __name__ == "__main__":
+    main()
