@@ -77,12 +77,12 @@ class Checker:
             self.err("E207", f"'{ref.dotted}' is not declared{(' in ' + ref.scope) if ref.scope else ''}.",
                      (f"Declare it, or check the spelling." + self.names.suggestion(ref, kinds)).strip(), ref.span)
             return None
-        if t.entity.kind not in kinds:
-            self.err("E301", f"'{ref.dotted}' is a {t.entity.kind}, but {what} must be {_kinds_words(kinds)}.",
-                     _wrong_kind_hint(t.entity.kind, what), ref.span)
-            return None
         if t.entity.kind in DEVICE_KINDS:
             self.used.add(t.entity.name)
+        if t.entity.kind not in kinds:
+            self.err("E301", f"'{ref.dotted}' is {_article(t.entity.kind)}, but {what} must be {_kinds_words(kinds)}.",
+                     _wrong_kind_hint(t.entity.kind, what), ref.span)
+            return None
         return t
 
     def input_channel(self, ref: RefVal, what: str = "an input") -> str | None:
@@ -156,6 +156,11 @@ class Checker:
             if ent.kind == "activity":
                 self.activity(ent)
         self.link_checks()
+        if any(d.is_error for d in self.diags):
+            return self.out  # an unused device is often only a misspelt reference: say nothing yet
+        if not any(e.kind == "node" for e in ents):
+            self.diags.append(warning("W303", "The sculpture declares no behaviour nodes.",
+                                      "Add a 'node NAME : kind { output = ... }' so something happens.", _first_span(ents)))
         for ent in ents:
             if ent.kind in DEVICE_KINDS and ent.name not in self.used:
                 self.diags.append(warning("W301", f"The device '{ent.name}' is declared but nothing reads or drives it.",
@@ -292,13 +297,13 @@ class Checker:
             pres = rules.prescribed(ent.sections["prescribed"], self.input_channel, self.node_name, problems)
             for exc in problems:
                 self.oerr(exc)
-        start = o["start"] or ("cbla" if sec is not None or pres is None else "prescribed")
+        start = o["start"] or ("cbla" if sec is not None or "prescribed" not in ent.sections else "prescribed")
         if start == "cbla" and cbla is None and "prescribed" in ent.sections and sec is None:
             self.err("E310", f"Node {ent.name} starts with cbla but has no 'cbla {{ }}' block.",
-                     "Add 'cbla { }' (defaults of its kind) or write start = prescribed.", ent.props["start"].span)
+                     "Add 'cbla { }' (defaults of its kind) or write start = prescribed.", _span_of(ent, "start"))
         if start == "prescribed" and "prescribed" not in ent.sections:
             self.err("E310", f"Node {ent.name} starts with prescribed but has no 'prescribed {{ }}' block.",
-                     "Add its rules in 'prescribed { }' or write start = cbla.", ent.props["start"].span)
+                     "Add its rules in 'prescribed { }' or write start = cbla.", _span_of(ent, "start"))
         if out is None or None in inputs or o["period"] is _FAILED:
             return
         self.out.nodes[ent.name] = CheckedNode(ent, kind, out[0], out[1], inputs, cbla, pres, start)
@@ -456,22 +461,38 @@ class _Failed:
 _FAILED = _Failed()
 
 
+def _span_of(ent: Entity, key: str) -> Span:
+    """Where option `key` of `ent` was written, else the declaration's name."""
+    p = ent.props.get(key)
+    return p.span if p is not None else ent.name_span
+
+
 def _nospan() -> Span:
     return Span("", 1, 1, 1, 1)
 
 
+def _first_span(ents: list[Entity]) -> Span | None:
+    return ents[0].span if ents else None
+
+
+def _article(word: str) -> str:
+    return f"{'an' if word[0] in 'aeiou' else 'a'} {word}"
+
+
 def _kinds_words(kinds: tuple[str, ...]) -> str:
-    groups = []
-    if set(SENSOR_KINDS) <= set(kinds):
-        groups.append("a sensor")
-    if set(ACTUATOR_KINDS) & set(kinds):
-        groups.append("an actuator")
-    if "node" in kinds:
-        groups.append("a node")
-    rest = [k for k in kinds if k not in SENSOR_KINDS + ACTUATOR_KINDS + ("node",)]
-    if not groups or (rest and set(kinds) - set(SENSOR_KINDS) - set(ACTUATOR_KINDS) - {"node"} == set(kinds)):
-        return " or ".join(f"a {k}" for k in kinds)
-    return " or ".join(groups + [f"a {k}" for k in rest if k not in ("average",)])
+    """Plain words for a set of declaration kinds ("a sensor or a node")."""
+    words, ks = [], set(kinds)
+    if set(SENSOR_KINDS) <= ks:
+        words.append("a sensor")
+        ks -= set(SENSOR_KINDS)
+    if set(ACTUATOR_KINDS) <= ks:
+        words.append("an actuator")
+        ks -= set(ACTUATOR_KINDS)
+    if {"led_driver", "sma_controller"} <= ks:
+        words.append("a driver (led_driver, sma_controller)")
+        ks -= {"led_driver", "sma_controller"}
+    words += [_article(k) for k in kinds if k in ks and k != "average"]
+    return " or ".join(words)
 
 
 def _wrong_kind_hint(kind: str, what: str) -> str:

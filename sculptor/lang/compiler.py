@@ -71,4 +71,7 @@ def _run(path: str, sources: dict[str, str], links: str | None, profile: str | N
     except RecursionError:
         graph, diags = None, [error("E004", "The sculpture is nested too deeply to compile.",
                                     "Flatten the nesting of templates, repeats and brackets.", Span(path, 1, 1, 1, 2))]
+    except Exception as exc:  # noqa: BLE001 - a compiler bug must still not reach the user as a traceback
+        graph, diags = None, [error("E999", f"Internal compiler error ({type(exc).__name__}: {exc}).",
+                                    "This is a bug in sculptor; please report it with the file that caused it.", None)]
     return CompileResult(graph, _order(diags), sources)

@@ -297,6 +297,23 @@ def _expected_words(expected) -> str:
     return ", ".join(words)
 
 
+def _unclosed(text: str, upto: int) -> tuple[int, int, str] | None:
+    """The innermost bracket still open at offset `upto`: (line, col, char)."""
+    stack: list[tuple[int, str]] = []
+    pairs = {")": "(", "]": "[", "}": "{"}
+    for m in re.finditer(r'"(?:[^"\\\n]|\\.)*"|#[^\n]*|[\[\]{}()]', text[:upto]):
+        ch = m.group(0)
+        if ch in "([{":
+            stack.append((m.start(), ch))
+        elif ch in pairs and stack and stack[-1][1] == pairs[ch]:
+            stack.pop()
+    if not stack:
+        return None
+    pos, ch = stack[-1]
+    line = text.count("\n", 0, pos) + 1
+    return line, pos - (text.rfind("\n", 0, pos) + 1) + 1, ch
+
+
 def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:
     line = getattr(exc, "line", 1) or 1
     col = getattr(exc, "column", 1) or 1
@@ -312,6 +329,17 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
         label = None
     expected = getattr(exc, "expected", None) or getattr(exc, "allowed", None) or set()
     plain = _expected_words(expected)
+    at_end = isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END")
+    opened = _unclosed(text, len(text)) if at_end else None
+    if opened is not None:
+        oline, ocol, ch = opened
+        closer = {"{": "}", "[": "]", "(": ")"}[ch]
+        return error("E103", f"The '{ch}' opened at line {oline} is never closed.",
+                     f"Add the matching '{closer}' where the block ends.", Span(path, oline, ocol, oline, ocol + 1))
+    pos = getattr(exc, "pos_in_stream", None)
+    before = text[:pos].rstrip() if isinstance(pos, int) and pos >= 0 else ""
+    if isinstance(exc, UnexpectedToken) and before.endswith("=") and not before.endswith(("<=", ">=")) and label is None:
+        label = "missing_value"
     if label == "unclosed":
         return error("E103", "A '{', '[' or '(' is not closed before the end of the file.",
                      "Add the missing closing bracket; each '{' needs a matching '}'.", span)
