@@ -176,6 +176,8 @@ class CBLAEngine:
         self.tick_ = 0
         self.learned_ = 0
         self.next_id_ = 1
+        self.splits_ = 0
+        self.merges_ = 0
         root = self._new_region(0, None, 0, np.full(self.d_, -np.inf), np.full(self.d_, np.inf),
                                 p["split_threshold"], p["split_quality"], self._new_kga())
         self.regions_: dict[int, Region] = {0: root}
@@ -244,13 +246,11 @@ class CBLAEngine:
     # -- splitting and merging ----------------------------------------------------------
     def _try_split(self, region: Region) -> None:
         p = self.p_
-        if len(self.leaf_ids_) >= p["max_regions"] and not self._merge_closest(exclude=region.id):
-            region.lock = p["split_lock_count"]
-            return
         X, Y, T = region.exemplars()
         cut = find_cut(X, Y, p["zoom_candidates"], p["zoom_rounds"], self.min_child_)
-        if cut is None or cut.quality < region.quality_threshold:
-            region.lock = p["split_lock_count"]  # retract, and wait before trying again
+        if (cut is None or cut.quality < region.quality_threshold  # retract, wait before retrying
+                or (len(self.leaf_ids_) >= p["max_regions"] and not self._merge_closest(exclude=region.id))):
+            region.lock = p["split_lock_count"]
             return
         left_mask = X[:, cut.dim] < cut.value
         children = []
@@ -272,6 +272,7 @@ class CBLAEngine:
         region.left, region.right = children
         region.cut_dim, region.cut_value = cut.dim, cut.value
         region.release()
+        self.splits_ += 1
         self._rebuild_leaves()
 
     def _model_distance(self, a: Region, b: Region) -> float:
@@ -334,6 +335,7 @@ class CBLAEngine:
         merged.lock = self.p_["split_lock_count"]
         self._fit(merged)
         self.regions_[parent.id] = merged
+        self.merges_ += 1
         self._rebuild_leaves()
 
     # -- region lookup ------------------------------------------------------------------
@@ -442,6 +444,7 @@ class CBLAEngine:
             "params": _jsonable(self.params),
             "rng": _jsonable(self.rng_.bit_generator.state),
             "tick": self.tick_, "learned": self.learned_, "next_id": self.next_id_,
+            "splits": self.splits_, "merges": self.merges_,
             "pending_region": self.pending_region_, "last_rel": self.last_rel_,
             "rel": self.rel_.to_state(), "idle_rel": self.idle_rel_.to_state(),
             "idle_mode": self.idle_mode_.to_state(), "regions": regions,
@@ -460,6 +463,7 @@ class CBLAEngine:
         p = engine.p_
         engine.rng_.bit_generator.state = meta["rng"]
         engine.tick_, engine.learned_, engine.next_id_ = meta["tick"], meta["learned"], meta["next_id"]
+        engine.splits_, engine.merges_ = meta["splits"], meta["merges"]
         engine.pending_region_ = meta["pending_region"]
         engine.last_rel_ = float(meta["last_rel"])
         engine.rel_.load(meta["rel"])
