@@ -1,12 +1,13 @@
 """The recorder: every tick, event and snapshot of a run into one SQLite file.
 
-The tick loop only appends to a deque (a few hundred nanoseconds); a writer
-thread turns records into rows and writes them in batches, committing at
-least every ``commit_interval`` seconds so a ``kill -9`` loses at most that
-much. The deque is bounded: when the disk falls behind, :meth:`Recorder.tick`
-blocks until the writer has caught up, so the run slows down instead of
-losing rows or growing memory (thesis appendix B.2 paused the threads for the
-same reason).
+The tick loop only appends a record to a batch; every ``batch_size`` records
+(or ``batch_age`` seconds) the batch is turned into numpy columns and sent
+down a pipe to a writer process (:mod:`sculptor.record.writer`), which builds
+the rows and commits at least every ``commit_interval`` seconds, so a
+``kill -9`` loses at most that much. The pipe and the writer's queue are
+bounded: when the disk falls behind, :meth:`Recorder.tick` blocks until the
+writer has caught up, so the run slows down instead of losing rows or growing
+memory (thesis appendix B.2 paused the threads for the same reason).
 """
 
 from __future__ import annotations
@@ -14,10 +15,11 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
+import subprocess
+import sys
 import tempfile
 import threading
 import time as _time
-from collections import deque
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -25,21 +27,20 @@ from typing import Any
 import numpy as np
 
 from sculptor import __version__
-from sculptor.record import schema
-from sculptor.record.arrays import to_npy
+from sculptor.record import schema, wire
 from sculptor.record.check import corrupted, header_version, open_readonly
 from sculptor.record.errors import LogFileError
 from sculptor.record.graphinfo import node_clusters
-from sculptor.record.rows import fields_of, tick_row
 from sculptor.record.session import SessionInfo
 from sculptor.record.snapshots import Snapshot, read_latest_snapshots
+from sculptor.record.writer import FAILURE
 
-_INSERT_TICK = "INSERT INTO ticks VALUES (" + ",".join("?" * 17) + ")"
-_CHUNK = 4096
+#: A batch waiting longer than this (s) is sent by the recorder's timer even if the loop stalls.
+_STALE = 0.2
 
 
 class RecorderError(RuntimeError):
-    """The writer thread failed (disk full, file removed ...); the run should stop."""
+    """The writer process failed (disk full, file removed ...); the run should stop."""
 
 
 class Recorder:
@@ -50,55 +51,57 @@ class Recorder:
 
     Parameters
     ----------
-    max_pending : int
-        Records held in memory before :meth:`tick` blocks (the queue bound).
+    batch_size : int
+        Records collected before a batch is sent to the writer.
+    batch_age : float
+        Seconds after which a partly filled batch is sent anyway.
     commit_interval : float
-        Wall seconds between commits at most (crash-loss bound).
+        Wall seconds between the writer's commits at most (crash-loss bound).
     """
 
-    def __init__(self, path: Path, conn: sqlite3.Connection, session: int, info: SessionInfo,
-                 snapshots: dict[str, Snapshot], resumed_from: int | None,
-                 max_pending: int, commit_interval: float) -> None:
+    def __init__(self, path: Path, session: int, info: SessionInfo, snapshots: dict[str, Snapshot],
+                 resumed_from: int | None, node_ids: dict[str, int], batch_size: int, batch_age: float,
+                 commit_interval: float) -> None:
         self.path = path
         self.session = session
         self.snapshots = snapshots
         self.resumed_from = resumed_from
         self.stalls = 0
-        self._conn = conn
         self._clusters = dict(node_clusters(info.graph_json()))
         self._clusters.update(info.clusters)
-        self._node_ids: dict[str, int] = dict(conn.execute("SELECT name, id FROM nodes"))
-        self._ticks: deque[Any] = deque()
-        self._other: deque[tuple] = deque()
-        self._max = max_pending
-        self._interval = commit_interval
-        self._wake = threading.Event()
-        self._drained = threading.Event()
-        self._stop = False
-        self._failure: BaseException | None = None
-        self._flushes: list[threading.Event] = []
+        self._node_ids = node_ids
+        self._engine_ids: dict[str, int] = {}
+        self._batch: list[Any] = []
+        self._born = 0.0
+        self._size = batch_size
+        self._age = batch_age
+        self._lock = threading.Lock()
         self._closed = False
-        self._thread = threading.Thread(target=self._run, name="sculptor-recorder", daemon=True)
-        self._thread.start()
+        self._flushes = 0
+        self._proc = subprocess.Popen(
+            [sys.executable, "-m", "sculptor.record.writer", str(path), str(session), repr(commit_interval)],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        self._timer = threading.Thread(target=self._send_stale, name="sculptor-recorder", daemon=True)
+        self._timer.start()
 
     # ------------------------------------------------------------ opening
     @classmethod
-    def create(cls, path: str | os.PathLike, info: SessionInfo, *, max_pending: int = 20000,
-               commit_interval: float = 0.25) -> Recorder:
+    def create(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = 512,
+               batch_age: float = 0.1, commit_interval: float = 0.25) -> Recorder:
         """Start a new session, in a new file or appended to an existing log."""
         path = Path(path)
         if not path.exists():
             _new_file(path)
         conn = _open_for_writing(path)
-        return cls._start(path, conn, info, {}, None, max_pending, commit_interval)
+        return cls._start(path, conn, info, {}, None, batch_size, batch_age, commit_interval)
 
     @classmethod
-    def resume(cls, path: str | os.PathLike, info: SessionInfo, *, max_pending: int = 20000,
-               commit_interval: float = 0.25) -> Recorder:
+    def resume(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = 512,
+               batch_age: float = 0.1, commit_interval: float = 0.25) -> Recorder:
         """Start a new session that continues from the newest snapshots in ``path``.
 
         The snapshots are in :attr:`snapshots` (node name -> :class:`Snapshot`)
-        and the session they mostly came from in :attr:`resumed_from`.
+        and the newest session they came from in :attr:`resumed_from`.
         """
         path = Path(path)
         conn = _open_for_writing(path)
@@ -112,67 +115,85 @@ class Recorder:
             raise LogFileError(path, "holds no engine snapshots to resume from",
                                "Resume from a log of a run that ran long enough to save state (or ended cleanly).")
         resumed = max(s.session for s in snaps.values())
-        return cls._start(path, conn, info, snaps, resumed, max_pending, commit_interval)
+        return cls._start(path, conn, info, snaps, resumed, batch_size, batch_age, commit_interval)
 
     @classmethod
-    def _start(cls, path, conn, info, snaps, resumed, max_pending, commit_interval) -> Recorder:
-        cur = conn.execute(
-            "INSERT INTO sessions (started, source, source_hash, graph, seed, scenario, links, profile,"
-            " version, backend, resumed_from, extra) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)",
-            (_time.time(), info.source, info.source_hash(), info.graph_json(), info.seed, info.scenario,
-             info.links, info.profile, __version__, info.backend, resumed, json.dumps(info.extra)),
-        )
-        return cls(path, conn, cur.lastrowid, info, snaps, resumed, max_pending, commit_interval)
+    def _start(cls, path, conn, info, snaps, resumed, batch_size, batch_age, commit_interval) -> Recorder:
+        try:
+            cur = conn.execute(
+                "INSERT INTO sessions (started, source, source_hash, graph, seed, scenario, links, profile,"
+                " version, backend, resumed_from, extra) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)",
+                (_time.time(), info.source, info.source_hash(), info.graph_json(), info.seed, info.scenario,
+                 info.links, info.profile, __version__, info.backend, resumed, json.dumps(info.extra)),
+            )
+            nodes = dict(conn.execute("SELECT name, id FROM nodes"))
+        except sqlite3.DatabaseError as exc:
+            raise corrupted(path, exc) from None
+        finally:
+            conn.close()
+        return cls(path, cur.lastrowid, info, snaps, resumed, nodes, batch_size, batch_age, commit_interval)
 
     # ------------------------------------------------------------ the tick loop's side
     def tick(self, record: Any) -> None:
         """Queue one node tick (a TickRecord or a mapping with its field names).
 
-        The record is kept until written: do not mutate it afterwards.
-        Blocks while the queue is full.
+        Blocks while the writer is behind.
         """
-        self._ticks.append(record)
-        if len(self._ticks) >= self._max:
-            self._wait_for_room()
+        with self._lock:
+            batch = self._batch
+            if not batch:
+                self._born = _time.monotonic()
+            batch.append(record)
+            if len(batch) >= self._size or _time.monotonic() - self._born >= self._age:
+                self._send_batch()
 
     def event(self, time: Any, kind: str | None = None, source: str | None = None,
               data: Mapping[str, Any] | None = None) -> None:
-        """Queue an event: ``event(t, kind, node_or_None, data)`` or ``event(Event)``."""
+        """Record an event: ``event(t, kind, node_or_None, data)`` or ``event(Event)``."""
         if kind is None:  # an Event object from sculptor.runtime.backend
             time, kind, source, data = time.time, time.kind, time.source, time.detail
-        self._other.append(("event", float(time), kind, source, json.dumps(dict(data or {}), default=str)))
+        with self._lock:
+            self._send_batch()
+            self._send(wire.EVENT, wire.encode_json([float(time), kind, source, dict(data or {})]))
 
     def snapshot(self, node: str, meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray],
                  time: float) -> None:
-        """Queue a node's engine state (replaces that node's previous snapshot in this session).
+        """Record a node's engine state (replaces that node's previous snapshot in this session).
 
-        The state is encoded now (JSON + ``.npy`` bytes), so the engine may go
-        on changing its arrays.
+        Encoded at once (JSON + ``.npy`` bytes), so the engine may go on changing its arrays.
         """
-        encoded = [(name, to_npy(a)) for name, a in arrays.items()]
-        self._other.append(("snapshot", node, float(time), json.dumps(dict(meta)), encoded))
+        payload = wire.encode_snapshot(node, float(time), dict(meta), arrays)
+        with self._lock:
+            self._send_batch()
+            self._send(wire.SNAPSHOT, payload)
 
-    def flush(self, timeout: float | None = 30.0) -> None:
-        """Block until everything queued so far is committed."""
-        done = threading.Event()
-        self._other.append(("flush", done))
-        self._wake.set()
-        if not done.wait(timeout):
-            self._raise_failure()
-            raise RecorderError(f"{self.path}: the recorder did not commit within {timeout} s")
-        self._raise_failure()
+    def flush(self) -> None:
+        """Block until everything recorded so far is committed."""
+        with self._lock:
+            self._send_batch()
+            self._flushes += 1
+            token = f"flush {self._flushes}"
+            self._send(wire.FLUSH, token.encode())
+            if self._proc.stdout.readline().decode().strip() != token:
+                raise self._failure()
 
     def close(self) -> None:
         """Write everything, mark the session ended and close the file."""
-        if self._closed:
-            return
-        self._closed = True
-        self._other.append(("end", _time.time()))
-        self._stop = True
-        self._wake.set()
-        self._thread.join()
-        self._conn.close()
-        self._raise_failure()
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            try:
+                self._send_batch()
+                self._send(wire.END, wire.encode_json({"ended": _time.time()}))
+                self._proc.stdin.close()
+            except RecorderError:
+                pass  # reported below from the writer's exit status
+            self._proc.wait()
+            if self._proc.returncode != 0:
+                raise self._failure()
+            self._proc.stdout.close()
+            self._proc.stderr.close()
 
     def __enter__(self) -> Recorder:
         return self
@@ -180,86 +201,62 @@ class Recorder:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _wait_for_room(self) -> None:
-        self.stalls += 1
-        self._wake.set()
-        while len(self._ticks) >= self._max:
-            self._raise_failure()
-            self._drained.wait(0.05)
-            self._drained.clear()
+    # ------------------------------------------------------------ sending (lock held)
+    def _send_batch(self) -> None:
+        batch = self._batch
+        if not batch:
+            return
+        self._batch = []
+        rows = [wire.record_fields(r) for r in batch]
+        new_nodes, new_engines = [], []
+        node_ids = [self._id(r[1], self._node_ids, new_nodes) for r in rows]
+        engine_ids = [self._id(r[2], self._engine_ids, new_engines) for r in rows]
+        if new_nodes or new_engines:
+            self._send(wire.NAMES, wire.encode_json({
+                "nodes": [[self._node_ids[n], n, self._clusters.get(n)] for n in new_nodes],
+                "engines": [[self._engine_ids[e], e] for e in new_engines]}))
+        self._send(wire.TICKS, wire.encode_ticks(rows, node_ids, engine_ids))
 
-    def _raise_failure(self) -> None:
-        if self._failure is not None:
-            raise RecorderError(f"{self.path}: recording failed: {self._failure}") from self._failure
-
-    # ------------------------------------------------------------ the writer thread
-    def _run(self) -> None:
-        try:
-            while True:
-                self._wake.wait(self._interval)
-                self._wake.clear()
-                stop = self._stop
-                self._write_pending()
-                if stop and not self._ticks and not self._other:
-                    return
-        except BaseException as exc:  # reported to the tick loop by _raise_failure
-            self._failure = exc
-            for item in self._other:
-                if item[0] == "flush":
-                    item[1].set()
-            self._drained.set()
-
-    def _write_pending(self) -> None:
-        conn = self._conn
-        started = _time.monotonic()
-        conn.execute("BEGIN")
-        flushes = []
-        while self._ticks or self._other:
-            self._write_ticks()
-            while self._other:
-                item = self._other.popleft()
-                if item[0] == "flush":
-                    flushes.append(item[1])
-                else:
-                    getattr(self, "_write_" + item[0])(*item[1:])
-            if _time.monotonic() - started >= self._interval:
-                conn.execute("COMMIT")
-                started = _time.monotonic()
-                conn.execute("BEGIN")
-        conn.execute("COMMIT")
-        for done in flushes:
-            done.set()
-
-    def _write_ticks(self) -> None:
-        """Write one chunk of the queued ticks (so commits are never starved)."""
-        popleft, session = self._ticks.popleft, self.session
-        rows = []
-        for _ in range(min(_CHUNK, len(self._ticks))):
-            f = fields_of(popleft())
-            rows.append(tick_row(session, self._node_id(f["node"]), f))
-        self._drained.set()
-        self._conn.executemany(_INSERT_TICK, rows)
-
-    def _write_event(self, time: float, kind: str, source: str | None, data: str) -> None:
-        self._conn.execute("INSERT INTO events VALUES (?,?,?,?,?)", (self.session, time, kind, source, data))
-
-    def _write_snapshot(self, node: str, time: float, meta: str, arrays: list[tuple[str, bytes]]) -> None:
-        nid = self._node_id(node)
-        self._conn.execute("INSERT OR REPLACE INTO snapshots VALUES (?,?,?,?)", (self.session, nid, time, meta))
-        self._conn.execute("DELETE FROM snapshot_arrays WHERE session = ? AND node = ?", (self.session, nid))
-        self._conn.executemany("INSERT INTO snapshot_arrays VALUES (?,?,?,?)",
-                               [(self.session, nid, name, data) for name, data in arrays])
-
-    def _write_end(self, ended: float) -> None:
-        self._conn.execute("UPDATE sessions SET ended = ? WHERE id = ?", (ended, self.session))
-
-    def _node_id(self, name: str) -> int:
-        nid = self._node_ids.get(name)
+    @staticmethod
+    def _id(name: Any, ids: dict, new: list) -> int:
+        nid = ids.get(name)
         if nid is None:
-            cluster = self._clusters.get(name, name.split(".", 1)[0])
-            nid = self._conn.execute("INSERT INTO nodes (name, cluster) VALUES (?, ?)", (name, cluster)).lastrowid
-            self._node_ids[name] = nid
+            if name is not None and not isinstance(name, str):
+                raise TypeError(f"tick record names must be strings, got {name!r}")
+            nid = ids[name] = max(ids.values(), default=0) + 1
+            new.append(name)
         return nid
+
+    def _send(self, kind: bytes, payload: bytes) -> None:
+        started = _time.monotonic()
+        try:
+            self._proc.stdin.write(wire.frame(kind, payload))
+            self._proc.stdin.flush()
+        except (BrokenPipeError, ValueError, OSError):
+            raise self._failure() from None
+        if _time.monotonic() - started > 0.01:
+            self.stalls += 1
+
+    def _send_stale(self) -> None:
+        """Timer thread: send a batch the tick loop left waiting (so a stalled loop still loses < 1 s)."""
+        while not self._closed:
+            _time.sleep(_STALE / 2)
+            with self._lock:
+                if self._batch and not self._closed and _time.monotonic() - self._born >= _STALE:
+                    try:
+                        self._send_batch()
+                    except RecorderError:
+                        return  # the tick loop sees it on its next call
+
+    def _failure(self) -> RecorderError:
+        try:
+            self._proc.wait(timeout=5)
+            detail = self._proc.stderr.read().decode(errors="replace").strip().splitlines()
+        except (subprocess.TimeoutExpired, ValueError):
+            detail = []
+        reasons = [line[len(FAILURE):] for line in detail if line.startswith(FAILURE)]
+        reason = reasons[-1] if reasons else f"the writer process stopped (exit status {self._proc.returncode})"
+        return RecorderError(f"{self.path}: recording failed: {reason}")
 
 
 def _new_file(path: Path) -> None:

@@ -1,7 +1,12 @@
-"""kill -9 at random moments: the file opens, is intact, and has every row older than a second."""
+"""kill -9 at random moments: the file opens, is intact, and has every row older than a second.
+
+The whole process group is killed, so the writer process dies with the
+recorder and only what it had committed survives.
+"""
 
 from __future__ import annotations
 
+import os
 import random
 import signal
 import sqlite3
@@ -19,13 +24,15 @@ WRITER = Path(__file__).with_name("crash_writer.py")
 
 
 def _run_and_kill(path: Path, after: float) -> list[tuple[int, float]]:
-    proc = subprocess.Popen([sys.executable, str(WRITER), str(path)], stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([sys.executable, str(WRITER), str(path)], stdout=subprocess.PIPE, text=True,
+                            start_new_session=True)
     progress: list[tuple[int, float]] = []
 
     def read() -> None:
         for line in proc.stdout:
-            i, t = line.split()
-            progress.append((int(i), float(t)))
+            if line.endswith("\n"):  # the last line may be cut by the kill
+                i, t = line.split()
+                progress.append((int(i), float(t)))
 
     reader = threading.Thread(target=read)
     reader.start()
@@ -35,7 +42,7 @@ def _run_and_kill(path: Path, after: float) -> list[tuple[int, float]]:
     assert progress, "the writer never started"
     time.sleep(after)
     killed_at = time.monotonic()
-    proc.send_signal(signal.SIGKILL)
+    os.killpg(proc.pid, signal.SIGKILL)  # the recording process and its writer process together
     proc.wait()
     reader.join()
     return [(i, t) for i, t in progress if t <= killed_at - 1.0], killed_at

@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
 import sqlite3
+import threading
+import time
 from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
-from sculptor.record import LogReader, Recorder, SessionInfo, latest_snapshots
+from sculptor.record import LogReader, Recorder, RecorderError, SessionInfo, latest_snapshots
 from sculptor.record.errors import LogFileError
 
 
@@ -97,15 +101,31 @@ def test_resume_without_snapshots_is_refused(tmp_path, make_tick):
         Recorder.resume(path, SessionInfo())
 
 
-def test_full_queue_blocks_instead_of_dropping(tmp_path, make_tick):
+def test_a_stalled_writer_blocks_the_tick_loop_and_loses_nothing(tmp_path, make_tick):
     path = tmp_path / "run.sqlite"
-    with Recorder.create(path, SessionInfo(), max_pending=50) as rec:
-        for i in range(5000):
+    rec = Recorder.create(path, SessionInfo())
+    os.kill(rec._proc.pid, signal.SIGSTOP)  # the disk "falls behind" completely
+    submitted = []
+
+    def loop():
+        for i in range(60_000):
             rec.tick(make_tick(i * 0.01, f"c1.n{i % 7}", (i % 10) / 10))
-            assert len(rec._ticks) <= 50
+            submitted.append(i)
+
+    worker = threading.Thread(target=loop)
+    try:
+        worker.start()
+        time.sleep(1.5)
+        stuck = len(submitted)
+        time.sleep(0.5)
+        assert len(submitted) == stuck < 60_000, "the tick loop should wait, not run ahead of the writer"
+    finally:
+        os.kill(rec._proc.pid, signal.SIGCONT)
+    worker.join()
+    rec.close()
     assert rec.stalls > 0
     with LogReader(path) as log:
-        assert log.query("SELECT count(*), count(DISTINCT time) FROM ticks") == [(5000, 5000)]
+        assert log.query("SELECT count(*), count(DISTINCT time) FROM ticks") == [(60_000, 60_000)]
 
 
 def test_flush_commits_for_other_readers(tmp_path, make_tick):
@@ -119,8 +139,17 @@ def test_flush_commits_for_other_readers(tmp_path, make_tick):
 
 
 def test_writer_failure_reaches_the_tick_loop(tmp_path, make_tick):
-    path = tmp_path / "run.sqlite"
-    rec = Recorder.create(path, SessionInfo())
-    rec.tick({"node": "c1.n"})  # no time: the writer cannot store it
-    with pytest.raises(Exception, match="recording failed"):
-        rec.close()
+    rec = Recorder.create(tmp_path / "run.sqlite", SessionInfo())
+    rec._proc.kill()
+    rec._proc.wait()
+    with pytest.raises(RecorderError, match="recording failed"):
+        for i in range(10_000):
+            rec.tick(make_tick(i * 0.01, "c1.n", 0.5))
+        rec.flush()
+
+
+def test_a_record_without_time_is_refused(tmp_path):
+    with Recorder.create(tmp_path / "run.sqlite", SessionInfo()) as rec:
+        with pytest.raises(ValueError, match="no time"):
+            rec.tick({"node": "c1.n", "output": 0.5})
+            rec.flush()

@@ -1,0 +1,143 @@
+"""The writer process: reads frames from stdin and writes them into the log.
+
+Run by :class:`sculptor.record.Recorder` as ``python -m sculptor.record.writer
+PATH SESSION INTERVAL``. A separate process keeps SQLite and the row
+building off the tick loop's interpreter (the thesis' Data Saver was a
+process for the same reason, appendix B.2). It commits at least every
+INTERVAL seconds while frames arrive, commits and answers on stdout for a
+flush frame, and commits everything at the end of stdin, also when the
+recorder's process was killed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import queue
+import sqlite3
+import sys
+import threading
+import time
+
+
+from sculptor.record import wire
+
+_INSERT_TICK = "INSERT INTO ticks VALUES (" + ",".join("?" * 17) + ")"
+
+
+class Writer:
+    """Applies frames to an open log connection (one session)."""
+
+    def __init__(self, conn: sqlite3.Connection, session: int) -> None:
+        self.conn = conn
+        self.session = session
+        self.by_name: dict[str, int] = dict(conn.execute("SELECT name, id FROM nodes"))
+        self.nodes = {nid: nid for nid in self.by_name.values()}  # recorder's node id -> nodes.id
+        self.engines: dict[int, str] = {}
+
+    def apply(self, kind: bytes, payload: bytes) -> None:
+        """Write one frame (inside the caller's transaction)."""
+        if kind == wire.TICKS:
+            self._ticks(payload)
+        elif kind == wire.NAMES:
+            names = json.loads(payload)
+            for local, name, cluster in names["nodes"]:
+                self.nodes[local] = self._node_id(name, cluster)
+            self.engines.update({local: name for local, name in names["engines"]})
+        elif kind == wire.EVENT:
+            t, kind_, source, data = json.loads(payload)
+            self.conn.execute("INSERT INTO events VALUES (?,?,?,?,?)", (self.session, t, kind_, source, json.dumps(data)))
+        elif kind == wire.SNAPSHOT:
+            self._snapshot(*wire.decode_snapshot(payload))
+        elif kind == wire.END:
+            ended = json.loads(payload)["ended"]
+            self.conn.execute("UPDATE sessions SET ended = ? WHERE id = ?", (ended, self.session))
+        else:
+            raise ValueError(f"unknown frame kind {kind!r}")
+
+    def _ticks(self, payload: bytes) -> None:
+        times, nodes, engines, scalars, sensors, predictions = wire.decode_ticks(payload)
+        n = len(times)
+        node_ids = [self.nodes[i] for i in nodes]
+        engine_names = [self.engines.get(i) for i in engines]
+        s = dict(zip(wire.scalar_names(), scalars))
+        self.conn.executemany(_INSERT_TICK, zip(
+            [self.session] * n, times, node_ids, engine_names, map(_json, sensors), s["output"],
+            map(_json, predictions), s["error"], s["region"], s["regions"], s["action_value"], s["best_action"],
+            s["epsilon"], s["explored"], s["relative_action_value"], s["m_max"], s["idle"]))
+
+    def _snapshot(self, node: str, t: float, meta: str, arrays: list[tuple[str, bytes]]) -> None:
+        nid = self._node_id(node, None)
+        self.conn.execute("INSERT OR REPLACE INTO snapshots VALUES (?,?,?,?)", (self.session, nid, t, meta))
+        self.conn.execute("DELETE FROM snapshot_arrays WHERE session = ? AND node = ?", (self.session, nid))
+        self.conn.executemany("INSERT INTO snapshot_arrays VALUES (?,?,?,?)",
+                              [(self.session, nid, name, data) for name, data in arrays])
+
+    def _node_id(self, name: str, cluster: str | None) -> int:
+        nid = self.by_name.get(name)
+        if nid is None:
+            nid = self.conn.execute("INSERT INTO nodes (name, cluster) VALUES (?, ?)",
+                                    (name, cluster or name.split(".", 1)[0])).lastrowid
+            self.by_name[name] = nid
+        return nid
+
+
+def _json(vector: list[float] | None) -> str | None:
+    return None if vector is None else json.dumps(vector)
+
+
+def _reader(stream, frames: queue.Queue) -> None:
+    """Move frames from the pipe into a small queue; None marks the end."""
+    while (item := wire.read_frame(stream)) is not None:
+        frames.put(item)
+    frames.put(None)
+
+
+def run(path: str, session: int, interval: float) -> None:
+    """Write frames from stdin into ``path`` until stdin ends."""
+    conn = sqlite3.connect(path, isolation_level=None)
+    conn.execute("PRAGMA busy_timeout = 5000")
+    conn.execute("PRAGMA synchronous = NORMAL")
+    writer = Writer(conn, session)
+    frames: queue.Queue = queue.Queue(maxsize=8)  # bounded: the pipe fills and the recorder waits
+    threading.Thread(target=_reader, args=(sys.stdin.buffer, frames), daemon=True).start()
+    conn.execute("BEGIN")
+    last = time.monotonic()
+    dirty = False
+    while True:
+        try:
+            item = frames.get(timeout=interval)
+        except queue.Empty:
+            item = ()
+        if item is None:
+            break
+        if item:
+            kind, payload = item
+            if kind == wire.FLUSH:
+                conn.execute("COMMIT")
+                conn.execute("BEGIN")
+                last, dirty = time.monotonic(), False
+                sys.stdout.write(payload.decode() + "\n")
+                sys.stdout.flush()
+                continue
+            writer.apply(kind, payload)
+            dirty = True
+        if dirty and time.monotonic() - last >= interval:
+            conn.execute("COMMIT")
+            conn.execute("BEGIN")
+            last, dirty = time.monotonic(), False
+    conn.execute("COMMIT")
+    conn.close()
+
+
+#: Prefix of the one stderr line that tells the recorder why the writer stopped.
+FAILURE = "sculptor-writer-error: "
+
+if __name__ == "__main__":
+    try:
+        run(sys.argv[1], int(sys.argv[2]), float(sys.argv[3]))
+    except Exception as exc:  # the recorder turns this line into a RecorderError
+        traceback.print_exc()
+        sys.stderr.write(f"{FAILURE}{type(exc).__name__}: {exc}\n")
+        sys.stderr.flush()
+        os._exit(1)  # without waiting for the pipe-reader thread
