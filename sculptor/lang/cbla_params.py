@@ -23,7 +23,7 @@ _INT1 = dict(lo=1)
 SPECS: dict[str, Opt] = {o.name: o for o in (
     Opt("lasso_alpha", "number", lo=0, lo_open=True),
     Opt("max_exemplars", "int", **_INT1),
-    Opt("split_threshold", "number", lo=0, lo_open=True),                 # tau1, eq. 3.3
+    Opt("split_threshold", "int", **_INT1),                               # tau1, eq. 3.3
     Opt("split_threshold_growth", "number", lo=1),
     Opt("mean_error_threshold", "number", lo=0),                          # tau2, eq. 3.4
     Opt("split_quality", "number", lo=0),                                 # eq. 3.5
@@ -32,7 +32,7 @@ SPECS: dict[str, Opt] = {o.name: o for o in (
     Opt("zoom_candidates", "int", lo=3, lo_open=True),
     Opt("zoom_rounds", "int", **_INT1),
     Opt("kga_window", "int", **_INT1),                                    # delta
-    Opt("kga_offset", "int", **_INT1),                                    # tau
+    Opt("kga_offset", "int", lo=0),                                       # tau
     Opt("reward_smoothing", "int", **_INT1),
     Opt("exploration", "choice", choices=("fixed", "adaptive")),
     Opt("epsilon", "level", lo=0, hi=1),
@@ -71,25 +71,25 @@ _COMMON: dict[str, Any] = {
     "max_exemplars": 500, "zoom_candidates": 5, "zoom_rounds": 4,
     "exploration": "fixed", "epsilon": 0.3, "eps_min": 0.01, "eps_max": 0.4, "q_min": -0.03, "q_max": 0.004,
     "actions": None, "action_range": (0.0, 1.0), "n_candidates": 100,
-    "idle_enter_threshold": 1.5, "idle_probability": 0.9, "idle_action": 0.0,
-    "sigmoid_k": None, "merge_tolerance": 0.0, "max_regions": None,
+    "idle_enter_threshold": 1.5, "idle_probability": 0.9, "idle_action": None,  # None: the least-power action
+    "sigmoid_k": None, "merge_tolerance": 0.01, "max_regions": 32,
 }
 
 #: per node kind: the facts file's table (light, half_fin, reflex, generic)
 _KIND: dict[str, dict[str, Any]] = {
-    "light": dict(model="lasso", lasso_alpha=0.02, split_threshold=70.0, split_threshold_growth=1.2, split_lock_count=20,
+    "light": dict(model="lasso", lasso_alpha=0.02, split_threshold=70, split_threshold_growth=1.2, split_lock_count=20,
                   split_quality=0.3, split_quality_decay=0.9, mean_error_threshold=0.02, reward_smoothing=3,
                   kga_window=2, kga_offset=4, rel_window=75, sigmoid_b=0.01, sigmoid_c=15.0, sigmoid_d=0.9,
                   sensitivity=0.00015, activation="sigmoid", idle_exit_threshold=20.0, idle_min_active=20, idle_window=60),
-    "half_fin": dict(model="lasso", lasso_alpha=0.02, split_threshold=16.0, split_threshold_growth=1.2, split_lock_count=3,
+    "half_fin": dict(model="lasso", lasso_alpha=0.02, split_threshold=16, split_threshold_growth=1.2, split_lock_count=3,
                      split_quality=0.3, split_quality_decay=0.9, mean_error_threshold=0.02, reward_smoothing=1,
                      kga_window=1, kga_offset=2, rel_window=10, sigmoid_b=0.05, sigmoid_c=7.5, sigmoid_d=0.9,
                      sensitivity=0.00015, activation="sigmoid", idle_exit_threshold=30.0, idle_min_active=5, idle_window=15),
-    "reflex": dict(model="lasso", lasso_alpha=0.02, split_threshold=100.0, split_threshold_growth=1.2, split_lock_count=20,
+    "reflex": dict(model="lasso", lasso_alpha=0.02, split_threshold=100, split_threshold_growth=1.2, split_lock_count=20,
                    split_quality=0.3, split_quality_decay=0.9, mean_error_threshold=0.04, reward_smoothing=10,
                    kga_window=2, kga_offset=5, rel_window=150, sigmoid_b=0.005, sigmoid_c=10.0, sigmoid_d=0.99,
                    sensitivity=0.00015, activation="sigmoid", idle_exit_threshold=25.0, idle_min_active=30, idle_window=100),
-    "generic": dict(model="linear", lasso_alpha=0.02, split_threshold=40.0, split_threshold_growth=1.0, split_lock_count=1,
+    "generic": dict(model="linear", lasso_alpha=0.02, split_threshold=40, split_threshold_growth=1.0, split_lock_count=1,
                     split_quality=0.0, split_quality_decay=1.0, mean_error_threshold=0.0, reward_smoothing=1,
                     kga_window=10, kga_offset=30, rel_window=15, sigmoid_b=1e-5, sigmoid_c=20.0, sigmoid_d=0.9,
                     sensitivity=0.00015, activation="none", idle_exit_threshold=20.0, idle_min_active=20, idle_window=60),

@@ -1,0 +1,86 @@
+"""CBLA parameters in the graph: every contract name, kind defaults from the
+facts table, the language's structured forms, profiles, and acceptance by
+the engine's own validator."""
+
+from pathlib import Path
+
+import pytest
+
+from sculptor.cbla import DEFAULTS, validate_params
+from sculptor.lang import compile_file, compile_source
+
+ROOT = Path(__file__).resolve().parents[2]
+
+HEAD = """
+board b { }
+ambient_light als { }
+high_power_led led { }
+led_driver drv { drives = led }
+"""
+
+
+def node_cbla(body: str, kind: str = "light", profile: str | None = None, extra: str = "") -> dict:
+    src = HEAD + f"node n : {kind} {{ output = drv  inputs = [als]  cbla {{ {body} }} }}\n" + extra
+    r = compile_source(src, "t.sculpt", profile=profile)
+    assert r.ok, [d.message for d in r.diagnostics]
+    return r.graph.node("n").cbla
+
+
+def test_every_contract_name_is_materialised_exactly():
+    assert set(node_cbla("")) == set(DEFAULTS)
+
+
+@pytest.mark.parametrize("kind,expect", [
+    ("light", dict(split_threshold=70, split_lock_count=20, reward_smoothing=3, kga_window=2, kga_offset=4,
+                   rel_window=75, sigmoid_b=0.01, sigmoid_c=15.0, sigmoid_d=0.9, model="lasso", lasso_alpha=0.02)),
+    ("half_fin", dict(split_threshold=16, split_lock_count=3, reward_smoothing=1, kga_window=1, kga_offset=2,
+                      rel_window=10, sigmoid_b=0.05, sigmoid_c=7.5, sigmoid_d=0.9)),
+    ("reflex", dict(split_threshold=100, mean_error_threshold=0.04, reward_smoothing=10, kga_offset=5,
+                    rel_window=150, sigmoid_b=0.005, sigmoid_d=0.99)),
+    ("generic", dict(split_threshold=40, split_threshold_growth=1.0, split_quality=0.0, kga_window=10,
+                     kga_offset=30, rel_window=15, sigmoid_b=1e-5, sigmoid_c=20.0, model="linear")),
+])
+def test_kind_defaults_follow_the_facts_table(kind, expect):
+    got = node_cbla("", kind=kind)
+    for key, value in expect.items():
+        assert got[key] == value, key
+
+
+def test_structured_forms_and_aliases():
+    p = node_cbla("model = lasso(0.05)  exploration = adaptive(eps_min = 0.02, eps_max = 0.5)  "
+                  "actions = range(0.1, 0.9, count = 20)  activation = sigmoid(b = 0.02, k = 0.3)  W = 30  nu = 0.0002  tau1 = 50")
+    assert (p["model"], p["lasso_alpha"]) == ("lasso", 0.05)
+    assert (p["exploration"], p["eps_min"], p["eps_max"]) == ("adaptive", 0.02, 0.5)
+    assert (p["actions"], p["action_range"], p["n_candidates"]) == (None, (0.1, 0.9), 20)
+    assert (p["activation"], p["sigmoid_b"], p["sigmoid_k"], p["sigmoid_c"], p["sigmoid_d"]) == ("sigmoid", 0.02, 0.3, None, None)
+    assert (p["rel_window"], p["sensitivity"], p["split_threshold"]) == (30, 0.0002, 50)
+
+
+def test_discrete_actions_and_percent():
+    p = node_cbla("actions = [0, 50 %, 1]  exploration = fixed(10 %)")
+    assert p["actions"] == (0.0, 0.5, 1.0)
+    assert (p["exploration"], p["epsilon"]) == ("fixed", 0.1)
+
+
+def test_profile_overrides_node_and_kind_section():
+    extra = "profile low { sensitivity = 0.00025  light { rel_window = 70 } }"
+    p = node_cbla("nu = 0.0001", profile="low", extra=extra)
+    assert p["sensitivity"] == 0.00025 and p["rel_window"] == 70
+    assert node_cbla("nu = 0.0001", extra=extra)["sensitivity"] == 0.0001
+
+
+def test_testbed_profiles_set_nu_on_every_node(monkeypatch):
+    monkeypatch.chdir(ROOT)
+    for profile, nu in (("low_sensitivity", 0.00025), ("high_sensitivity", 0.00015)):
+        g = compile_file("examples/testbed.sculpt", profile=profile).graph
+        assert {n.cbla["sensitivity"] for n in g.nodes} == {nu}
+        assert g.profile == profile
+
+
+def test_engine_validator_accepts_every_compiled_node(monkeypatch):
+    monkeypatch.chdir(ROOT)
+    for example in ("single_light", "multi_node", "testbed"):
+        g = compile_file(f"examples/{example}.sculpt").graph
+        for n in g.nodes:
+            if n.cbla is not None:
+                validate_params(n.cbla, n_sensors=max(1, len(n.sensors)), n_actions=1)
