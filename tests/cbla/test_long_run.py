@@ -2,7 +2,7 @@
 
 A shorter version (50,000 ticks) of bench/bench_cbla_long_run.py: a
 Half-Fin-sized node (3 sensors, 1 action, Half-Fin defaults, at most 6
-regions) on a plant whose response changes completely at tick 25,000.
+regions) on `ChangingFinPlant`, whose response changes completely at tick 25,000.
 Thresholds (measured when set: 6 regions at most, 9 merges, state-bytes ratio 1.0,
 error ratios 1.76 and 1.05):
   regions never exceed max_regions, and some sibling regions were merged;
@@ -14,30 +14,24 @@ error ratios 1.76 and 1.05):
 import numpy as np
 
 from sculptor.cbla import DEFAULTS_BY_KIND, CBLAEngine
+from sculptor.cbla.toy_plants import ChangingFinPlant
 
 N = 50_000
 MAX_REGIONS = 6
 
 
-def _target(t: int, m: float) -> np.ndarray:
-    if t < N // 2:
-        return np.array([0.3, 0.5 + 0.3 * m, 0.5 - 0.2 * m * m])
-    return np.array([0.6, 0.7 - 0.4 * m, 0.3 + 0.3 * m])
-
-
 def _run() -> dict:
     engine = CBLAEngine(n_sensors=3, n_actions=1, seed=0,
                         **{**DEFAULTS_BY_KIND["half_fin"], "max_regions": MAX_REGIONS})
-    rng = np.random.default_rng(0)
-    noise = rng.normal(size=(N, 3)) * 0.01
-    s = np.array([0.3, 0.5, 0.5])
+    plant = ChangingFinPlant(seed=0, change_at=N // 2)
+    s = plant.initial()
     errors = np.full(N, np.nan)
     state_bytes = {}
     most = 0
     for t in range(N):
         r = engine.tick(s)
         most = max(most, r.regions)
-        s = np.clip(0.5 * s + 0.5 * _target(t, float(r.action[0])) + noise[t], 0.0, 1.0)
+        s = plant.step(r.action)
         if r.error is not None:
             errors[t] = r.error
         if t % 5000 == 4999:

@@ -1,8 +1,9 @@
 """The single-node experiment of thesis 5.1 on a plant written here.
 
-Plant: LED duty m in [0, 1] -> ambient-light reading S = 0.1 + 0.8 m^2 + noise
-with noise standard deviation 0.0005 + 0.06 m^2, so the dim part is nearly
-noise-free and the bright part is noisy. Engine: the Light node's defaults
+Plant (`sculptor.cbla.toy_plants.LightPlant`): LED duty m in [0, 1] ->
+ambient-light reading S = 0.1 + 0.8 m^2 + noise with standard deviation
+0.0005 + 0.06 m^2, so the dim part is nearly noise-free and the bright part
+is noisy. Engine: the Light node's defaults
 with least squares and no activation limit, as in the thesis' run.
 
 Thresholds (measured over seeds 0-7 when they were set, CBLA / random):
@@ -18,6 +19,7 @@ import numpy as np
 import pytest
 
 from sculptor.cbla import DEFAULTS_BY_KIND, CBLAEngine
+from sculptor.cbla.toy_plants import LightPlant
 
 PARAMS = {**DEFAULTS_BY_KIND["light"], "model": "linear", "activation": "none"}
 TICKS = 2500
@@ -25,8 +27,8 @@ TICKS = 2500
 
 def _run(seed: int, params: dict) -> dict:
     engine = CBLAEngine(n_sensors=1, n_actions=1, seed=seed, **params)
-    rng = np.random.default_rng(100 + seed)
-    s = np.array([0.1])
+    plant = LightPlant(seed=100 + seed)
+    s = plant.initial()
     actions, errors, q_learned = [], [], []
     learning_region = None
     for _ in range(TICKS):
@@ -38,7 +40,7 @@ def _run(seed: int, params: dict) -> dict:
         m = float(r.action[0])
         actions.append(m)
         errors.append(np.nan if r.error is None else r.error)
-        s = np.array([0.1 + 0.8 * m * m + rng.normal() * (0.0005 + 0.06 * m * m)])
+        s = plant.step(r.action)
     a, e, q = np.array(actions), np.array(errors), np.abs(np.array(q_learned))
     regions = engine.regions()
     return {

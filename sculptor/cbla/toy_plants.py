@@ -1,0 +1,68 @@
+"""Small seeded plants for exercising an engine without a sculpture.
+
+They are the toy experiments of the tests and benchmarks, shared so both run
+exactly the same thing: the single Light node of thesis 5.1 and a
+Half-Fin-sized node whose response changes at a given tick.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class LightPlant:
+    """LED duty m in [0, 1] -> ambient-light reading 0.1 + 0.8 m^2 with noise 0.0005 + 0.06 m^2.
+
+    The dim part is nearly noise-free and the bright part noisy (thesis 5.1).
+    """
+
+    seed: int
+    rng: np.random.Generator = field(init=False, repr=False)
+    n_sensors = 1
+
+    def __post_init__(self) -> None:
+        self.rng = np.random.default_rng(self.seed)
+
+    def initial(self) -> np.ndarray:
+        return np.array([0.1])
+
+    def step(self, action: np.ndarray) -> np.ndarray:
+        m = float(action[0])
+        return np.array([0.1 + 0.8 * m * m + self.rng.normal() * (0.0005 + 0.06 * m * m)])
+
+
+@dataclass
+class ChangingFinPlant:
+    """A Half-Fin-sized plant (IR, accelerometer x and y; one SMA level) that changes at `change_at`.
+
+    Each reading moves halfway from the last one toward a target set by the
+    action, plus noise of standard deviation 0.01; at `change_at` the targets
+    change completely (as if the fin were remounted and a visitor stood by).
+    """
+
+    seed: int
+    change_at: int
+    t: int = 0
+    state: np.ndarray = field(default_factory=lambda: np.array([0.3, 0.5, 0.5]))
+    rng: np.random.Generator = field(init=False, repr=False)
+    n_sensors = 3
+
+    def __post_init__(self) -> None:
+        self.rng = np.random.default_rng(self.seed)
+
+    def initial(self) -> np.ndarray:
+        return self.state.copy()
+
+    def step(self, action: np.ndarray) -> np.ndarray:
+        m = float(action[0])
+        if self.t < self.change_at:
+            target = np.array([0.3, 0.5 + 0.3 * m, 0.5 - 0.2 * m * m])
+        else:
+            target = np.array([0.6, 0.7 - 0.4 * m, 0.3 + 0.3 * m])
+        self.t += 1
+        noise = self.rng.normal(size=3) * 0.01
+        self.state = np.clip(0.5 * self.state + 0.5 * target + noise, 0.0, 1.0)
+        return self.state.copy()
