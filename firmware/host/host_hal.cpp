@@ -105,11 +105,21 @@ void HostHal::watchdog_begin(uint32_t timeout_ms) {
 void HostHal::watchdog_feed() { fed_ns_.store(now_ns(), std::memory_order_relaxed); }
 
 void HostHal::watchdog_loop() {
+  // A shared host can deschedule the whole process for longer than the
+  // timeout; a real watchdog counts time the loop had to run. So the reset
+  // needs both the wall-clock silence and enough of this thread's own 5 ms
+  // ticks without a feed (a descheduled process sees only one tick).
+  constexpr uint64_t kTickNs = 5000000;
+  uint64_t seen = fed_ns_.load();
+  uint64_t ticks = 0;
   for (;;) {
-    struct timespec tick = {0, 5000000};
+    struct timespec tick = {0, static_cast<long>(kTickNs)};
     nanosleep(&tick, nullptr);
-    const uint64_t silent = now_ns() - fed_ns_.load(std::memory_order_relaxed);
-    if (silent > static_cast<uint64_t>(watchdog_ms_.load()) * 1000000u) reset();
+    const uint64_t fed = fed_ns_.load(std::memory_order_relaxed);
+    ticks = fed == seen ? ticks + 1 : 0;
+    seen = fed;
+    const uint64_t limit = static_cast<uint64_t>(watchdog_ms_.load()) * 1000000u;
+    if (now_ns() - fed > limit && ticks * kTickNs > limit) reset();
   }
 }
 

@@ -15,6 +15,8 @@
 
 namespace {
 
+constexpr uint32_t kStallMs = 20;
+
 int usage(const char* why) {
   fprintf(stderr,
           "sculptor-fw: %s\n"
@@ -60,12 +62,18 @@ int main(int argc, char** argv) {
   }
   sculptor::Board board(hal);
   board.begin();
+  uint32_t last = hal.millis();
   while (hal.commands()) {
     if (hal.hung()) {  // simulated hang: the loop stops, nothing feeds the watchdog
       struct timespec ms = {0, 1000000};
       nanosleep(&ms, nullptr);
       continue;
     }
+    // A shared host may deschedule the firmware; tests must tell such stalls
+    // (which a microcontroller does not have) from a limit that failed.
+    const uint32_t now = hal.millis();
+    if (now - last > kStallMs) hal.note("stall", now - last);
+    last = now;
     board.poll();
     if (!board.busy()) hal.wait(1);
   }

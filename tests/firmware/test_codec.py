@@ -54,7 +54,7 @@ def test_all_vectors_in_one_stream_byte_by_byte():
 u8 = st.integers(0, 0xFF)
 u16 = st.integers(0, 0xFFFF)
 u32 = st.integers(0, 0xFFFFFFFF)
-words = st.lists(u16, max_size=60).map(tuple)
+words = st.lists(u16, max_size=p.MAX_WORDS).map(tuple)
 messages = st.one_of(
     st.just(p.IdentifyRequest()),
     st.just(p.Heartbeat()),
@@ -66,9 +66,9 @@ messages = st.one_of(
         u16,
         u8,
         st.text(alphabet=st.characters(min_codepoint=0x20, max_codepoint=0x7E), max_size=32),
-        st.lists(st.builds(p.PortInfo, u8, u8), max_size=42).map(tuple),
+        st.lists(st.builds(p.PortInfo, u8, u8), max_size=p.MAX_ENTRIES).map(tuple),
     ),
-    st.builds(p.Configure, u16, u16, st.lists(st.builds(p.PortConfig, u8, u8, u16, u16, u16, u16), max_size=40).map(tuple)),
+    st.builds(p.Configure, u16, u16, st.lists(st.builds(p.PortConfig, u8, u8, u16, u16, u16, u16), max_size=p.MAX_ENTRIES).map(tuple)),
     st.builds(p.ConfigureAck, u8, u8),
     st.builds(p.Write, words),
     st.builds(p.Inputs, u32, u8, words),
@@ -146,6 +146,12 @@ def test_input_values_and_layout():
 
 def test_level_to_value_clamps():
     assert [p.level_to_value(x) for x in (-1, 0, 0.5, 1, 2)] == [0, 0, 2048, 4095, 4095]
+
+
+def test_entry_limits_are_layout_errors():
+    dec = p.Decoder()
+    assert dec.feed(p.encode(p.Write(tuple(range(p.MAX_WORDS + 1))), 1)) == []
+    assert dec.stats.length == 1
 
 
 def test_encode_refuses_oversize_payload():
