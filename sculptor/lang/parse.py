@@ -347,6 +347,12 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
         return error("E104", "A value is missing here.",
                      "Write a value after '=': a number (with its unit), a name, a \"string\", a [list] or a call.", span)
     if label == "wrong_arrow":
+        if isinstance(pos, int):
+            start = pos
+            while start > 0 and text[start - 1] in "=-<>":
+                start -= 1
+            col -= pos - start
+            span = Span(path, line, col, line, col + 1)
         return error("E105", "This is not a link arrow.",
                      "Links use '->' (one way), '<-' (from right to left) or '<->' (both ways).", span)
     if isinstance(exc, UnexpectedCharacters):

@@ -1,0 +1,91 @@
+"""No input, however broken, produces a traceback: binary garbage, empty
+files, huge files, deep nesting, a directory, unreadable paths."""
+
+import os
+import random
+
+import pytest
+
+from sculptor.lang import compile_file, compile_source
+
+
+def assert_clean_failure(result, code=None):
+    assert result.graph is None
+    assert result.diagnostics
+    assert all(d.code != "E999" for d in result.diagnostics)
+    if code:
+        assert result.diagnostics[0].code == code
+
+
+def test_binary_garbage(tmp_path):
+    rng = random.Random(1)
+    path = tmp_path / "garbage.sculpt"
+    path.write_bytes(bytes(rng.randrange(256) for _ in range(4096)))
+    assert_clean_failure(compile_file(str(path)), "E001")
+
+
+def test_nul_bytes_in_utf8(tmp_path):
+    path = tmp_path / "nul.sculpt"
+    path.write_bytes(b"board b { }\n\x00\x00")
+    r = compile_file(str(path))
+    assert_clean_failure(r, "E001")
+    assert (r.diagnostics[0].span.line, r.diagnostics[0].span.col) == (2, 1)
+
+
+def test_empty_file_is_a_warning_not_a_crash(tmp_path):
+    path = tmp_path / "empty.sculpt"
+    path.write_text("")
+    r = compile_file(str(path))
+    assert r.ok and [d.code for d in r.diagnostics] == ["W303"]
+    assert r.graph is not None and r.graph.nodes == ()
+
+
+def test_ten_megabyte_file(tmp_path):
+    path = tmp_path / "big.sculpt"
+    path.write_text("# padding\n" * (1024 * 1024))
+    assert_clean_failure(compile_file(str(path)), "E002")
+
+
+@pytest.mark.parametrize("opener,closer", [("(", ")"), ("[", "]"), ("{", "}")])
+def test_deep_nesting(opener, closer):
+    src = "x = " + opener * 5000 + "1" + closer * 5000
+    assert_clean_failure(compile_source(src, "deep.sculpt"), "E004")
+
+
+def test_deep_but_allowed_nesting_of_arithmetic():
+    src = "board b { protocol = " + "(" * 60 + "1" + ")" * 60 + " }"
+    r = compile_source(src, "ok.sculpt")
+    assert all(d.code != "E999" for d in r.diagnostics)
+
+
+def test_directory_and_missing_file(tmp_path):
+    assert_clean_failure(compile_file(str(tmp_path)), "E003")
+    assert_clean_failure(compile_file(str(tmp_path / "nope.sculpt")), "E003")
+
+
+def test_random_printable_noise_never_raises():
+    rng = random.Random(7)
+    alphabet = "abc xyz{}[]()=,.:;<->#\"\n0123456789%s"
+    for _ in range(200):
+        src = "".join(rng.choice(alphabet) for _ in range(rng.randrange(1, 200)))
+        r = compile_source(src, "noise.sculpt")
+        assert all(d.code != "E999" for d in r.diagnostics), src
+
+
+def test_repeat_too_large_is_refused():
+    r = compile_source("repeat i in 0..10000000 { board \"b{i}\" { } }", "r.sculpt")
+    assert_clean_failure(r, "E212")
+
+
+def test_unreadable_file(tmp_path):
+    path = tmp_path / "secret.sculpt"
+    path.write_text("board b { }")
+    os.chmod(path, 0)
+    try:
+        r = compile_file(str(path))
+        if os.geteuid() != 0:  # root can read anything; then it simply compiles
+            assert_clean_failure(r, "E003")
+        else:
+            assert all(d.code != "E999" for d in r.diagnostics)
+    finally:
+        os.chmod(path, 0o644)
