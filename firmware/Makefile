@@ -3,6 +3,7 @@
 #   make asan       build/asan/sculptor-fw           same, -fsanitize=address,undefined
 #   make tools      build/host/fw-vectors, build/asan/fw-fuzz
 #   make arm-check  compile core/ and teensy/ with arm-none-eabi-g++ -mcpu=cortex-m4 -mthumb
+#   make sketch     build/sketch/sculptor/, an Arduino sketch for Teensyduino or arduino-cli
 # BUILD=dir puts the build elsewhere (tests use a temporary directory).
 
 BUILD ?= build
@@ -19,7 +20,7 @@ HOST := $(wildcard host/*.cpp)
 TEENSY := $(wildcard teensy/*.cpp)
 HEADERS := $(wildcard core/*.h host/*.h teensy/*.h arm-check/*.h)
 
-.PHONY: all host asan tools arm-check clean
+.PHONY: all host asan tools arm-check sketch clean
 all: host asan tools
 
 host: $(BUILD)/host/sculptor-fw
@@ -49,6 +50,13 @@ arm-check: $(CORE) $(TEENSY) $(HEADERS)
 		$(ARM_CXX) $(ARM_FLAGS) -c $$f -o $(BUILD)/arm/$$(basename $$f .cpp).o || exit 1; \
 	done
 	@arm-none-eabi-size $(BUILD)/arm/*.o | tail -n +1
+
+sketch:
+	@rm -rf $(BUILD)/sketch/sculptor
+	@mkdir -p $(BUILD)/sketch/sculptor/src/core $(BUILD)/sketch/sculptor/src/teensy
+	cp teensy/sculptor.ino $(BUILD)/sketch/sculptor/
+	cp core/*.h core/*.cpp $(BUILD)/sketch/sculptor/src/core/
+	cp teensy/*.h teensy/*.cpp $(BUILD)/sketch/sculptor/src/teensy/
 
 clean:
 	rm -rf $(BUILD)
