@@ -103,5 +103,5 @@ def test_fmt_of_broken_file_reports_and_keeps_it(tmp_path):
     f.write_text("node a {\n")
     result = CliRunner().invoke(main, ["fmt", str(f)])
     assert result.exit_code == 1
-    assert "b.sculpt:1:9" in result.output and "E103" in result.output
+    assert "b.sculpt:1:8" in result.output and "E103" in result.output
     assert f.read_text() == "node a {\n"
