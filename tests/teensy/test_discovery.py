@@ -58,3 +58,8 @@ def test_udev_rules_give_each_serial_board_a_stable_name():
     assert 'ATTRS{serial}=="1234560"' in rule[0] and 'SYMLINK+="sculptor-c1"' in rule[0]
     assert "board c 2: no serial number" in text
     assert link_name("c 2/x") == "sculptor-c_2_x"
+
+
+def test_a_cluster_name_stands_for_its_only_board():
+    declared = [BoardTarget("c1.teensy", serial="1"), BoardTarget("c2.teensy", serial="2")]
+    assert resolve_cli("c1", declared).name == "c1.teensy"

@@ -19,7 +19,7 @@ from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, board_layouts
 from sculptor.backends.teensy.link import BoardLink, FrameLink, check_version, configure, identify
 from sculptor.backends.teensy.port import open_port
-from sculptor.backends.teensy.session import BoardSession, LinkHealth, LinkOptions
+from sculptor.backends.teensy.session import BoardSession, LinkError, LinkHealth, LinkOptions
 from sculptor.backends.teensy.wiring import Wiring, check_ports, plan
 from sculptor.graph import Board, Graph
 from sculptor.runtime.backend import BoardReading
@@ -57,6 +57,12 @@ def connect(
         check_ports(board.name, wiring, identity)
         configure(frames, wiring)
         return BoardLink(frames, identity, wiring)
+    except LinkError as exc:
+        port.close()
+        raise HardwareError(
+            f"board {board.name} at {target} does not answer: {exc}",
+            "is it running the sculptor firmware (docs/firmware.md)? `sculptor devices` lists what answers",
+        ) from None
     except BaseException:
         port.close()
         raise

@@ -86,10 +86,17 @@ def resolve(target: BoardTarget, ports: Sequence[PortInfo] | None = None) -> str
 
 
 def resolve_cli(board: str, declared: Sequence[BoardTarget] = ()) -> BoardTarget:
-    """Interpret a BOARD argument: a declared board name, a port path or a URL."""
+    """Interpret a BOARD argument: a declared board name, a port path or a URL.
+
+    A cluster's name stands for its board when it has exactly one (``c1``
+    for ``c1.teensy``).
+    """
     for target in declared:
         if target.name == board:
             return target
+    inside = [t for t in declared if t.name.startswith(board + ".")]
+    if len(inside) == 1:
+        return inside[0]
     if is_url(board) or board.startswith("/") or board.upper().startswith("COM"):
         return BoardTarget(name=board, port=board)
     names = ", ".join(t.name for t in declared) or "none (pass --file FILE.sculpt)"

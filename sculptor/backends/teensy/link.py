@@ -71,8 +71,8 @@ class FrameLink:
         self._notes: set[str] = set()
         self.resends = 1
 
-    def request(self, message: p.Message, reply: type[p.Message]) -> p.Message:
-        """Send ``message``; return its reply of type ``reply``.
+    def request(self, message: p.Message, reply: type[p.Message], timeout: float | None = None) -> p.Message:
+        """Send ``message``; return its reply of type ``reply`` (waiting ``timeout``, default the link's).
 
         Raises :class:`LinkTimeout` when no matching intact reply arrives in
         time, :class:`BoardRefused` on an ERROR reply and :class:`LinkError`
@@ -85,7 +85,8 @@ class FrameLink:
         resends = self.resends
         try:
             self.port.write(wire)
-            deadline = time.perf_counter() + self.timeout
+            wait = self.timeout if timeout is None else timeout
+            deadline = time.perf_counter() + wait
             while time.perf_counter() < deadline:
                 chunk = self.port.read(self.port.in_waiting or 1)
                 for frame in self._decoder.feed(chunk):
@@ -99,7 +100,7 @@ class FrameLink:
         except (serial.SerialException, OSError) as exc:
             raise LinkError(f"board {self.board}: serial I/O failed: {exc}") from None
         self.stats.timeouts += 1
-        raise LinkTimeout(f"no reply from board {self.board} within {self.timeout * 1000:.0f} ms")
+        raise LinkTimeout(f"no reply from board {self.board} within {wait * 1000:.0f} ms")
 
     def _match(self, frame: p.Frame, seq: int, reply: type[p.Message]) -> p.Message | None:
         """The reply to request ``seq``; _GARBLED when the board says it got a damaged frame."""
@@ -162,11 +163,14 @@ class BoardLink:
         self.frames.close()
 
 
+IDENTIFY_TIMEOUT = 0.2  # a board just plugged in may still be enumerating
+
+
 def identify(link: FrameLink, attempts: int = 3) -> p.Identify:
     """Ask the board who it is, retrying a lost or corrupted reply a few times."""
     for attempt in range(attempts):
         try:
-            found = link.request(p.IdentifyRequest(), p.Identify)
+            found = link.request(p.IdentifyRequest(), p.Identify, max(link.timeout, IDENTIFY_TIMEOUT / attempts))
             assert isinstance(found, p.Identify)
             return found
         except LinkTimeout:

@@ -15,12 +15,12 @@ from dataclasses import dataclass
 
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.backend import connect, level_to_wire
-from sculptor.backends.teensy.discovery import BoardTarget, PortInfo, teensy_ports
+from sculptor.backends.teensy.discovery import FIND_HINT, BoardTarget, PortInfo, teensy_ports
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, Slot
-from sculptor.backends.teensy.link import FrameLink, identify
+from sculptor.backends.teensy.link import BoardLink, FrameLink, identify
 from sculptor.backends.teensy.port import open_port
-from sculptor.backends.teensy.session import LinkError, LinkOptions
+from sculptor.backends.teensy.session import LinkError, LinkOptions, LinkTimeout
 from sculptor.backends.teensy.wiring import Wiring, plan, port_of
 from sculptor.graph import Board
 
@@ -51,6 +51,19 @@ class PokeResult:
     value: int
     seconds: float
     limited: bool
+
+
+def _exchange(link: BoardLink, levels: Sequence[int], attempts: int = 3) -> tuple[list[float], frozenset[str]]:
+    """One exchange, retried over a lost reply or two; a dead link is a HardwareError."""
+    for attempt in range(attempts):
+        try:
+            return link.exchange(levels)
+        except LinkTimeout:
+            if attempt == attempts - 1:
+                raise HardwareError(f"board {link.frames.board} stopped answering", FIND_HINT) from None
+        except LinkError as exc:
+            raise HardwareError(str(exc), FIND_HINT) from None
+    raise AssertionError("unreachable")
 
 
 def _board(target: BoardTarget) -> Board:
@@ -142,7 +155,7 @@ def poke(
     start = time.monotonic()
     try:
         while time.monotonic() - start < hold:
-            _, notes = link.exchange(levels)
+            _, notes = _exchange(link, levels)
             limited |= "limited" in notes
             time.sleep(period)
     finally:
@@ -195,7 +208,7 @@ def sample(
     start = time.monotonic()
     try:
         for i in range(count):
-            values, _ = link.exchange(list(link.wiring.safe_levels))
+            values, _ = _exchange(link, link.wiring.safe_levels)
             rows.append((time.monotonic() - start, values))
             if i < count - 1:
                 time.sleep(interval)

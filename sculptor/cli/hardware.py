@@ -1,0 +1,274 @@
+"""`sculptor devices`, `poke`, `sample` and `run`: the commands that touch real boards.
+
+Thin: finding, checking and running boards are library calls in
+sculptor.backends.teensy; this module turns options into arguments, renders
+the results, and turns a :class:`HardwareError` into a message with a hint
+and exit code 1, never a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import click
+from rich.console import Group
+from rich.live import Live
+from rich.table import Table
+
+from sculptor.backends.teensy import protocol as p
+from sculptor.backends.teensy.discovery import BoardTarget, resolve_cli
+from sculptor.backends.teensy.errors import HardwareError
+from sculptor.backends.teensy.layout import BoardLayout, board_layouts
+from sculptor.backends.teensy.live import LiveState, run_on_boards
+from sculptor.backends.teensy.tools import OUTPUT_KIND_NAMES, BoardInfo, list_boards, poke as poke_board
+from sculptor.backends.teensy.tools import port_ranges, sample as sample_board
+from sculptor.backends.teensy.udev import udev_rules
+from sculptor.cli import main
+from sculptor.cli.console import err, out
+from sculptor.cli.options import links_option, profile_option, seed_option
+from sculptor.cli.record import DURATION
+from sculptor.graph import Graph
+
+EXIT_INTERRUPTED = 130
+FILE = click.Path(exists=True, dir_okay=False, path_type=Path)
+
+
+@contextmanager
+def _reported() -> Iterator[None]:
+    """Render a HardwareError as `error:` and `hint:` lines on stderr, exit 1."""
+    try:
+        yield
+    except HardwareError as exc:
+        err.print(f"error: {exc.message}", markup=False)
+        if exc.hint:
+            err.print(f"hint: {exc.hint}", markup=False)
+        sys.exit(1)
+
+
+def _compile(file: Path, links: str | None = None, profile: str | None = None) -> Graph:
+    from sculptor.lang import compile_file, render_diagnostics
+
+    result = compile_file(str(file), links=links, profile=profile)
+    if result.diagnostics:
+        err.print(render_diagnostics(result.diagnostics), markup=False, highlight=False)
+    if result.graph is None:
+        sys.exit(1)
+    return result.graph
+
+
+def _targets(graph: Graph) -> list[BoardTarget]:
+    return [BoardTarget(b.name, b.serial, b.port) for b in graph.boards]
+
+
+def _board(board: str, file: Path | None) -> tuple[BoardTarget, BoardLayout | None]:
+    """BOARD as a declared board of FILE (with its layout), a port or a URL."""
+    graph = _compile(file) if file is not None else None
+    target = resolve_cli(board, _targets(graph) if graph else [])
+    layout = board_layouts(graph).get(target.name) if graph else None
+    return target, layout
+
+
+# --- devices -------------------------------------------------------------------
+
+
+def _ports_text(info: BoardInfo) -> str:
+    if info.identity is None:
+        return ""
+    return ", ".join(
+        (f"{a}-{b}" if a != b else f"{a}") + f" {kinds}" + (f" ({bits}-bit)" if bits else "")
+        for a, b, kinds, bits in port_ranges(info.identity)
+    )
+
+
+def _counters_table(info: BoardInfo) -> Table:
+    c = info.counters
+    assert c is not None
+    out.print(f"{info.port} counters: up {c.uptime_ms / 1000:,.0f} s, frames {c.frames_ok:,} ok / "
+              f"{c.frames_bad:,} bad, host timeouts {c.host_timeouts:,}", markup=False)
+    table = Table()
+    for column in ("port", "kind", "activations", "on time", "limit hits"):
+        table.add_column(column, justify="left" if column == "kind" else "right")
+    for a in c.actuators:
+        table.add_row(str(a.port), p.KIND_NAMES[a.kind], f"{a.activations:,}", f"{a.on_ms / 1000:,.1f} s",
+                      f"{a.limit_hits:,}")
+    return table
+
+
+@main.command()
+@click.option("--udev", "udev_file", type=FILE, metavar="FILE.sculpt",
+              help="Print udev rules giving each board declared in FILE a stable name, instead of listing.")
+@click.option("--port", "ports", multiple=True, metavar="PORT",
+              help="Also ask this port or pyserial URL (repeatable), e.g. the pty of a host-built firmware.")
+def devices(udev_file: Path | None, ports: tuple[str, ...]) -> None:
+    """List the boards found: port, serial number, firmware, port map, maintenance counters."""
+    if udev_file is not None:
+        out.print(udev_rules(_targets(_compile(udev_file))), markup=False, end="")
+        return
+    found = list_boards(ports)
+    if not found:
+        err.print("error: no Teensy boards found (USB VID:PID 16C0:0483)", markup=False)
+        err.print("hint: check the USB cable; a board in its bootloader shows up after flashing; "
+                  "pass --port for a board on another kind of port", markup=False)
+        sys.exit(1)
+    table = Table()
+    for column in ("port", "serial", "board id", "firmware", "protocol", "state"):
+        table.add_column(column)
+    for info in found:
+        ident = info.identity
+        table.add_row(
+            info.port,
+            info.serial or "",
+            ident.board_id if ident else "",
+            ".".join(map(str, ident.firmware)) if ident else "",
+            str(ident.protocol_version) if ident else "",
+            info.problem or "ok",
+        )
+    out.print(table)
+    for info in found:
+        if info.identity is not None:
+            out.print(f"{info.port} ports: {_ports_text(info)}", markup=False)
+        if info.counters is not None:
+            out.print(_counters_table(info))
+
+
+# --- poke and sample ---------------------------------------------------------------
+
+
+@main.command()
+@click.argument("board")
+@click.argument("channel")
+@click.argument("value", type=click.FloatRange(0.0, 1.0))
+@click.option("--file", "-f", "file", type=FILE, help="The .sculpt file declaring BOARD and CHANNEL.")
+@click.option("--kind", type=click.Choice(OUTPUT_KIND_NAMES),
+              help="Device kind on CHANNEL when no --file declares it (so the board applies its limits).")
+@click.option("--hold", type=DURATION, default=1.0, show_default=True, help="How long to drive it, e.g. 2s.")
+def poke(board: str, channel: str, value: float, file: Path | None, kind: str | None, hold: float) -> None:
+    """Drive one output CHANNEL of BOARD at VALUE (0..1) for a while, then every output safe.
+
+    BOARD is a board declared in --file, a port or a pyserial URL. CHANNEL is
+    a declared channel name, or without --file a pin label (pwm0, pca:3, port:5).
+    """
+    with _reported():
+        target, layout = _board(board, file)
+        result = poke_board(target, channel, value, layout=layout, kind=kind, hold=hold)
+    out.print(
+        f"{result.board} {result.channel} (port {result.port}, {result.kind}) at {result.level:.3f} "
+        f"(value {result.value}) for {result.seconds:g} s" + ("; the board limited it" if result.limited else ""),
+        markup=False,
+    )
+
+
+@main.command()
+@click.argument("board")
+@click.option("--file", "-f", "file", type=FILE, help="The .sculpt file declaring BOARD.")
+@click.option("--count", "-n", type=click.IntRange(min=1), default=10, show_default=True, help="Samples to take.")
+@click.option("--interval", type=DURATION, default=0.1, show_default=True, help="Time between samples, e.g. 100ms.")
+def sample(board: str, file: Path | None, count: int, interval: float) -> None:
+    """Read every input of BOARD (tab-separated: time, then one column per channel).
+
+    IR and light sensors read 12-bit counts, accelerometer axes g. Without
+    --file every input port of the board is read.
+    """
+    with _reported():
+        target, layout = _board(board, file)
+        channels, rows = sample_board(target, layout=layout, count=count, interval=interval)
+    # click.echo, not rich: the tabs must reach a pipe or a spreadsheet unexpanded
+    click.echo("\t".join(("t", *channels)))
+    for t, values in rows:
+        click.echo("\t".join((f"{t:.3f}", *(f"{v:g}" for v in values))))
+
+
+# --- run ---------------------------------------------------------------------------
+
+
+def _live_view(state: LiveState) -> Group:
+    head = (f"t {state.time:,.1f} s" + (f" / {state.duration:,.0f} s" if state.duration else "")
+            + f"   lateness mean {state.mean_lateness_ms:.2f} ms, max {state.max_lateness_ms:.1f} ms"
+            + f"   overruns {state.overruns}   events {state.events}")
+    boards = Table(title="boards", title_justify="left")
+    for column in ("board", "link", "exchanges", "misses", "losses", "rtt p50", "rtt p99", "last problem"):
+        boards.add_column(column)
+    for b in state.boards:
+        link = "[red]STALE[/]" if b.stale or not b.connected else "[green]ok[/]"
+        boards.add_row(b.name, link, f"{b.exchanges:,}", f"{b.misses:,}", f"{b.losses:,}",
+                       f"{b.rtt_p50_ms:.2f} ms", f"{b.rtt_p99_ms:.2f} ms", b.last_error)
+    nodes = Table(title="nodes", title_justify="left")
+    for column in ("node", "engine", "output", "", "idle", "ticks"):
+        nodes.add_column(column)
+    for n in state.nodes:
+        bar = "#" * round(n.output * 20)
+        nodes.add_row(n.name, n.engine, f"{n.output:.2f}", f"{bar:<20}", "idle" if n.idle else "", f"{n.ticks:,}")
+    return Group(head, boards, nodes)
+
+
+def _recorder(file: Path, graph: Graph, seed: int, links: str | None, profile: str | None, log: Path | None):
+    """A recorder for the run (the same file format as `simulate`), or None without --log."""
+    if log is None:
+        return None
+    from sculptor.record import LogFileError, Recorder, SessionInfo
+
+    info = SessionInfo(source=file.read_text(encoding="utf-8"), graph=graph, seed=seed, links=links,
+                       profile=profile, backend="teensy")
+    try:
+        log.parent.mkdir(parents=True, exist_ok=True)
+        return Recorder.create(log, info)
+    except LogFileError as exc:
+        err.print(f"error: {exc}", markup=False)
+        sys.exit(2)
+
+
+@main.command()
+@click.argument("file", type=FILE)
+@links_option
+@profile_option
+@seed_option
+@click.option("--duration", type=DURATION, help="How long to run, e.g. 15m (default: until Ctrl-C).")
+@click.option("--engine", type=click.Choice(["cbla", "prescribed"]), help="Start every node on this engine.")
+@click.option("--log", "log", type=click.Path(dir_okay=False, path_type=Path),
+              help="Record the run into this SQLite file (as `simulate` does).")
+@click.option("--live/--no-live", default=True, show_default=True, help="Show the live view on stderr.")
+def run(file: Path, links, profile, seed: int, duration, engine, log: Path | None, live: bool) -> None:
+    """Run FILE in real time on its boards; Ctrl-C sets every output safe and stops."""
+    from sculptor.backends.teensy.backend import TeensyBackend
+
+    graph = _compile(file, links, profile)
+    recorder = _recorder(file, graph, seed, links, profile, log)
+    backend = TeensyBackend()
+    with _reported():
+        try:
+            summary = _run(graph, backend, duration, seed, engine, recorder, live)
+        except ValueError as exc:  # the runtime refusing the graph (an I/O period it cannot keep ...)
+            err.print(f"error: {exc}", markup=False)
+            sys.exit(2)
+    _print_summary(summary, log)
+    if summary.interrupted:
+        sys.exit(EXIT_INTERRUPTED)
+
+
+def _run(graph, backend, duration, seed, engine, recorder, live: bool):
+    """The run, with the live view on stderr when asked for."""
+    if live:
+        with Live(console=err, auto_refresh=False, transient=False) as view:
+            return run_on_boards(graph, backend, duration=duration, seed=seed, engine=engine, sink=recorder,
+                                 update=lambda s: view.update(_live_view(s), refresh=True))
+    return run_on_boards(graph, backend, duration=duration, seed=seed, engine=engine, sink=recorder)
+
+
+def _print_summary(summary, log: Path | None) -> None:
+    """The summary table on stdout."""
+    table = Table(title="run" + (" (interrupted: outputs set safe)" if summary.interrupted else ""), show_header=False)
+    for what, value in (
+        ("run time", f"{summary.duration:,.1f} s"),
+        ("node ticks", f"{summary.node_ticks:,}"),
+        ("I/O cycles", f"{summary.io_cycles:,} of {summary.io_period * 1000:.1f} ms"),
+        ("nodes / boards", f"{summary.nodes} / {summary.boards}"),
+        ("engines at the end", ", ".join(f"{k} {v}" for k, v in summary.engines.items())),
+        ("overruns", f"{summary.overruns:,}"),
+        ("max lateness", f"{summary.max_lateness * 1000:.1f} ms"),
+        ("events", f"{summary.events:,}"),
+    ) + ((("log", str(log)),) if log else ()):
+        table.add_row(what, value)
+    out.print(table)

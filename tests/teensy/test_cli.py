@@ -1,0 +1,99 @@
+"""`sculptor devices / poke / sample / run` through click's CliRunner, against host-built firmware."""
+
+from click.testing import CliRunner
+
+from sculptor.cli import main
+
+from .hostfw import REPO
+
+LIGHT = """
+sculpture "one light on a pty"
+board teensy {{ port = "{port}"  protocol = 1 }}
+ambient_light als {{ pin = "A0"  range = 0..4095 }}
+high_power_led led {{ pin = "pwm0" }}
+node light : light {{
+    output = led
+    inputs = [als]
+    period = 50 ms
+    samples = 1
+    start = prescribed
+    prescribed {{
+        when als > 1000 until als < 800 {{ set 100 % }}
+        otherwise {{ off }}
+    }}
+}}
+"""
+
+
+def invoke(*args):
+    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+def test_devices_lists_identity_port_map_and_counters(board):
+    result = invoke("devices", "--port", board.pty)
+    assert result.exit_code == 0, result.output
+    assert "b0" in result.output and "1.0.0" in result.output
+    assert "0-7 led/sma/motor (8-bit)" in result.output and "36-41 acc" in result.output
+    assert "host timeouts" in result.output
+
+
+def test_devices_with_nothing_found_says_how_to_look():
+    result = invoke("devices")
+    assert result.exit_code == 1 and "no Teensy boards found" in result.output and "hint:" in result.output
+
+
+def test_udev_rules_for_a_declared_sculpture():
+    result = invoke("devices", "--udev", REPO / "examples" / "testbed.sculpt")
+    assert result.exit_code == 0
+    assert result.output.count('SYMLINK+="sculptor-') == 4 and 'ATTRS{serial}=="201603"' in result.output
+
+
+def test_poke_drives_one_pin_then_everything_safe(board):
+    result = invoke("poke", board.pty, "pwm2", "0.5", "--kind", "led", "--hold", "0.2s")
+    assert result.exit_code == 0, result.output
+    assert "port 2" in result.output and "value 2048" in result.output
+    assert 2048 in board.values_seen(2) and board.wait_for(lambda: board.output(2) == 0)
+
+
+def test_poke_without_a_kind_is_refused_with_the_fix(board):
+    result = invoke("poke", board.pty, "pwm2", "0.5")
+    assert result.exit_code == 1 and "--kind" in result.output and "Traceback" not in result.output
+
+
+def test_poke_of_a_declared_channel(board, tmp_path):
+    sculpt = tmp_path / "light.sculpt"
+    sculpt.write_text(LIGHT.format(port=board.pty))
+    result = invoke("poke", "teensy", "led", "0.25", "-f", sculpt, "--hold", "100ms")
+    assert result.exit_code == 0, result.output
+    assert 1024 in board.values_seen(0)
+
+
+def test_sample_reads_the_simulated_inputs(board):
+    board.set_input(26, 3000)
+    board.set_input(37, 256, 0, 0x10000 - 256)
+    result = invoke("sample", board.pty, "-n", "3", "--interval", "10ms")
+    assert result.exit_code == 0, result.output
+    header, *rows = result.output.strip().splitlines()
+    columns = header.split("\t")
+    assert len(rows) == 3 and columns[0] == "t"
+    last = dict(zip(columns, rows[-1].split("\t")))
+    assert last["port26"] == "3000" and last["port37.x"] == "1" and last["port37.z"] == "-1"
+
+
+def test_a_missing_declared_board_names_it(tmp_path):
+    sculpt = tmp_path / "light.sculpt"
+    sculpt.write_text(LIGHT.format(port="/dev/sculptor-unplugged"))
+    result = invoke("run", sculpt, "--duration", "1s", "--no-live")
+    assert result.exit_code == 1 and "board teensy" in result.output and "sculptor devices" in result.output
+
+
+def test_run_drives_the_board_and_ends_safe(board, tmp_path):
+    board.set_input(24, 2000)
+    sculpt = tmp_path / "light.sculpt"
+    sculpt.write_text(LIGHT.format(port=board.pty))
+    log = tmp_path / "run.sqlite"
+    result = invoke("run", sculpt, "--duration", "1.5s", "--log", log)
+    assert result.exit_code == 0, result.output
+    assert "node ticks" in result.output and log.exists()
+    assert 4095 in board.values_seen(0)  # the bright room switched the light on
+    assert board.wait_for(lambda: board.output(0) == 0, timeout=0.1)  # and the run ended with it safe

@@ -1,0 +1,97 @@
+"""A compiled .sculpt file running in real time on host-built boards over ptys.
+
+Inputs set on the simulated pins reach the nodes (the rule fires), outputs
+reach the pins, an unplugged board goes stale while the other keeps being
+driven, and the end of the run leaves every output safe.
+"""
+
+import time
+
+from sculptor.backends.teensy.backend import TeensyBackend
+from sculptor.backends.teensy.live import run_on_boards
+from sculptor.backends.teensy.session import LinkOptions
+from sculptor.lang import compile_source
+from sculptor.runtime.records import ListSink
+
+from .faultproxy import FaultProxy
+
+CLUSTER = """
+cluster {name} {{
+    board teensy {{ port = "{port}"  protocol = 1 }}
+    ambient_light als {{ pin = "A0"  range = 0..4095 }}
+    high_power_led led {{ pin = "pwm0" }}
+    node light : light {{
+        output = led
+        inputs = [als]
+        period = 50 ms
+        samples = 1
+        start = prescribed
+        prescribed {{
+            when als > 1000 until als < 800 {{ set 100 % }}
+            otherwise {{ off }}
+        }}
+    }}
+}}
+"""
+ALS, LED = 24, 0
+
+
+def sculpture(ports):
+    text = 'sculpture "lights on ptys"\n' + "".join(CLUSTER.format(name=f"c{i}", port=p) for i, p in enumerate(ports))
+    result = compile_source(text, "lights.sculpt")
+    assert result.graph is not None, result.diagnostics
+    return result.graph
+
+
+def test_inputs_reach_the_rules_and_outputs_reach_the_pins(board):
+    board.set_input(ALS, 2000)
+    sink, states = ListSink(), []
+
+    def update(state):
+        states.append(state)
+        if state.time >= 0.6:
+            board.set_input(ALS, 100)  # the room goes dark: the rule must let go
+
+    summary = run_on_boards(sculpture([board.pty]), TeensyBackend(), duration=1.5, sink=sink, update=update)
+    history = [v for p, v in board.history if p == LED]
+    assert 4095 in history and history[-1] == 0
+    assert history.index(4095) < len(history) - 1  # on first, then off
+    ticks = [r for r in sink.records if r.node == "c0.light"]
+    assert max(r.sensors[0] for r in ticks) > 0.45 and min(r.sensors[0] for r in ticks) < 0.05  # 2000 and 100 of 4095
+    assert summary.node_ticks >= 20 and not summary.interrupted
+    assert states[-1].boards[0].connected and states[-1].boards[0].exchanges > 20
+
+
+def test_an_unplugged_board_goes_stale_and_the_other_runs_on(boards, tmp_path):
+    a, b = boards[0], boards[1]
+    proxy = FaultProxy(a.pty, tmp_path / "a", seed=1)
+    a.set_input(ALS, 2000)
+    b.set_input(ALS, 2000)
+    sink, seen = ListSink(), {}
+
+    def update(state):
+        t = state.time
+        if 0.5 <= t < 0.55 and proxy.plugged:
+            proxy.unplug()
+        if t >= 1.2 and not proxy.plugged:
+            proxy.replug()
+            seen["replugged"] = time.monotonic()
+        if "replugged" in seen and "back" not in seen and not state.boards[0].stale and state.boards[0].connected:
+            seen["back"] = time.monotonic()
+        if 0.8 <= t < 1.2:
+            seen.setdefault("stale_a", state.boards[0].stale)
+            seen.setdefault("b_exchanges_at_0.8", state.boards[1].exchanges)
+        if t >= 1.15:
+            seen.setdefault("b_exchanges_at_1.15", state.boards[1].exchanges)
+
+    try:
+        run_on_boards(sculpture([str(proxy.link), b.pty]), TeensyBackend(LinkOptions(reply_timeout=0.05)),
+                      duration=2.5, sink=sink, update=update, chunk=0.05)
+    finally:
+        proxy.close()
+    assert seen["stale_a"]
+    assert seen["b_exchanges_at_1.15"] - seen["b_exchanges_at_0.8"] >= 4  # b kept being driven
+    assert seen["back"] - seen["replugged"] < 1.0
+    kinds = [(e.kind, e.source) for e in sink.events]
+    assert ("stale", "c0.teensy") in kinds and ("reconnect", "c0.teensy") in kinds
+    assert a.output(LED) == 0 and b.output(LED) == 0  # the run ended safe
