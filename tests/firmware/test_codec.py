@@ -68,7 +68,7 @@ messages = st.one_of(
         st.text(alphabet=st.characters(min_codepoint=0x20, max_codepoint=0x7E), max_size=32),
         st.lists(st.builds(p.PortInfo, u8, u8), max_size=p.MAX_ENTRIES).map(tuple),
     ),
-    st.builds(p.Configure, u16, u16, st.lists(st.builds(p.PortConfig, u8, u8, u16, u16, u16, u16), max_size=49)  # 49 entries fill a payload.map(tuple)),
+    st.builds(p.Configure, u16, u16, st.lists(st.builds(p.PortConfig, u8, u8, u16, u16, u16, u16), max_size=49).map(tuple)),  # 49 entries fill a payload
     st.builds(p.ConfigureAck, u8, u8),
     st.builds(p.Write, words),
     st.builds(p.Inputs, u32, u8, words),
