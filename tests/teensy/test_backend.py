@@ -23,10 +23,10 @@ def test_outputs_reach_the_pins_and_inputs_come_back(board, backend):
     board.set_input(IR_PORT, 1234)
     board.set_input(ALS_PORT, 4095)
     board.set_input(ACC_PORT, 256, 0x10000 - 128, 0)  # +1 g, -0.5 g, 0 g
-    assert board.wait_for(lambda: backend.exchange("b0", {}, 0.0).values["b0.ir"] == 1234)
+    expected = {"b0.ir": 1234.0, "b0.als": 4095.0, "b0.acc.x": 1.0, "b0.acc.y": -0.5, "b0.acc.z": 0.0}
+    assert board.wait_for(lambda: backend.exchange("b0", {}, 0.0).values == expected)
     reading = backend.exchange("b0", {"b0.led": 0.5, "b0.sma": 0.25}, 0.01)
-    assert not reading.stale
-    assert reading.values == {"b0.ir": 1234.0, "b0.als": 4095.0, "b0.acc.x": 1.0, "b0.acc.y": -0.5, "b0.acc.z": 0.0}
+    assert not reading.stale and reading.values == expected
     assert board.wait_for(lambda: board.output(LED_PORT) == 2048 and board.output(SMA_PORT) == 1024)
 
 
