@@ -8,6 +8,7 @@ any node's period (see :func:`io_period_for`).
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable
 
 import numpy as np
@@ -63,6 +64,7 @@ class IoCycle:
         self.on_event: Callable[[Event], None] | None = None
         self.stale: set[str] = set()
         self.cycles = 0
+        self._read = [_reader(b.inputs) for b in plan.boards]
 
     def __call__(self, t: float) -> None:
         """One cycle at run time ``t``."""
@@ -75,11 +77,10 @@ class IoCycle:
             self.guard.apply(levels)
         self.cycles += 1
         values, exchange = self.values, self.backend.exchange
-        for board in self.plan.boards:
+        for board, read in zip(self.plan.boards, self._read):
             reading = exchange(board.name, dict(zip(board.outputs, levels[board.output_index].tolist())), t)
-            got = reading.values
             try:
-                values[board.input_index] = [got[name] for name in board.inputs]
+                values[board.input_index] = read(reading.values)
             except KeyError as exc:
                 raise RuntimeError(
                     f"backend {type(self.backend).__name__} returned no reading for channel {exc.args[0]!r} "
@@ -114,6 +115,14 @@ def _banks(plan: Plan) -> tuple[list[_Bank], set[int]]:
         banks.append(_Bank(SmaControllerBank.from_params([d.params for d in sma], limits), _slots(sma, slot)))
     driven = {int(i) for b in banks for i in b.index}
     return banks, driven
+
+
+def _reader(names: tuple[str, ...]) -> Callable[[dict], tuple]:
+    """A C-level getter of a board's readings in slot order (one call per board and cycle)."""
+    if not names:
+        return lambda values: ()
+    get = operator.itemgetter(*names)
+    return get if len(names) > 1 else (lambda values: (get(values),))
 
 
 def _slots(drivers: list, slot: dict[str, int]) -> np.ndarray:

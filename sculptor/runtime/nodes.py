@@ -119,7 +119,7 @@ class NodeRunner:
                 res = self.cbla.resume(sensors)
             else:
                 res = self.cbla.tick(sensors)
-            level = (_first(res.action) - self.action_lo) * self.action_scale
+            level = (float(res.action[0]) - self.action_lo) * self.action_scale
             level = 0.0 if level < 0.0 else 1.0 if level > 1.0 else level
             self.idle = bool(res.idle)
             self.level = level
