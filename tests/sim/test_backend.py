@@ -65,7 +65,24 @@ def test_outputs_hold_until_changed_and_safe_state_turns_all_off(backend):
 def test_levels_outside_0_1_are_clamped_and_reported(backend):
     reading = backend.exchange("c1", {"c1.l0.led": 1.7, "c1.l1.led": float("nan")}, 0.1)
     assert [(e.kind, e.source) for e in reading.events] == [("fault", "c1.l0.led"), ("fault", "c1.l1.led")]
-    assert reading.values["c1.l0.als"] < 4000 and reading.values["c1.l1.als"] < 1500
+    after = backend.exchange("c1", {}, 0.2).values
+    assert 3000 < after["c1.l0.als"] < 4000 and after["c1.l1.als"] < 1500
+
+
+def test_outputs_take_effect_after_the_reading_of_their_exchange(backend):
+    # a reading never depends on outputs sent with or after it (the board samples, then applies)
+    first = backend.exchange("c1", {"c1.l0.led": 1.0}, 0.05).values["c1.l0.als"]
+    second = backend.exchange("c1", {"c1.l0.led": 0.0}, 0.10).values["c1.l0.als"]
+    third = backend.exchange("c1", {}, 0.15).values["c1.l0.als"]
+    assert first < 500 < 3000 < second and third < 500
+
+
+def test_boards_exchanged_at_one_instant_read_that_instant():
+    a, b = make_backend(seed=9, clusters=2), make_backend(seed=9, clusters=2)
+    a.exchange("c1", {}, 0.5)
+    b.exchange("c1", {}, 0.5)
+    # c2 read after c1 at the same time in one backend, alone in the other: same values
+    assert a.exchange("c2", {}, 0.5).values == b.exchange("c2", {"c2.l0.led": 1.0}, 0.5).values
 
 
 def test_bad_calls_name_the_problem(backend):
@@ -74,7 +91,7 @@ def test_bad_calls_name_the_problem(backend):
     with pytest.raises(ValueError, match="no output channel 'c1.f0.ir_f'"):
         backend.exchange("c1", {"c1.f0.ir_f": 1.0}, 0.1)
     backend.exchange("c1", {}, 1.0)
-    with pytest.raises(ValueError, match="earlier than the last one"):
+    with pytest.raises(ValueError, match="is at t=1.0 s; it cannot go back to t=0.5 s"):
         backend.exchange("c1", {}, 0.5)
 
 
@@ -85,6 +102,6 @@ def test_a_lone_light_unit_without_a_dot_in_its_name():
     ))
     backend = SimBackend()
     backend.start_sculpture(sculpture, 0)
-    dark = backend.exchange("b", {"led": 0.0}, 0.1).values["als"]
-    lit = backend.exchange("b", {"led": 1.0}, 0.2).values["als"]
+    dark = backend.exchange("b", {"led": 1.0}, 0.1).values["als"]
+    lit = backend.exchange("b", {}, 0.2).values["als"]
     assert lit > dark + 2500

@@ -34,8 +34,8 @@ def test_single_light_graph_led_lights_its_own_sensor():
     backend = SimBackend()
     backend.start(graph, seed=2)
     board = graph.boards[0].name
-    dark = backend.exchange(board, {"led": 0.0}, 0.05).values
-    lit = backend.exchange(board, {"led": 1.0}, 0.10).values
+    dark = backend.exchange(board, {"led": 1.0}, 0.05).values
+    lit = backend.exchange(board, {}, 0.10).values
     assert set(dark) == {"als"}
     assert lit["als"] > dark["als"] + 2500
 

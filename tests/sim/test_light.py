@@ -13,7 +13,7 @@ from .conftest import make_backend, run
 def _als(level: float, channel: str = "c1.l0.led", sensor: str = "c1.l0.als", scenario=None, seed: int = 3):
     backend = make_backend(scenario, seed=seed)
     _, r = run(backend, {channel: level}, until=20.0)
-    return r[sensor]
+    return r[sensor][1:]  # the first reading was sampled before the level was applied
 
 
 def test_reading_rises_with_led_level():

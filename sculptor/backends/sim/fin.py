@@ -18,27 +18,27 @@ to the sensor's LSB and clipped to its full scale.
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import csr_array
 
 from sculptor.backends.sim.constants import FinConstants
 
 
 class Fins:
-    """The accelerometers of one board and the wires that bend them.
+    """Every accelerometer of the sculpture and the wires that bend it.
 
     Parameters
     ----------
     left, right : ndarray of int
         For each accelerometer, the index of its unit's left / right wire in
-        the board's :class:`SmaWires`, or of the phantom cold wire (index
+        :class:`SmaWires`, or of the phantom cold wire (index
         ``SmaWires.size``) when the unit has no such wire.
     mounting : ndarray of shape (n, 2)
         Pitch and roll offsets of each accelerometer at rest (radians).
-    motor_index : ndarray of int
-        Global indices of the vibration motors any of these Fins can feel.
-    motor_weights : ndarray of shape (n, len(motor_index))
+    motor_weights : scipy.sparse.csr_array of shape (n, n_motors)
+        How much each Fin feels each vibration motor.
     constants : FinConstants
     signal, sigma : ndarray of shape (n, 3), optional
-        Where :meth:`write` puts the readings and their noise (the board's
+        Where :meth:`write` puts the readings and their noise (the sculpture's
         reading vectors); new arrays when omitted.
     """
 
@@ -47,8 +47,7 @@ class Fins:
         left: np.ndarray,
         right: np.ndarray,
         mounting: np.ndarray,
-        motor_index: np.ndarray,
-        motor_weights: np.ndarray,
+        motor_weights: csr_array,
         constants: FinConstants,
         signal: np.ndarray | None = None,
         sigma: np.ndarray | None = None,
@@ -58,7 +57,6 @@ class Fins:
         self._mix = np.array([[0.5 * constants.pitch_span, -constants.roll_span],
                               [0.5 * constants.pitch_span, constants.roll_span]])
         self._rest = mounting + np.array([constants.rest_pitch, 0.0])
-        self.motor_index = motor_index
         self.motor_gain = motor_weights * constants.motor_amplitude
         self.c = constants
         self.size = len(left)
@@ -71,7 +69,7 @@ class Fins:
     def write(self, bend: np.ndarray, motor_levels: np.ndarray, touch: np.ndarray | None) -> None:
         """Noise-free reading and its noise standard deviation (g) into :attr:`signal`, :attr:`sigma`.
 
-        ``bend`` is every wire's contraction on this board (phantom wire last),
+        ``bend`` is every wire's contraction (phantom wire last),
         ``motor_levels`` every motor level of the sculpture, ``touch`` the
         extra shaking of each Fin or None.
         """
@@ -83,11 +81,8 @@ class Fins:
         np.negative(self._sin_p, out=self._x)
         np.multiply(self._sin_r, self._cos_p, out=self._y)
         np.multiply(self._cos_r, self._cos_p, out=self._z)
-        if self.motor_index.size:
-            shake = self.motor_gain @ motor_levels[self.motor_index]
-            shake += self.c.noise
-        else:
-            shake = np.full(self.size, self.c.noise)
+        shake = self.motor_gain @ motor_levels
+        shake += self.c.noise
         if touch is not None:
             shake += touch
         self.sigma[:] = shake[:, None]

@@ -16,15 +16,17 @@ from sculptor.backends.sim.constants import ADC_MAX, IrConstants
 
 def ir_counts(distance: np.ndarray | float, c: IrConstants) -> np.ndarray:
     """Noise-free 12-bit reading for a target at ``distance`` metres."""
-    d = np.maximum(np.asarray(distance, dtype=float), 1e-3)
-    scale = ADC_MAX / c.vref
-    far = scale * (c.curve_a / (100.0 * np.maximum(d, c.peak_distance))) ** (1.0 / c.curve_b)
-    near = np.where(d < c.peak_distance, 0.4 + 0.6 * d / c.peak_distance, 1.0)
-    return np.minimum(far * near, ADC_MAX)
+    d = np.asarray(distance, dtype=float)
+    far = (c.curve_a / 100.0) / np.maximum(d, c.peak_distance)
+    far **= 1.0 / c.curve_b
+    far *= ADC_MAX / c.vref
+    # inside the blind zone the output falls linearly to 40 % at contact
+    far *= np.minimum(0.4 + (0.6 / c.peak_distance) * d, 1.0)
+    return np.minimum(far, ADC_MAX)
 
 
 class IrSensors:
-    """The IR proximity sensors of one board.
+    """Every IR proximity sensor of the sculpture.
 
     Parameters
     ----------
@@ -34,7 +36,7 @@ class IrSensors:
         Plan directions of the beams (normalised here).
     constants : IrConstants
     signal, sigma : ndarray, optional
-        Where :meth:`write` puts the readings and their noise (the board's
+        Where :meth:`write` puts the readings and their noise (the sculpture's
         reading vectors); new arrays when omitted.
     """
 
@@ -45,7 +47,9 @@ class IrSensors:
         self.facing = facing.reshape(-1, 2) / np.where(norm > 0, norm, 1.0)
         self.c = constants
         self.size = len(self.positions)
-        self._cos_half = np.cos(constants.half_angle)
+        self._x, self._y = self.positions[:, :1], self.positions[:, 1:]
+        self._fx, self._fy = self.facing[:, :1], self.facing[:, 1:]
+        self._tan_half, self._sec_half = np.tan(constants.half_angle), 1.0 / np.cos(constants.half_angle)
         self._background = float(ir_counts(constants.background, constants))
         self._clear = False
         self.signal = np.zeros(self.size) if signal is None else signal
@@ -55,18 +59,23 @@ class IrSensors:
         """Metres from each sensor to the nearest target surface in its beam, or the background.
 
         A target is a disc (plan centre, radius); it is in the beam when the
-        disc overlaps the cone of half-angle ``half_angle`` in front of the sensor.
+        disc overlaps the cone of half-angle ``half_angle`` in front of the
+        sensor: its distance from the beam's axis is at most
+        ``along * tan(half_angle) + radius / cos(half_angle)``.
         """
-        v = targets[None, :, :] - self.positions[:, None, :]
-        centre = np.sqrt((v * v).sum(axis=2))
-        along = (v * self.facing[:, None, :]).sum(axis=2)
-        safe = np.maximum(centre, 1e-9)
-        # angle between beam and target centre, less the angle the disc subtends
-        angle = np.arccos(np.clip(along / safe, -1.0, 1.0))
-        subtended = np.arcsin(np.minimum(radii[None, :] / safe, 1.0))
-        seen = (angle - subtended <= self.c.half_angle) & (along > -radii[None, :])
-        surface = np.where(seen, np.maximum(centre - radii[None, :], 0.0), np.inf)
-        return np.minimum(surface.min(axis=1), self.c.background)
+        dx = targets[:, 0] - self._x
+        dy = targets[:, 1] - self._y
+        along = self._fx * dx
+        along += self._fy * dy
+        across = np.abs(self._fx * dy - self._fy * dx)
+        reach = along * self._tan_half
+        reach += radii * self._sec_half
+        seen = across <= reach
+        seen &= along > -radii
+        surface = np.hypot(dx, dy)
+        surface -= radii
+        surface[~seen] = np.inf
+        return np.maximum(np.minimum(surface.min(axis=1), self.c.background), 0.0)
 
     def write(self, targets: np.ndarray, radii: np.ndarray) -> None:
         """Noise-free counts and noise standard deviation into :attr:`signal`, :attr:`sigma`.

@@ -13,28 +13,25 @@ sensor's own unit) and E(t) the ambient light in lux.
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import csr_array
 
 from sculptor.backends.sim.constants import LightConstants
 
 
 class LightSensors:
-    """The ambient light sensors of one board.
+    """Every ambient light sensor of the sculpture.
 
     Parameters
     ----------
-    led_index : ndarray of int
-        Global indices of the LEDs any of these sensors can see.
-    weights : ndarray of shape (n_sensors, len(led_index))
-        Coupling W times brightness s of each of those LEDs.
+    weights : scipy.sparse.csr_array of shape (n_sensors, n_leds)
+        Coupling W times brightness s of each LED.
     constants : LightConstants
     signal, sigma : ndarray, optional
-        Where :meth:`write` puts the readings and their noise (the board's
-        reading vectors); new arrays when omitted.
+        Where :meth:`write` puts the readings and their noise; new arrays when omitted.
     """
 
-    def __init__(self, led_index: np.ndarray, weights: np.ndarray, constants: LightConstants,
+    def __init__(self, weights: csr_array, constants: LightConstants,
                  signal: np.ndarray | None = None, sigma: np.ndarray | None = None) -> None:
-        self.led_index = led_index
         self.gain = weights * constants.own_gain
         self.c = constants
         self.size = weights.shape[0]
@@ -42,15 +39,9 @@ class LightSensors:
         self.sigma = np.zeros(self.size) if sigma is None else sigma
 
     def write(self, led_levels: np.ndarray, lux: float) -> None:
-        """Noise-free counts and noise standard deviation into :attr:`signal`, :attr:`sigma`.
-
-        ``led_levels`` holds every LED level of the sculpture.
-        """
+        """Noise-free counts and noise standard deviation into :attr:`signal`, :attr:`sigma`."""
         c, signal, sigma = self.c, self.signal, self.sigma
-        if self.led_index.size:
-            np.matmul(self.gain, led_levels[self.led_index] ** c.gamma, out=signal)
-            signal += c.dark + c.lux_gain * lux
-        else:
-            signal[:] = c.dark + c.lux_gain * lux
+        signal[:] = self.gain @ (led_levels ** c.gamma)
+        signal += c.dark + c.lux_gain * lux
         np.multiply(signal, c.noise_slope, out=sigma)
         sigma += c.noise_floor - c.noise_slope * c.dark

@@ -46,12 +46,12 @@ def continuous_level(spec: SmaSpec, c: SmaConstants) -> float:
 
 
 class SmaWires:
-    """Temperatures and contraction of the SMA wires of one board.
+    """Temperatures and contraction of every SMA wire of the sculpture.
 
     Parameters
     ----------
     specs : sequence of SmaSpec
-        One per wire, in the board's wire order.
+        One per wire.
     constants : SmaConstants
     """
 

@@ -1,0 +1,221 @@
+"""The whole simulated sculpture's physics, advanced in one vectorised pass per instant.
+
+Every device kind lives in one array over all boards, so a pass costs the
+same few numpy operations whether the sculpture has one board or thousands.
+The first exchange at a new time advances everything from the last time
+to it with the outputs held (zero-order hold, as PWM between two packets)
+and samples every input; the other boards' exchanges at that time only read
+their slice. Outputs written in an exchange take effect from its time on, so
+a reading never depends on outputs sent after it was sampled.
+
+Reading layout: light sensors, then IR sensors (12-bit counts), then x, y,
+z of each accelerometer (g).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.sparse import diags_array
+from scipy.spatial import cKDTree
+
+from sculptor.backends.sim.constants import ADC_MAX, Physics
+from sculptor.backends.sim.coupling import neighbour_coupling
+from sculptor.backends.sim.fin import Fins
+from sculptor.backends.sim.ir import IrSensors
+from sculptor.backends.sim.light import LightSensors
+from sculptor.backends.sim.sculpture import AXES, SimDevice, SimSculpture, SmaSpec
+from sculptor.backends.sim.sma import SmaWires
+from sculptor.backends.sim.world import World
+from sculptor.runtime.backend import Event
+
+LED_KINDS = ("high_power_led", "led")
+
+
+@dataclass
+class BoardSlots:
+    """Where one board's outputs go and where its readings are."""
+
+    names: tuple[str, ...]
+    """Input channel names, in the order of ``take``."""
+    take: np.ndarray
+    """Indices of its readings in the sculpture's reading vector."""
+    setters: dict[str, tuple[np.ndarray, int]]
+    """Output channel -> (level array, index)."""
+    events: list[Event] = field(default_factory=list)
+    """Events of its devices not yet handed out."""
+
+
+class SculpturePhysics:
+    """Every device of a sculpture, its surroundings and its noise.
+
+    Parameters
+    ----------
+    sculpture : SimSculpture
+    world : World
+    physics : Physics
+    seed : int
+        Seeds one numpy Generator for the sensor noise and the Fins'
+        mounting offsets: the same seed and exchange times give the same readings.
+    """
+
+    def __init__(self, sculpture: SimSculpture, world: World, physics: Physics, seed: int) -> None:
+        board_order = {b: k for k, b in enumerate(sculpture.boards)}
+        kinds: dict[str, list[SimDevice]] = {}
+        for d in sorted(sculpture.devices, key=lambda d: board_order[d.board]):
+            kinds.setdefault(d.kind, []).append(d)
+        group = lambda *ks: tuple(d for k in ks for d in kinds.get(k, ()))  # noqa: E731
+        leds, motors, wires = group(*LED_KINDS), group("vibration_motor"), group("sma_wire")
+        als, ir, acc = group("ambient_light"), group("ir_proximity"), group("accelerometer")
+        mounting_seed, noise_seed = np.random.SeedSequence(seed).spawn(2)
+        self.rng = np.random.default_rng(noise_seed)
+        self.world = world
+        self.t = 0.0
+        self._sampled = False
+        # outputs
+        self.led, self.motor = np.zeros(len(leds)), np.zeros(len(motors))
+        self.wires = SmaWires([w.sma or SmaSpec() for w in wires], physics.sma)
+        self.sma_level = np.zeros(len(wires) + 1)  # the phantom wire's level stays 0
+        self.wire_names = [w.name for w in wires]
+        self._wire_board = [w.board for w in wires]
+        self._limit = physics.sma.limit
+        self._hot = np.zeros(len(wires) + 1, dtype=bool)
+        self._any_hot = False
+        # readings: signal and noise sigma of every input, then the sampled values
+        a, i, n = len(als), len(als) + len(ir), len(als) + len(ir) + 3 * len(acc)
+        self._signal, self._sigma, self._z, self.readings = (np.zeros(n) for _ in range(4))
+        sg, sd = self._signal, self._sigma
+        brightness = np.array([1.0 if d.kind == "high_power_led" else physics.light.led_brightness for d in leds])
+        lw = _coupling(als, leds, physics.light.neighbour_fraction, physics.light.neighbour_distance, physics.light.cutoff)
+        self.light = LightSensors((lw @ diags_array(brightness)).tocsr(), physics.light, sg[:a], sd[:a])
+        self.ir = IrSensors(np.array([d.position[:2] for d in ir], dtype=float).reshape(-1, 2),
+                            np.array([d.facing for d in ir], dtype=float).reshape(-1, 2), physics.ir, sg[a:i], sd[a:i])
+        f = physics.fin
+        mw = _coupling(acc, motors, f.motor_neighbour_fraction, f.motor_neighbour_distance, f.motor_cutoff)
+        left, right = _wire_sides(acc, wires)
+        mounting = np.random.default_rng(mounting_seed).normal(0.0, f.mount_spread, size=(len(acc), 2))
+        self.fins = Fins(left, right, mounting, mw, f, sg[i:].reshape(-1, 3), sd[i:].reshape(-1, 3))
+        self._fin_of_unit = {d.unit: k for k, d in enumerate(acc)}
+        self._per_lsb = np.ones(n)
+        self._per_lsb[i:] = 1.0 / f.lsb
+        self._lsb = 1.0 / self._per_lsb
+        self._low, self._high = np.zeros(n), np.full(n, ADC_MAX)
+        self._low[i:], self._high[i:] = -f.full_scale / f.lsb, f.full_scale / f.lsb
+        self.boards = self._slots(sculpture.boards, als + ir, acc, i, leds, motors, wires)
+
+    def _slots(self, boards, counted, acc, first_acc, leds, motors, wires) -> dict[str, BoardSlots]:
+        slots = {b: BoardSlots((), np.zeros(0, dtype=np.intp), {}) for b in boards}
+        names: dict[str, list[str]] = {b: [] for b in boards}
+        take: dict[str, list[int]] = {b: [] for b in boards}
+        for k, d in enumerate(counted):
+            names[d.board].append(d.channels[0])
+            take[d.board].append(k)
+        for k, d in enumerate(acc):
+            for ch, axis in zip(d.channels, d.axes):
+                names[d.board].append(ch)
+                take[d.board].append(first_acc + 3 * k + AXES.index(axis))
+        for array, devices in ((self.led, leds), (self.motor, motors), (self.sma_level, wires)):
+            for k, d in enumerate(devices):
+                slots[d.board].setters.update(dict.fromkeys(d.channels, (array, k)))
+        for b in boards:
+            slots[b].names, slots[b].take = tuple(names[b]), np.array(take[b], dtype=np.intp)
+        return slots
+
+    def advance(self, t: float) -> None:
+        """Advance everything to ``t`` with the outputs held, then sample every input at ``t``.
+
+        A second call at the same ``t`` does nothing: every board reads the same instant.
+        """
+        dt = t - self.t
+        if dt < 0.0:
+            raise ValueError(f"the simulated sculpture is at t={self.t} s; it cannot go back to t={t} s")
+        if dt == 0.0 and self._sampled:
+            return
+        self.t, self._sampled = t, True
+        if self.wires.size:
+            self.wires.advance(self.sma_level, dt)
+            self._check_heat(t)
+        now = self.world.at(t)
+        if self.light.size:
+            self.light.write(self.led, now.lux)
+        if self.ir.size:
+            self.ir.write(now.targets, now.radii)
+        if self.fins.size:
+            self.fins.write(self.wires.bend, self.motor, self._touch(now.touches))
+        # reading = round((signal + sigma * N(0, 1)) / lsb) * lsb, clipped to the device's range
+        out = self.readings
+        np.multiply(self._sigma, self.rng.standard_normal(out=self._z), out=out)
+        out += self._signal
+        out *= self._per_lsb
+        np.rint(out, out=out)
+        np.minimum(np.maximum(out, self._low, out=out), self._high, out=out)
+        out *= self._lsb
+
+    def _touch(self, touches: tuple[tuple[str, float], ...]) -> np.ndarray | None:
+        if not touches:
+            return None
+        strength = np.zeros(self.fins.size)
+        for unit, s in touches:
+            k = self._fin_of_unit.get(unit)
+            if k is not None:
+                strength[k] += s
+        return strength
+
+    def _check_heat(self, t: float) -> None:
+        """One ``fault`` event when a wire passes its limit, one more when it is back under."""
+        if not self._any_hot and max(self.wires.theta.tolist()) <= self._limit:
+            return
+        hot = self.wires.theta > self._limit
+        self._any_hot = bool(hot.any())
+        for k in np.flatnonzero(hot != self._hot):
+            reason = "sma wire above its continuous limit" if hot[k] else "sma wire back under its limit"
+            detail = {"reason": reason, "temperature": float(self.wires.theta[k])}
+            self.boards[self._wire_board[k]].events.append(Event(t, "fault", self.wire_names[k], detail))
+        self._hot = hot
+
+    def safe_state(self) -> None:
+        """Every LED, motor and SMA wire off."""
+        self.led[:] = 0.0
+        self.motor[:] = 0.0
+        self.sma_level[:] = 0.0
+
+
+def _coupling(receivers: tuple[SimDevice, ...], emitters: tuple[SimDevice, ...], fraction, half, cutoff):
+    """Sparse coupling of every receiver to every emitter by distance (own unit: 1)."""
+    rp, ep = _positions(receivers), _positions(emitters)
+    tree = cKDTree(ep) if len(emitters) else None
+    return neighbour_coupling(rp, np.array([d.unit for d in receivers]), ep, np.array([d.unit for d in emitters]),
+                              fraction, half, cutoff, tree)
+
+
+def _positions(devices: tuple[SimDevice, ...]) -> np.ndarray:
+    return np.array([d.position for d in devices], dtype=float).reshape(-1, 3)
+
+
+def _wire_sides(fins: tuple[SimDevice, ...], wires: tuple[SimDevice, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """For each accelerometer, the index of its unit's left and right wire (the phantom wire when absent).
+
+    A wire whose name ends in ``l``/``left`` pulls left and ``r``/``right``
+    right; otherwise a unit's first wire is left and its second right.
+    """
+    phantom = len(wires)
+    by_unit: dict[str, list[int]] = {}
+    for k, w in enumerate(wires):
+        by_unit.setdefault(w.unit, []).append(k)
+    left, right = np.full(len(fins), phantom, dtype=np.intp), np.full(len(fins), phantom, dtype=np.intp)
+    for k, fin in enumerate(fins):
+        mine = by_unit.get(fin.unit, [])
+        sides = {_side(wires[j].name): j for j in mine}
+        unnamed = iter(j for j in mine if _side(wires[j].name) is None)
+        left[k] = sides.get("l", next(unnamed, phantom))
+        right[k] = sides.get("r", next(unnamed, phantom))
+    return left, right
+
+
+def _side(name: str) -> str | None:
+    last = name.rpartition(".")[2].lower()
+    for side, words in (("l", ("left", "l")), ("r", ("right", "r"))):
+        if any(last == w or last.endswith("_" + w) for w in words):
+            return side
+    return None
