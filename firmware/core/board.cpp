@@ -117,6 +117,7 @@ bool Board::validate(const Configure& c, uint8_t* bad) const {
     const PortConfig& p = c.ports[i];
     *bad = i;
     if (p.kind != kNone && !port_supports(p.port, p.kind)) return false;
+    if (p.port < 32 && (hal_.sma_ports() >> p.port & 1) && p.kind != kSma) return false;
     if (p.port < kPortCount && (seen >> p.port & 1)) return false;
     if (p.port < kPortCount) seen |= uint64_t{1} << p.port;
     if (p.kind == kSma && !(in_range(p.max_on_ms, kSmaMaxOnMs) && in_range(p.min_cool_ms, kSmaMinCoolMs) &&
@@ -138,7 +139,7 @@ void Board::apply(const Configure& c, uint32_t now) {
     if (p.kind == kNone) continue;
     kind_[p.port] = p.kind;
     if (p.kind == kSma) {
-      limiter_[p.port].reset({or_default(p.max_on_ms, kSmaMaxOnMs), or_default(p.min_cool_ms, kSmaMinCoolMs),
+      limiter_[p.port].configure({or_default(p.max_on_ms, kSmaMaxOnMs), or_default(p.min_cool_ms, kSmaMinCoolMs),
                               or_default(p.duty_permille, kSmaDutyPermille),
                               or_default(p.duty_window_ms, kSmaDutyWindowMs)},
                              now);

@@ -24,6 +24,9 @@ class Hal {
   virtual uint8_t reset_cause() = 0;
   virtual const char* board_id() = 0;
   virtual uint16_t capabilities() = 0;
+  // Output ports wired to SMA (bit = port), fixed when the board is built:
+  // the host cannot declare them anything else, so their limits always apply.
+  virtual uint32_t sma_ports() = 0;
   // Diagnostics hook for events (safe state, limit hits); the host build logs them.
   virtual void note(const char* event, uint32_t detail) {
     (void)event;

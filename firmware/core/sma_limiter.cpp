@@ -9,12 +9,9 @@ namespace {
 bool before(uint32_t a, uint32_t b) { return static_cast<int32_t>(a - b) < 0; }
 }  // namespace
 
-void SmaLimiter::reset(const SmaLimits& limits, uint32_t now) {
-  const uint32_t hits = hits_;
-  *this = SmaLimiter{};
+void SmaLimiter::configure(const SmaLimits& limits, uint32_t now) {
+  if (lim_.max_on_ms == 0) last_ = bucket_start_ = cool_until_ = now;
   lim_ = limits;
-  last_ = bucket_start_ = cool_until_ = now;
-  hits_ = hits;
 }
 
 void SmaLimiter::account(uint32_t now) {

@@ -14,7 +14,9 @@ class SmaLimiter {
  public:
   static constexpr uint8_t kBuckets = 16;
 
-  void reset(const SmaLimits& limits, uint32_t now);
+  // Sets the limits. The first call starts the clocks; later calls keep the
+  // wire's heat and cool-down, so re-configuring cannot reset a hot wire.
+  void configure(const SmaLimits& limits, uint32_t now);
   // The value the output may be driven at now, given the host's request.
   uint16_t step(uint16_t requested, uint32_t now);
   // True while a limit holds the output below the request.

@@ -129,6 +129,8 @@ void HostHal::reset() {
   const std::string fd = std::to_string(master_);
   std::vector<std::string> args = {opt_.self, "--id", opt_.id, "--fd", fd, "--reset-cause", "watchdog"};
   if (!opt_.log_outputs) args.push_back("--quiet");
+  args.push_back("--sma-mask");
+  args.push_back(std::to_string(opt_.sma_ports));
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(&a[0]);
   argv.push_back(nullptr);

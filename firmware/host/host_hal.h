@@ -16,6 +16,7 @@ struct HostOptions {
   int fd = -1;  // an open pty master to reuse (after a simulated watchdog reset)
   uint8_t reset_cause = kResetPowerOn;
   bool log_outputs = true;
+  uint32_t sma_ports = 0;  // --sma-ports 8,9: ports pinned as SMA
   std::string self;  // path of this executable, for the simulated reset
 };
 
@@ -36,6 +37,7 @@ class HostHal : public Hal {
   uint8_t reset_cause() override { return opt_.reset_cause; }
   const char* board_id() override { return opt_.id.c_str(); }
   uint16_t capabilities() override;
+  uint32_t sma_ports() override { return opt_.sma_ports; }
   void note(const char* event, uint32_t detail) override;
 
   // Waits up to timeout_ms for serial bytes or a stdin command.

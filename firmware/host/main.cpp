@@ -20,7 +20,8 @@ constexpr uint32_t kStallMs = 20;
 int usage(const char* why) {
   fprintf(stderr,
           "sculptor-fw: %s\n"
-          "usage: sculptor-fw [--id NAME] [--quiet] [--fd N] [--reset-cause power-on|pin|watchdog|software]\n",
+          "usage: sculptor-fw [--id NAME] [--quiet] [--sma-ports P,P...] [--fd N]\n"
+          "                   [--reset-cause power-on|pin|watchdog|software]\n",
           why);
   return 2;
 }
@@ -39,6 +40,14 @@ int main(int argc, char** argv) {
       opt.log_outputs = false;
     } else if (strcmp(a, "--id") == 0 && has_value) {
       opt.id = argv[++i];
+    } else if (strcmp(a, "--sma-ports") == 0 && has_value) {
+      for (char* tok = strtok(argv[++i], ","); tok != nullptr; tok = strtok(nullptr, ",")) {
+        const long port = strtol(tok, nullptr, 10);
+        if (port < 0 || port >= sculptor::kOutputPorts) return usage("--sma-ports: output ports 0-23");
+        opt.sma_ports |= 1u << port;
+      }
+    } else if (strcmp(a, "--sma-mask") == 0 && has_value) {  // used by the simulated watchdog reset
+      opt.sma_ports = static_cast<uint32_t>(strtoul(argv[++i], nullptr, 10));
     } else if (strcmp(a, "--fd") == 0 && has_value) {
       opt.fd = atoi(argv[++i]);
     } else if (strcmp(a, "--reset-cause") == 0 && has_value) {

@@ -118,7 +118,7 @@ bool TeensyHal::adxl_read(uint8_t channel, uint16_t* words) {
   if (!adxl_ready_[channel] && !(adxl_ready_[channel] = adxl_init())) return false;
   Wire.beginTransmission(kAdxl);
   Wire.write(0x32);  // DATAX0; x, y, z follow, little-endian
-  if (Wire.endTransmission(0) != 0 || Wire.requestFrom(kAdxl, 6) != 6) {
+  if (Wire.endTransmission(0) != 0 || Wire.requestFrom(static_cast<int>(kAdxl), 6) != 6) {
     adxl_ready_[channel] = false;
     return false;
   }

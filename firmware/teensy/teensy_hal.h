@@ -7,6 +7,10 @@
 #include "../core/hal.h"
 #include "../core/portmap.h"
 
+#ifndef SCULPTOR_SMA_PORTS
+#define SCULPTOR_SMA_PORTS 0u  // e.g. -DSCULPTOR_SMA_PORTS=0x3F00 for SMA on ports 8-13
+#endif
+
 #ifndef SCULPTOR_BOARD_ID
 #define SCULPTOR_BOARD_ID "teensy"
 #endif
@@ -28,6 +32,7 @@ class TeensyHal : public Hal {
   uint8_t reset_cause() override { return reset_cause_; }
   const char* board_id() override { return SCULPTOR_BOARD_ID; }
   uint16_t capabilities() override;
+  uint32_t sma_ports() override { return SCULPTOR_SMA_PORTS; }
 
  private:
   bool pca_write(uint8_t channel, uint16_t value);

@@ -70,6 +70,7 @@ class MemoryHal : public Hal {
   uint8_t reset_cause() override { return kResetPowerOn; }
   const char* board_id() override { return "fuzz"; }
   uint16_t capabilities() override { return kCapSimulated; }
+  uint32_t sma_ports() override { return 1u << 8; }
 };
 
 Bytes random_payload(uint8_t type) {

@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 
 from sculptor.backends.teensy import protocol as p
+from tests.firmware.harness import HostFirmware
 
 MARGIN_MS = 150  # scheduling slack on a loaded machine; the limits themselves are exact
 
@@ -124,3 +125,21 @@ def test_hung_board_is_reset_by_watchdog_into_safe_state(board):
     ident = board.request(p.IdentifyRequest())
     assert ident.reset_cause == p.RESET_WATCHDOG
     assert board.request(p.Heartbeat()).state == p.STATE_UNCONFIGURED
+
+
+def test_reconfiguring_does_not_cool_a_hot_wire(board):
+    config = p.Configure(ports=(p.PortConfig(8, p.KIND_SMA, max_on_ms=200, min_cool_ms=1000),))
+    board.request(config)
+    hammer(board, (4095,), 0.35)  # on for 200 ms, then cut
+    board.request(config)  # a host (or a bug) trying to start afresh
+    replies = hammer(board, (4095,), 0.5)
+    spans = on_periods(board.outputs(8), replies[-1].board_ms)
+    assert len(spans) == 1, spans  # still cooling: no second on-period
+    assert all(r.flags & p.FLAG_LIMITED for r in replies)
+
+
+def test_ports_pinned_as_sma_cannot_be_declared_otherwise(build_dir):
+    with HostFirmware(build_dir / "host" / "sculptor-fw", ("--sma-ports", "8,9")) as pinned:
+        as_led = p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(9, p.KIND_LED)))
+        assert pinned.request(as_led) == p.Error(p.ERR_CONFIG_INVALID, 1, pinned.seq)
+        assert isinstance(pinned.request(p.Configure(ports=(p.PortConfig(9, p.KIND_SMA),))), p.ConfigureAck)
