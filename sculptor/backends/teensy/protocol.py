@@ -26,6 +26,8 @@ from sculptor.backends.teensy.framing import (
 UNSOLICITED_SEQ = 0xFFFF
 MAX_VALUE = 4095  # outputs are 12-bit levels: 0 = safe state, 4095 = full
 MAX_BOARD_ID = 32
+MAX_ENTRIES = 64  # ports of an identify, entries of a configure or counters
+MAX_WORDS = 128  # values of a write, words of an inputs reply
 
 # Device kinds (configure) and bits of a port's kinds mask (identify).
 KIND_NONE, KIND_LED, KIND_SMA, KIND_MOTOR, KIND_IR, KIND_ALS, KIND_ACC = range(7)
@@ -89,6 +91,12 @@ class _Reader:
         values = struct.unpack_from("<" + fmt, self.data, self.pos)
         self.pos += size
         return values
+
+    def count(self, limit: int) -> int:
+        (n,) = self.take("B")
+        if n > limit:
+            raise PayloadError(f"{n} entries, at most {limit}")
+        return n
 
     def bytes(self, n: int) -> bytes:
         if self.pos + n > len(self.data):
@@ -163,8 +171,7 @@ class Identify(Message):
         raw = r.bytes(n)
         if any(b < 0x20 or b > 0x7E for b in raw):
             raise PayloadError("board id is not printable ASCII")
-        (count,) = r.take("B")
-        ports = tuple(PortInfo(*r.take("BB")) for _ in range(count))
+        ports = tuple(PortInfo(*r.take("BB")) for _ in range(r.count(MAX_ENTRIES)))
         return cls(pv, (major, minor, patch), caps, cause, raw.decode("ascii"), ports)
 
 
@@ -202,8 +209,8 @@ class Configure(Message):
 
     @classmethod
     def parse(cls, r: _Reader) -> Configure:
-        timeout, period, n = r.take("HHB")
-        return cls(timeout, period, tuple(PortConfig(*r.take("BBHHHH")) for _ in range(n)))
+        timeout, period = r.take("HH")
+        return cls(timeout, period, tuple(PortConfig(*r.take("BBHHHH")) for _ in range(r.count(MAX_ENTRIES))))
 
 
 @dataclass(frozen=True)
@@ -240,8 +247,7 @@ class Write(Message):
 
     @classmethod
     def parse(cls, r: _Reader) -> Write:
-        (n,) = r.take("B")
-        return cls(r.take(f"{n}H"))
+        return cls(r.take(f"{r.count(MAX_WORDS)}H"))
 
 
 @dataclass(frozen=True)
@@ -264,8 +270,8 @@ class Inputs(Message):
 
     @classmethod
     def parse(cls, r: _Reader) -> Inputs:
-        board_ms, flags, n = r.take("IBB")
-        return cls(board_ms, flags, r.take(f"{n}H"))
+        board_ms, flags = r.take("IB")
+        return cls(board_ms, flags, r.take(f"{r.count(MAX_WORDS)}H"))
 
 
 @dataclass(frozen=True)
@@ -335,8 +341,8 @@ class Counters(Message):
 
     @classmethod
     def parse(cls, r: _Reader) -> Counters:
-        *head, n = r.take("5IB")
-        return cls(*head, tuple(ActuatorCounters(*r.take("BB3I")) for _ in range(n)))
+        head = r.take("5I")
+        return cls(*head, tuple(ActuatorCounters(*r.take("BB3I")) for _ in range(r.count(MAX_ENTRIES))))
 
 
 @dataclass(frozen=True)
