@@ -134,7 +134,10 @@ class Runtime:
             first = check_engine(engine) if engine else node.start_engine
             if (cbla if first == "cbla" else rules) is None:
                 first = "prescribed" if cbla is None else "cbla"
-            runners.append(NodeRunner(np_, cbla, rules, first))
+            runner = NodeRunner(np_, cbla, rules, first)
+            # a restored engine's pending prediction belongs to the run that saved it
+            runner.resume_pending = node.name in learners
+            runners.append(runner)
         return runners
 
     def _groups(self) -> list[RateGroup]:
