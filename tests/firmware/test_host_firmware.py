@@ -122,3 +122,19 @@ def test_runs_without_a_host_and_answers_later(build_dir):
     finally:
         proc.kill()
         proc.wait(5)
+
+
+def test_failed_sensor_reads_are_flagged_and_keep_the_last_value(board):
+    board.request(CONFIG)
+    board.command("in 24 900")
+    time.sleep(0.05)
+    assert board.request(p.Write((0, 0, 0))).words[0] == 900
+    board.command("fail 24")
+    time.sleep(0.05)
+    faulty = board.request(p.Write((0, 0, 0)))
+    assert faulty.flags & p.FLAG_SENSOR_FAULT and faulty.words[0] == 900
+    board.command("in 24 901")
+    time.sleep(0.05)
+    board.request(p.Write((0, 0, 0)))  # reports the faults latched before `in`
+    healthy = board.request(p.Write((0, 0, 0)))
+    assert not healthy.flags & p.FLAG_SENSOR_FAULT and healthy.words[0] == 901

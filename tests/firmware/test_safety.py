@@ -143,3 +143,15 @@ def test_ports_pinned_as_sma_cannot_be_declared_otherwise(build_dir):
         as_led = p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(9, p.KIND_LED)))
         assert pinned.request(as_led) == p.Error(p.ERR_CONFIG_INVALID, 1, pinned.seq)
         assert isinstance(pinned.request(p.Configure(ports=(p.PortConfig(9, p.KIND_SMA),))), p.ConfigureAck)
+
+
+def test_heartbeats_keep_outputs_alive(board):
+    # 1 s timeout, a heartbeat every 30 ms for 1.5 s: only a heartbeat can have kept it on
+    board.request(p.Configure(host_timeout_ms=1000, ports=(p.PortConfig(0, p.KIND_LED),)))
+    board.request(p.Write((4095,)))
+    deadline = time.monotonic() + 1.5
+    while time.monotonic() < deadline:
+        board.request(p.Heartbeat())
+        time.sleep(0.03)
+    assert [v for _, v in board.outputs(0)] == [0, 4095]
+    assert board.request(p.Heartbeat()).state == p.STATE_RUNNING
