@@ -37,6 +37,8 @@ from sculptor.record.writer import FAILURE
 
 #: A batch waiting longer than this (s) is sent by the recorder's timer even if the loop stalls.
 _STALE = 0.2
+#: Pipe capacity asked for: the bound on what is in flight besides the writer's 8-frame queue.
+_PIPE_BYTES = 1 << 20
 
 
 class RecorderError(RuntimeError):
@@ -81,6 +83,7 @@ class Recorder:
         self._proc = subprocess.Popen(
             [sys.executable, "-m", "sculptor.record.writer", str(path), str(session), repr(commit_interval)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        _widen(self._proc.stdin)
         self._timer = threading.Thread(target=self._send_stale, name="sculptor-recorder", daemon=True)
         self._timer.start()
 
@@ -257,6 +260,16 @@ class Recorder:
         reasons = [line[len(FAILURE):] for line in detail if line.startswith(FAILURE)]
         reason = reasons[-1] if reasons else f"the writer process stopped (exit status {self._proc.returncode})"
         return RecorderError(f"{self.path}: recording failed: {reason}")
+
+
+def _widen(pipe: Any) -> None:
+    """Give the pipe to the writer 1 MiB (Linux), so batches rarely wait on a full pipe."""
+    try:
+        import fcntl
+
+        fcntl.fcntl(pipe.fileno(), fcntl.F_SETPIPE_SZ, _PIPE_BYTES)
+    except (ImportError, AttributeError, OSError):
+        pass  # other systems, or a lower limit: the default pipe still works, only with more waits
 
 
 def _new_file(path: Path) -> None:

@@ -53,9 +53,11 @@ def read_frame(stream: BinaryIO) -> tuple[bytes, bytes] | None:
 
 def record_fields(record: Any) -> tuple:
     """A tick record's 16 fields in :data:`TICK_FIELDS` order (dataclass or mapping)."""
-    if isinstance(record, Mapping):
-        return tuple(record.get(name) for name in TICK_FIELDS)
-    return _get_fields(record)
+    try:
+        return _get_fields(record)
+    except AttributeError:  # a mapping (or an object missing a field: None for it)
+        get = record.get if isinstance(record, Mapping) else lambda name: getattr(record, name, None)
+        return tuple(get(name) for name in TICK_FIELDS)
 
 
 def encode_ticks(rows: Sequence[tuple], node_ids: Sequence[int], engine_ids: Sequence[int]) -> bytes:

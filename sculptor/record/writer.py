@@ -83,7 +83,11 @@ class Writer:
 
 
 def _json(vector: list[float] | None) -> str | None:
-    return None if vector is None else json.dumps(vector)
+    """A JSON array; ``repr`` of a list of finite floats already is one, and several times faster."""
+    if vector is None:
+        return None
+    text = repr(vector)
+    return json.dumps(vector) if "n" in text else text  # nan / inf: let json spell them
 
 
 def _reader(stream, frames: queue.Queue) -> None:
