@@ -163,6 +163,9 @@ class CBLAEngine:
             self.actions_ = None
             self.action_lo_ = np.full(na, float(p["action_range"][0]))
             self.action_hi_ = np.full(na, float(p["action_range"][1]))
+        self.action_span_ = float(self.action_hi_[0] - self.action_lo_[0])
+        self.action_offset_ = bool(np.any(self.action_lo_ != 0.0))
+        self._cand = np.empty((p["n_candidates"], na))  # reused each tick; results copy out of it
         if p["idle_action"] is not None:
             self.idle_action_ = np.array(p["idle_action"], dtype=float).reshape(na)
         elif self.actions_ is not None:
@@ -343,30 +346,50 @@ class CBLAEngine:
         return [r for r in self.regions_.values() if r.is_leaf]
 
     def _rebuild_leaves(self) -> None:
-        """Flat arrays of leaf bounds and action values for vectorised lookup."""
+        """Leaf ids, their positions and a flat array of their action values for scoring."""
         leaves = self._leaves()
         self.leaf_ids_ = [r.id for r in leaves]
         self.leaf_pos_ = {r.id: i for i, r in enumerate(leaves)}
-        self.leaf_lo_ = np.array([r.lo for r in leaves])
-        self.leaf_hi_ = np.array([r.hi for r in leaves])
         self.leaf_q_ = np.array([r.kga.action_value for r in leaves])
 
-    def _lookup(self, s: np.ndarray, C: np.ndarray) -> np.ndarray:
-        """Leaf positions of the candidates SM = [s, C[i]], all at once."""
-        ns = self.n_sensors
+    def _lookup(self, s: np.ndarray, C: np.ndarray) -> np.ndarray | int:
+        """Leaf positions of the candidates SM = [s, C[i]], all at once.
+
+        Returns a single int when every candidate falls in the same leaf
+        (the common case early on), which spares the per-candidate work.
+        """
         if len(self.leaf_ids_) == 1:
-            return np.zeros(len(C), dtype=np.intp)
-        lo, hi = self.leaf_lo_, self.leaf_hi_
-        near = np.flatnonzero(((lo[:, :ns] <= s) & (s < hi[:, :ns])).all(axis=1))
+            return 0
+        near = self._near(s.tolist())
         if len(near) == 1:
-            return np.full(len(C), near[0], dtype=np.intp)
-        alo, ahi = lo[near, ns:], hi[near, ns:]
-        if self.n_actions == 1:
-            inside = (C >= alo.T) & (C < ahi.T)            # (n_candidates, n_near)
-        else:
-            Cb = C[:, None, :]
-            inside = ((Cb >= alo) & (Cb < ahi)).all(axis=2)
-        return near[inside.argmax(axis=1)]
+            return self.leaf_pos_[near[0].id]
+        ns = self.n_sensors
+        if self.n_actions == 1:  # the near leaves tile the action axis: one sorted search
+            near.sort(key=lambda r: r.lo[ns])
+            starts = np.array([r.lo[ns] for r in near[1:]])
+            order = np.array([self.leaf_pos_[r.id] for r in near])
+            return order[np.searchsorted(starts, C[:, 0], side="right")]
+        lo = np.array([r.lo[ns:] for r in near])
+        hi = np.array([r.hi[ns:] for r in near])
+        Cb = C[:, None, :]
+        inside = ((Cb >= lo) & (Cb < hi)).all(axis=2)
+        return np.array([self.leaf_pos_[r.id] for r in near])[inside.argmax(axis=1)]
+
+    def _near(self, s: list[float]) -> list[Region]:
+        """Leaves whose sensor bounds contain s: walk the tree, taking both sides of action cuts."""
+        ns = self.n_sensors
+        regions = self.regions_
+        stack, out = [regions[0]], []
+        while stack:
+            r = stack.pop()
+            if r.left is None:
+                out.append(r)
+            elif r.cut_dim < ns:
+                stack.append(regions[r.left] if s[r.cut_dim] < r.cut_value else regions[r.right])
+            else:
+                stack.append(regions[r.left])
+                stack.append(regions[r.right])
+        return out
 
     # -- acting (Algorithm 1, lines 4-7 and 9) ------------------------------------------
     def _act(self, s: np.ndarray, error: float | None, q: float | None) -> TickResult:
@@ -381,14 +404,18 @@ class CBLAEngine:
         m_max = output_cap(rel, p["sigmoid_b"], self.k_) if activation == "sigmoid" else 1.0
         idle = activation == "idle" and self.idle_mode_.idle
         C = self._candidates(m_max)
-        pos = self._lookup(s, C)
-        values = self.leaf_q_[pos]
-        if self.actions_ is not None:  # a fixed list: break ties at random
-            ties = np.flatnonzero(values == values.max())
-            best = int(ties[rng.integers(len(ties))]) if len(ties) > 1 else int(ties[0])
-        else:  # sampled candidates are already in random order
-            best = int(values.argmax())
-        q_best = float(values[best])
+        where = self._lookup(s, C)
+        if isinstance(where, int):  # one region holds every candidate: all values tie
+            best = int(rng.integers(len(C))) if self.actions_ is not None and len(C) > 1 else 0
+            q_best = float(self.leaf_q_[where])
+        else:
+            values = self.leaf_q_[where]
+            if self.actions_ is not None:  # a fixed list: break ties at random
+                ties = np.flatnonzero(values == values.max())
+                best = int(ties[rng.integers(len(ties))]) if len(ties) > 1 else int(ties[0])
+            else:  # sampled candidates are already in random order
+                best = int(values.argmax())
+            q_best = float(values[best])
         if p["exploration"] == "adaptive":
             eps = adaptive_epsilon(q_best, p["eps_min"], p["eps_max"], p["q_min"], p["q_max"])
         else:
@@ -396,12 +423,13 @@ class CBLAEngine:
         explored = False
         if idle and rng.random() < p["idle_probability"]:
             action = self.idle_action_.copy()
-            region_pos = int(self._lookup(s, action[None, :])[0])
+            region_pos = self._lookup(s, action[None, :])
+            region_pos = region_pos if isinstance(region_pos, int) else int(region_pos[0])
         else:
             explored = bool(rng.random() < eps)
             chosen = int(rng.integers(len(C))) if explored else best
             action = C[chosen].copy()
-            region_pos = int(pos[chosen])
+            region_pos = where if isinstance(where, int) else int(where[chosen])
         region = self.regions_[self.leaf_ids_[region_pos]]
         x1 = self.pending_x_
         x1[:self.n_sensors] = s
@@ -422,9 +450,12 @@ class CBLAEngine:
                 return self.actions_
             ok = (self.actions_ <= lo + m_max * (hi - lo)).all(axis=1)
             return self.actions_[ok] if ok.any() else self.idle_action_[None, :]
-        C = self.rng_.random((self.p_["n_candidates"], self.n_actions))
-        C *= m_max * (hi - lo)
-        C += lo
+        C = self.rng_.random(out=self._cand)
+        scale = m_max * self.action_span_
+        if scale != 1.0:
+            C *= scale
+        if self.action_offset_:
+            C += lo
         return C
 
     # -- state --------------------------------------------------------------------------

@@ -92,11 +92,18 @@ class LassoModel:
         row = Ml[d]
         mu = [row[j] * inv for j in range(d)]
         ybar = [row[p + o] * inv for o in range(ns)]
-        C = [[Ml[i][j] * inv - mu[i] * mu[j] for j in range(d)] for i in range(d)]
+        C = None
+        alpha = self.alpha
         Wl = W.tolist()
         for o in range(ns):
             c = [Ml[j][p + o] * inv - mu[j] * ybar[o] for j in range(d)]
-            w = self._solve_one(C, c, [Wl[j][o] for j in range(d)])
+            w = [Wl[j][o] for j in range(d)]
+            if not any(w) and max(map(abs, c)) <= alpha:
+                Wl[d][o] = ybar[o]  # zero stays optimal: what a sweep from zero would return
+                continue
+            if C is None:
+                C = [[Ml[i][j] * inv - mu[i] * mu[j] for j in range(d)] for i in range(d)]
+            w = self._solve_one(C, c, w)
             for j in range(d):
                 Wl[j][o] = w[j]
             Wl[d][o] = ybar[o] - sum([a * b for a, b in zip(mu, w)])
@@ -109,6 +116,7 @@ class LassoModel:
         while sweeps < LASSO_MAX_SWEEPS:
             sweeps += 1
             moved = 0.0
+            nonzero = [k for k in range(d) if w[k] != 0.0]
             for j in range(d):
                 Cj = C[j]
                 cjj = Cj[j]
@@ -116,9 +124,11 @@ class LassoModel:
                 if cjj <= 0.0:
                     new = 0.0
                 else:
-                    rho = c[j] - sum([a * b for a, b in zip(Cj, w)]) + cjj * old
+                    rho = c[j] - sum([Cj[k] * w[k] for k in nonzero if k != j])  # only the support
                     new = _soft(rho, alpha) / cjj
                 w[j] = new
+                if (new == 0.0) != (old == 0.0):  # the support changed
+                    nonzero = [k for k in range(d) if w[k] != 0.0]
                 if abs(new - old) > moved:
                     moved = abs(new - old)
             if moved < LASSO_TOL:

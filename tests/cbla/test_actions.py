@@ -70,3 +70,22 @@ def test_no_global_random_state_is_used():
     for _ in range(50):
         e.tick([0.3])
     assert np.random.random() == before
+
+
+def test_region_lookup_finds_the_leaf_holding_each_chosen_action():
+    """With several regions, the reported region's bounds contain [S, M] (1 and 2 actions)."""
+    for n_actions in (1, 2):
+        e = CBLAEngine(n_sensors=2, n_actions=n_actions, seed=1, split_threshold=20,
+                       exploration="fixed", epsilon=0.5)
+        rng = np.random.default_rng(0)
+        s = np.array([0.2, 0.4])
+        checked = 0
+        for _ in range(1500):
+            r = e.tick(s)
+            if r.regions > 3:
+                info = {ri.id: ri for ri in e.regions()}[r.region]
+                sm = np.concatenate([s, r.action])
+                assert np.all(info.lo <= sm) and np.all(sm < info.hi)
+                checked += 1
+            s = np.clip(0.5 * s + 0.4 * r.action.mean() + 0.05 * rng.normal(size=2), 0, 1)
+        assert checked > 500
