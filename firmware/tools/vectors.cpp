@@ -1,7 +1,8 @@
 // Checks the C++ core against the shared vectors in tests/vectors/: the same
 // CRCs, COBS encodings, frames (decoded to the same canonical text and
 // re-encoded to the same bytes) and rejects (for the same reason) as the
-// Python codec. Usage: fw-vectors DIR; prints one line per case, exit 1 on any failure.
+// Python codec. Usage: fw-vectors DIR; prints one line per case, exit 1 on any
+// failure. fw-vectors --stream prints the decoder's counts for stdin's bytes.
 #include <stdio.h>
 
 #include <fstream>
@@ -187,9 +188,26 @@ void report(bool ok, const std::string& file, const std::string& name, const std
 
 }  // namespace
 
+// Decodes a byte stream from stdin and prints the decoder's counts, for
+// differential tests against the Python decoder.
+int stream_stats() {
+  FrameDecoder dec;
+  Frame fr{};
+  std::string text;
+  Bytes payload;
+  Bytes data;
+  for (int c; (c = getchar()) != EOF;) data.push_back(static_cast<uint8_t>(c));
+  feed(dec, data, &fr, &text, &payload);
+  const DecoderStats& s = dec.stats;
+  printf("ok %u cobs %u crc %u length %u unknown_type %u oversize %u version %u\n", s.ok, s.cobs, s.crc, s.length,
+         s.unknown_type, s.oversize, s.version);
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--stream") return stream_stats();
   if (argc != 2) {
-    fprintf(stderr, "usage: fw-vectors DIR (tests/vectors)\n");
+    fprintf(stderr, "usage: fw-vectors DIR (tests/vectors) | fw-vectors --stream < BYTES\n");
     return 2;
   }
   const std::string dir = argv[1];

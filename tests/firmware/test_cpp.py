@@ -52,3 +52,34 @@ def test_arm_cortex_m4_compile_check():
     done = subprocess.run(["make", "-s", "-C", str(FIRMWARE), f"BUILD={BUILD}", "arm-check"], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "teensy_hal.o" in done.stdout and "board.o" in done.stdout
+
+
+def _stream(rng: random.Random) -> bytes:
+    """Valid frames of every type, mutated frames and noise, in one stream."""
+    frames = [bytes.fromhex(w) for _, _, w in rows("frames.txt")] + [bytes.fromhex(w) for _, _, w in rows("bad_frames.txt")]
+    out = bytearray()
+    for _ in range(200):
+        pick = rng.random()
+        if pick < 0.2:
+            out += bytes(rng.randrange(256) for _ in range(rng.randrange(60)))
+        else:
+            frame = bytearray(rng.choice(frames))
+            if pick < 0.6:
+                for _ in range(rng.randrange(1, 4)):
+                    frame[rng.randrange(len(frame))] = rng.randrange(256)
+            out += frame
+    return bytes(out) + b"\x00"
+
+
+def test_cpp_and_python_decoders_count_the_same_on_mixed_streams(build_dir):
+    for seed in range(25):
+        data = _stream(random.Random(seed))
+        done = subprocess.run([str(build_dir / "host" / "fw-vectors"), "--stream"], input=data, capture_output=True)
+        assert done.returncode == 0
+        words = done.stdout.decode().split()
+        cpp = dict(zip(words[::2], map(int, words[1::2])))
+        dec = p.Decoder()
+        dec.feed(data)
+        python = {name: getattr(dec.stats, name) for name in cpp}
+        assert cpp == python, seed
+        assert cpp["ok"] > 0 and sum(cpp.values()) > cpp["ok"]
