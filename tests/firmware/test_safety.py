@@ -79,9 +79,9 @@ def test_host_timeout_is_configurable(board):
 
 def test_sma_limits_hold_against_a_host_commanding_full_power_forever(board):
     limits = dict(max_on_ms=300, min_cool_ms=600, duty_permille=250, duty_window_ms=4000)
-    board.request(
-        p.Configure(ports=(p.PortConfig(8, p.KIND_SMA, **limits), p.PortConfig(9, p.KIND_SMA, **limits), p.PortConfig(0, p.KIND_LED)))
-    )
+    ports = (p.PortConfig(8, p.KIND_SMA, **limits), p.PortConfig(9, p.KIND_SMA, **limits), p.PortConfig(0, p.KIND_LED))
+    # a long host timeout, so a stall of this test process cannot end an on-period early
+    board.request(p.Configure(host_timeout_ms=5000, ports=ports))
     replies = hammer(board, (4095, 4095, 1024), 4.6)  # ports 0 (led), 8, 9 in port order
     end = replies[-1].board_ms
     full = on_periods(board.outputs(8), end)
@@ -128,7 +128,7 @@ def test_hung_board_is_reset_by_watchdog_into_safe_state(board):
 
 
 def test_reconfiguring_does_not_cool_a_hot_wire(board):
-    config = p.Configure(ports=(p.PortConfig(8, p.KIND_SMA, max_on_ms=200, min_cool_ms=1000),))
+    config = p.Configure(host_timeout_ms=5000, ports=(p.PortConfig(8, p.KIND_SMA, max_on_ms=200, min_cool_ms=1000),))
     board.request(config)
     hammer(board, (4095,), 0.35)  # on for 200 ms, then cut
     board.request(config)  # a host (or a bug) trying to start afresh
