@@ -3,7 +3,9 @@
 Times `CBLAEngine.tick` alone (the toy plant's step is outside the timed
 span) for a Light-sized node (1 sensor, 1 action, 100 candidates) and a
 Half-Fin-sized node (3 sensors, 1 action), each with its kind's defaults
-(Lasso) and with least squares, over 2,000 and 100,000 ticks. Prints the
+(Lasso) and with least squares, and a Light-sized node with the generic
+defaults (tau2 = 0 and a split lock of 1: it splits, merges and retries
+splits far more often, the worst case), over 2,000 and 100,000 ticks. Prints the
 median and spread (10th-90th and 25th-75th percentiles, max) of the
 microseconds per tick, then the peak memory a 2,000-tick run allocates
 (tracemalloc, in a separate run because tracing slows numpy) and the
@@ -25,6 +27,7 @@ from sculptor.cbla.toy_plants import ChangingFinPlant, LightPlant
 CASES = {
     "light (lasso)": (LightPlant, {**DEFAULTS_BY_KIND["light"]}),
     "light (linear)": (LightPlant, {**DEFAULTS_BY_KIND["light"], "model": "linear"}),
+    "light (generic)": (LightPlant, {**DEFAULTS_BY_KIND["generic"]}),
     "half_fin (lasso)": (ChangingFinPlant, {**DEFAULTS_BY_KIND["half_fin"]}),
     "half_fin (linear)": (ChangingFinPlant, {**DEFAULTS_BY_KIND["half_fin"], "model": "linear"}),
 }
