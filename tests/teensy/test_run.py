@@ -5,9 +5,16 @@ reach the pins, an unplugged board goes stale while the other keeps being
 driven, and the end of the run leaves every output safe.
 """
 
+import signal
+import subprocess
+import sys
 import time
+from pathlib import Path
+
+import pytest
 
 from sculptor.backends.teensy.backend import TeensyBackend
+from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.live import run_on_boards
 from sculptor.backends.teensy.session import LinkOptions
 from sculptor.lang import compile_source
@@ -95,3 +102,42 @@ def test_an_unplugged_board_goes_stale_and_the_other_runs_on(boards, tmp_path):
     kinds = [(e.kind, e.source) for e in sink.events]
     assert ("stale", "c0.teensy") in kinds and ("reconnect", "c0.teensy") in kinds
     assert a.output(LED) == 0 and b.output(LED) == 0  # the run ended safe
+
+
+class FailingSink(ListSink):
+    """A recorder that breaks half a second into the run (a full disk, say)."""
+
+    def tick(self, record):
+        if record.time >= 0.5:
+            raise RuntimeError("disk full")
+        super().tick(record)
+
+
+def test_a_fatal_error_sets_every_output_safe_before_it_surfaces(board):
+    board.set_input(ALS, 2000)
+    with pytest.raises(RuntimeError, match="disk full"):
+        run_on_boards(sculpture([board.pty]), TeensyBackend(), duration=5.0, sink=FailingSink())
+    assert 4095 in board.values_seen(LED)
+    # safe at once, not only after the board's own 200 ms host timeout
+    assert board.wait_for(lambda: board.output(LED) == 0, timeout=0.15)
+
+
+def test_ctrl_c_sets_every_output_safe_and_exits_130(board, tmp_path):
+    board.set_input(ALS, 2000)
+    sculpt = tmp_path / "light.sculpt"
+    sculpt.write_text('sculpture "ctrl-c"\n' + CLUSTER.format(name="c0", port=board.pty))
+    sculptor = Path(sys.executable).parent / "sculptor"  # the installed console script
+    proc = subprocess.Popen([str(sculptor), "run", str(sculpt), "--no-live"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert board.wait_for(lambda: board.output(LED) == 4095, timeout=10.0)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=10)
+    assert proc.returncode == 130, stderr
+    assert "interrupted: outputs set safe" in stdout and "Traceback" not in stderr
+    assert board.wait_for(lambda: board.output(LED) == 0, timeout=0.15)
+
+
+def test_a_sculpture_without_boards_is_refused():
+    result = compile_source('sculpture "nothing"\n', "empty.sculpt")
+    with pytest.raises(HardwareError, match="declares no boards"):
+        TeensyBackend().start(result.graph, seed=0)

@@ -99,6 +99,11 @@ class TeensyBackend:
 
     def start(self, graph: Graph, seed: int = 0) -> None:
         """Connect every board (``seed`` is unused: hardware is not reproducible)."""
+        if not graph.boards:
+            raise HardwareError(
+                f"sculpture {graph.sculpture!r} declares no boards to run on",
+                "declare one (board teensy { serial = \"...\" }) or use `sculptor simulate`",
+            )
         layouts = board_layouts(graph)
         boards = []
         for board in graph.boards:
