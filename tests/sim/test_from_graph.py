@@ -69,3 +69,44 @@ def test_validation_names_unknown_sensors_clusters_and_nodes():
     assert "bad.toml:2: object[1].in_front_of: no IR proximity sensor 'c1.ir_z'. did you mean 'c1.ir_" in message
     assert "bad.toml:7: switch[1].target: no cluster or node 'c1.fim'. did you mean 'c1.fin'?" in message
     assert "bad.toml:10: visitor[1].path[1].near: no device or unit 'c9'. known names include 'c1'" in message
+
+
+def test_testbed_single_trigger_sim_from_the_compiled_graph():
+    graph = _graph("testbed.sculpt")
+    scenario = load_scenario(ROOT / "examples" / "scenarios" / "single_trigger.toml")
+    backend = SimBackend(scenario)
+    backend.start(graph, seed=5)
+    inputs = {c.name for c in graph.channels if c.direction == "input"}
+    board_of = {ch: d.board for d in graph.devices for ch in d.channels}
+    outputs = {b.name: {c.name: 0.0 for c in graph.channels if c.direction == "output" and board_of[c.name] == b.name}
+               for b in graph.boards}
+    scout = []
+    for k in range(880, 970):  # 440 s .. 485 s, every 0.5 s
+        t = k * 0.5
+        seen = {}
+        for board in graph.boards:
+            seen.update(backend.exchange(board.name, outputs[board.name], t).values)
+        assert set(seen) == inputs
+        scout.append((t, seen["c3.f2.ir_s"], max(v for ch, v in seen.items() if ch.endswith("ir_s") and ch != "c3.f2.ir_s")))
+    during = [s for t, s, _ in scout if 450 <= t < 480]
+    outside = [s for t, s, _ in scout if not 450 <= t < 480]
+    assert min(during) > 1000 and max(outside) < 500  # the prescribed trigger threshold is 1000 counts
+    assert max(o for _, _, o in scout) < 500  # no other scout IR sees the object
+
+
+@pytest.mark.parametrize(("scenario", "sculpture"), [
+    ("single_node", "single_light"), ("multi_node_visitor", "multi_node"),
+    ("single_trigger", "testbed"), ("no_trigger", "testbed"), ("user_study", "testbed"),
+])
+def test_shipped_scenarios_fit_their_sculptures(scenario, sculpture):
+    load_scenario(ROOT / "examples" / "scenarios" / f"{scenario}.toml").validate_against(_graph(f"{sculpture}.sculpt"))
+
+
+def test_multi_node_visitor_walks_in_front_of_the_shared_sensor():
+    graph = _graph("multi_node.sculpt")
+    backend = SimBackend(load_scenario(ROOT / "examples" / "scenarios" / "multi_node_visitor.toml"))
+    backend.start(graph, seed=1)
+    board = graph.boards[0].name
+    ir = {t: backend.exchange(board, {}, float(t)).values["ir"] for t in range(300, 600, 5)}
+    assert max(v for t, v in ir.items() if t < 375 or t > 515) < 500
+    assert min(v for t, v in ir.items() if 390 <= t <= 480) > 800

@@ -80,8 +80,7 @@ class SimBackend:
             self.sculpture.safe_state()
 
     def close(self) -> None:
-        """Nothing to release; the physics is dropped."""
-        self.sculpture = None
+        """Nothing to release: the last state stays readable (e.g. :meth:`sma_peaks`) after a run."""
 
     def sma_temperatures(self) -> dict[str, float]:
         """Normalised temperature of every SMA wire now (limit = ``physics.sma.limit``)."""

@@ -2,7 +2,7 @@
 
 Each cluster is one board with three Fin units (two SMA wires, Fin IR
 ``ir_f``, scout IR ``ir_s``, accelerometer ``acc``, vibration motor
-``motor``, LED pair ``led``) and three Light units (high-power LED ``led``,
+``motor``, LED pair ``leds``) and three Light units (high-power LED ``led``,
 ambient light sensor ``als``), named as in examples/testbed.sculpt
 (``c1.f0.sma_l``, ``c1.l2.als`` ...) and placed by :mod:`layout`.
 """
@@ -13,7 +13,7 @@ from sculptor.backends.sim.layout import default_positions
 from sculptor.backends.sim.sculpture import AXES, SimDevice, SimSculpture, SmaSpec
 
 FIN_DEVICES = (("sma_l", "sma_wire"), ("sma_r", "sma_wire"), ("ir_f", "ir_proximity"), ("ir_s", "ir_proximity"),
-               ("acc", "accelerometer"), ("motor", "vibration_motor"), ("led", "led"))
+               ("acc", "accelerometer"), ("motor", "vibration_motor"), ("leds", "led"))
 LIGHT_DEVICES = (("led", "high_power_led"), ("als", "ambient_light"))
 
 
