@@ -16,11 +16,9 @@ from typing import Any
 import numpy as np
 
 from sculptor.cbla.activation import IdleMode, RelativeValue, adaptive_epsilon, output_cap
-from sculptor.cbla.kga import KGA
 from sculptor.cbla.models import make_model
 from sculptor.cbla.params import DEFAULTS, ParameterError, sigmoid_k, validate_params
-from sculptor.cbla.region import Region
-from sculptor.cbla.split import find_cut
+from sculptor.cbla.tree import RegionTree
 
 #: Learning ticks between scans for sibling regions whose models became equivalent.
 MERGE_INTERVAL = 100
@@ -130,13 +128,23 @@ class CBLAEngine:
         self._ensure_started()
         out = []
         d = self.n_sensors + self.n_actions
-        for r in sorted(self._leaves(), key=lambda r: r.id):
+        for r in sorted(self.tree_.leaves(), key=lambda r: r.id):
             sm, s_next, _ = r.exemplars()
             coef = r.W[:d].T.copy() if self.model_.uses_stats else np.zeros((self.n_sensors, d))
             icpt = r.W[d].copy() if self.model_.uses_stats else np.zeros(self.n_sensors)
             out.append(RegionInfo(r.id, r.parent, r.depth, r.lo.copy(), r.hi.copy(), r.count, coef, icpt,
                                   r.kga.mean_error, r.kga.action_value, r.split_threshold, sm, s_next))
         return out
+
+    @property
+    def splits_(self) -> int:
+        """Splits so far."""
+        return self.tree_.splits
+
+    @property
+    def merges_(self) -> int:
+        """Merges of sibling regions so far."""
+        return self.tree_.merges
 
     # -- start-up -----------------------------------------------------------------------
     def _ensure_started(self) -> None:
@@ -154,7 +162,6 @@ class CBLAEngine:
         self.k_ = sigmoid_k(p)
         ns, na = self.n_sensors, self.n_actions
         self.d_ = ns + na
-        self.min_child_ = self.d_ + 1
         if p["actions"] is not None:
             self.actions_ = np.array(p["actions"], dtype=float).reshape(-1, na)
             self.action_lo_ = self.actions_.min(axis=0)
@@ -178,27 +185,12 @@ class CBLAEngine:
         self.last_rel_ = 0.0
         self.tick_ = 0
         self.learned_ = 0
-        self.next_id_ = 1
-        self.splits_ = 0
-        self.merges_ = 0
-        root = self._new_region(0, None, 0, np.full(self.d_, -np.inf), np.full(self.d_, np.inf),
-                                p["split_threshold"], p["split_quality"], self._new_kga())
-        self.regions_: dict[int, Region] = {0: root}
+        self.tree_ = RegionTree(p, self.model_, ns, na)
         self.pending_z_ = np.ones(self.d_ + 1 + ns)  # [S(t), M(t), 1, S(t+1) once known]
         self.pending_x_ = self.pending_z_[:self.d_ + 1]
         self.pending_pred_ = np.zeros(ns)
         self.pending_region_ = None
-        self._rebuild_leaves()
         self.started_ = True
-
-    def _new_kga(self) -> KGA:
-        p = self.p_
-        return KGA(p["kga_window"], p["kga_offset"], p["reward_smoothing"])
-
-    def _new_region(self, rid, parent, depth, lo, hi, tau1, quality, kga) -> Region:
-        return Region(id=rid, parent=parent, depth=depth, lo=lo, hi=hi, split_threshold=float(tau1),
-                      quality_threshold=float(quality), kga=kga, capacity=self.p_["max_exemplars"],
-                      n_sensors=self.n_sensors)
 
     def _sensors(self, sensors) -> np.ndarray:
         if not self.started_:
@@ -214,182 +206,22 @@ class CBLAEngine:
 
     # -- learning (Algorithm 1, lines 8-11) ---------------------------------------------
     def _learn(self, s: np.ndarray) -> tuple[float, float]:
-        region = self.regions_[self.pending_region_]
+        tree = self.tree_
+        region = tree.regions[self.pending_region_]
         diff = s - self.pending_pred_
         error = math.sqrt(float(diff @ diff) / self.n_sensors)  # RMS over sensors (IAC step 6)
         z = self.pending_z_
         z[self.d_ + 1:] = s
         region.add(z, self.tick_)
-        self._fit(region)
+        tree.fit(region)
         region.kga.add(error)
         q = region.kga.action_value
-        self.leaf_q_[self.leaf_pos_[region.id]] = q
+        tree.set_value(region)
         self.learned_ += 1
-        if region.lock > 0:
-            region.lock -= 1
-        elif (region.count > region.split_threshold                       # eq. 3.3
-              and region.kga.mean_error > self.p_["mean_error_threshold"]):  # eq. 3.4
-            self._try_split(region)
+        tree.maybe_split(region)
         if self.learned_ % MERGE_INTERVAL == 0:
-            self._merge_equivalent()
+            tree.merge_equivalent()
         return error, q
-
-    def _fit(self, region: Region) -> None:
-        if self.model_.uses_stats:
-            self.model_.fit(region.M, region.count, region.W)
-        else:
-            X, Y, _ = region.exemplars()
-            region.estimator = self.model_.refit(X, Y)
-
-    def _predict(self, region: Region, x1: np.ndarray) -> np.ndarray:
-        if self.model_.uses_stats:
-            return x1 @ region.W
-        return self.model_.predict(region.estimator, x1[:-1], self.n_sensors)
-
-    # -- splitting and merging ----------------------------------------------------------
-    def _try_split(self, region: Region) -> None:
-        p = self.p_
-        X, Y, T = region.exemplars()
-        cut = find_cut(X, Y, p["zoom_candidates"], p["zoom_rounds"], self.min_child_)
-        if (cut is None or cut.quality < region.quality_threshold  # retract, wait before retrying
-                or (len(self.leaf_ids_) >= p["max_regions"] and not self._merge_closest(exclude=region.id))):
-            region.lock = p["split_lock_count"]
-            return
-        left_mask = X[:, cut.dim] < cut.value
-        children = []
-        for mask, side in ((left_mask, "left"), (~left_mask, "right")):
-            lo, hi = region.lo.copy(), region.hi.copy()
-            if side == "left":
-                hi[cut.dim] = cut.value
-            else:
-                lo[cut.dim] = cut.value
-            child = self._new_region(self.next_id_, region.id, region.depth + 1, lo, hi,
-                                     region.split_threshold * p["split_threshold_growth"],
-                                     cut.quality * p["split_quality_decay"], region.kga.copy())
-            self.next_id_ += 1
-            child.fill(X[mask], Y[mask], T[mask])
-            child.W[...] = region.W  # warm start
-            self._fit(child)
-            self.regions_[child.id] = child
-            children.append(child.id)
-        region.left, region.right = children
-        region.cut_dim, region.cut_value = cut.dim, cut.value
-        region.release()
-        self.splits_ += 1
-        self._rebuild_leaves()
-
-    def _model_distance(self, a: Region, b: Region) -> float:
-        """How different two sibling experts are: the larger of the RMS gap of their
-        predictions over both regions' exemplars and the gap of their mean errors."""
-        Xa, _, _ = a.exemplars()
-        Xb, _, _ = b.exemplars()
-        X1 = np.ones((len(Xa) + len(Xb), self.d_ + 1))
-        X1[:, :-1] = np.concatenate([Xa, Xb])
-        if self.model_.uses_stats:
-            gap = X1 @ (a.W - b.W)
-        else:
-            gap = np.array([self._predict(a, x) - self._predict(b, x) for x in X1])
-        return max(math.sqrt(float(np.mean(gap * gap))), abs(a.kga.mean_error - b.kga.mean_error))
-
-    def _sibling_pairs(self) -> list[Region]:
-        """Internal regions whose two children are both leaves."""
-        return [r for r in self.regions_.values()
-                if not r.is_leaf and self.regions_[r.left].is_leaf and self.regions_[r.right].is_leaf]
-
-    def _merge_equivalent(self) -> None:
-        tol = self.p_["merge_tolerance"]
-        for parent in self._sibling_pairs():
-            a, b = self.regions_[parent.left], self.regions_[parent.right]
-            if a.count >= self.min_child_ and b.count >= self.min_child_ and self._model_distance(a, b) < tol:
-                self._merge(parent)
-
-    def _merge_closest(self, exclude: int) -> bool:
-        """Merge the most similar pair of sibling leaves (not `exclude`) to make room; False if none."""
-        best, best_d = None, math.inf
-        for parent in self._sibling_pairs():
-            if exclude in (parent.left, parent.right):
-                continue
-            dist = self._model_distance(self.regions_[parent.left], self.regions_[parent.right])
-            if dist < best_d:
-                best, best_d = parent, dist
-        if best is None:
-            return False
-        self._merge(best)
-        return True
-
-    def _merge(self, parent: Region) -> None:
-        """Fold two sibling leaves back into their parent, which becomes a leaf again.
-
-        It keeps the newest exemplars of both, the KGA of the busier child,
-        the larger split threshold (so it does not split straight back) and a
-        split lock.
-        """
-        a, b = self.regions_.pop(parent.left), self.regions_.pop(parent.right)
-        Xa, Ya, Ta = a.exemplars()
-        Xb, Yb, Tb = b.exemplars()
-        T = np.concatenate([Ta, Tb])
-        order = np.argsort(T, kind="stable")
-        busier = a if a.count >= b.count else b
-        merged = self._new_region(parent.id, parent.parent, parent.depth, parent.lo, parent.hi,
-                                  max(a.split_threshold, b.split_threshold), parent.quality_threshold,
-                                  busier.kga.copy())
-        merged.fill(np.concatenate([Xa, Xb])[order], np.concatenate([Ya, Yb])[order], T[order])
-        merged.W[...] = busier.W
-        merged.lock = self.p_["split_lock_count"]
-        self._fit(merged)
-        self.regions_[parent.id] = merged
-        self.merges_ += 1
-        self._rebuild_leaves()
-
-    # -- region lookup ------------------------------------------------------------------
-    def _leaves(self) -> list[Region]:
-        return [r for r in self.regions_.values() if r.is_leaf]
-
-    def _rebuild_leaves(self) -> None:
-        """Leaf ids, their positions and a flat array of their action values for scoring."""
-        leaves = self._leaves()
-        self.leaf_ids_ = [r.id for r in leaves]
-        self.leaf_pos_ = {r.id: i for i, r in enumerate(leaves)}
-        self.leaf_q_ = np.array([r.kga.action_value for r in leaves])
-
-    def _lookup(self, s: np.ndarray, C: np.ndarray) -> np.ndarray | int:
-        """Leaf positions of the candidates SM = [s, C[i]], all at once.
-
-        Returns a single int when every candidate falls in the same leaf
-        (the common case early on), which spares the per-candidate work.
-        """
-        if len(self.leaf_ids_) == 1:
-            return 0
-        near = self._near(s.tolist())
-        if len(near) == 1:
-            return self.leaf_pos_[near[0].id]
-        ns = self.n_sensors
-        if self.n_actions == 1:  # the near leaves tile the action axis: one sorted search
-            near.sort(key=lambda r: r.lo[ns])
-            starts = np.array([r.lo[ns] for r in near[1:]])
-            order = np.array([self.leaf_pos_[r.id] for r in near])
-            return order[np.searchsorted(starts, C[:, 0], side="right")]
-        lo = np.array([r.lo[ns:] for r in near])
-        hi = np.array([r.hi[ns:] for r in near])
-        Cb = C[:, None, :]
-        inside = ((Cb >= lo) & (Cb < hi)).all(axis=2)
-        return np.array([self.leaf_pos_[r.id] for r in near])[inside.argmax(axis=1)]
-
-    def _near(self, s: list[float]) -> list[Region]:
-        """Leaves whose sensor bounds contain s: walk the tree, taking both sides of action cuts."""
-        ns = self.n_sensors
-        regions = self.regions_
-        stack, out = [regions[0]], []
-        while stack:
-            r = stack.pop()
-            if r.left is None:
-                out.append(r)
-            elif r.cut_dim < ns:
-                stack.append(regions[r.left] if s[r.cut_dim] < r.cut_value else regions[r.right])
-            else:
-                stack.append(regions[r.left])
-                stack.append(regions[r.right])
-        return out
 
     # -- acting (Algorithm 1, lines 4-7 and 9) ------------------------------------------
     def _act(self, s: np.ndarray, error: float | None, q: float | None) -> TickResult:
@@ -404,12 +236,13 @@ class CBLAEngine:
         m_max = output_cap(rel, p["sigmoid_b"], self.k_) if activation == "sigmoid" else 1.0
         idle = activation == "idle" and self.idle_mode_.idle
         C = self._candidates(m_max)
-        where = self._lookup(s, C)
+        tree = self.tree_
+        where = tree.lookup(s, C)
         if isinstance(where, int):  # one region holds every candidate: all values tie
             best = int(rng.integers(len(C))) if self.actions_ is not None and len(C) > 1 else 0
-            q_best = float(self.leaf_q_[where])
+            q_best = float(tree.leaf_q[where])
         else:
-            values = self.leaf_q_[where]
+            values = tree.leaf_q[where]
             if self.actions_ is not None:  # a fixed list: break ties at random
                 ties = np.flatnonzero(values == values.max())
                 best = int(ties[rng.integers(len(ties))]) if len(ties) > 1 else int(ties[0])
@@ -423,23 +256,23 @@ class CBLAEngine:
         explored = False
         if idle and rng.random() < p["idle_probability"]:
             action = self.idle_action_.copy()
-            region_pos = self._lookup(s, action[None, :])
+            region_pos = tree.lookup(s, action[None, :])
             region_pos = region_pos if isinstance(region_pos, int) else int(region_pos[0])
         else:
             explored = bool(rng.random() < eps)
             chosen = int(rng.integers(len(C))) if explored else best
             action = C[chosen].copy()
             region_pos = where if isinstance(where, int) else int(where[chosen])
-        region = self.regions_[self.leaf_ids_[region_pos]]
+        region = tree.regions[tree.leaf_ids[region_pos]]
         x1 = self.pending_x_
         x1[:self.n_sensors] = s
         x1[self.n_sensors:self.d_] = action
-        prediction = self._predict(region, x1)
+        prediction = tree.predict(region, x1)
         self.pending_pred_[...] = prediction
         self.pending_region_ = region.id
         self.tick_ += 1
-        return TickResult(action, prediction, error, region.id, len(self.leaf_ids_),
-                          float(self.leaf_q_[region_pos]), C[best].copy(), eps, explored,
+        return TickResult(action, prediction, error, region.id, len(tree.leaf_ids),
+                          float(tree.leaf_q[region_pos]), C[best].copy(), eps, explored,
                           rel, m_max, idle)
 
     def _candidates(self, m_max: float) -> np.ndarray:
@@ -462,11 +295,7 @@ class CBLAEngine:
     def get_state(self) -> tuple[dict, dict[str, np.ndarray]]:
         """The whole engine as plain data: a JSON-able dict and named numpy arrays."""
         self._ensure_started()
-        regions, arrays = [], {}
-        for r in self.regions_.values():
-            meta, arrs = r.to_state()
-            regions.append(meta)
-            arrays.update({f"region.{r.id}.{k}": v.copy() for k, v in arrs.items()})
+        tree_meta, arrays = self.tree_.to_state()
         arrays["pending_z"] = self.pending_z_.copy()
         arrays["pending_pred"] = self.pending_pred_.copy()
         meta = {
@@ -474,11 +303,10 @@ class CBLAEngine:
             "n_sensors": self.n_sensors, "n_actions": self.n_actions, "seed": self.seed,
             "params": _jsonable(self.params),
             "rng": _jsonable(self.rng_.bit_generator.state),
-            "tick": self.tick_, "learned": self.learned_, "next_id": self.next_id_,
-            "splits": self.splits_, "merges": self.merges_,
+            "tick": self.tick_, "learned": self.learned_,
             "pending_region": self.pending_region_, "last_rel": self.last_rel_,
             "rel": self.rel_.to_state(), "idle_rel": self.idle_rel_.to_state(),
-            "idle_mode": self.idle_mode_.to_state(), "regions": regions,
+            "idle_mode": self.idle_mode_.to_state(), "tree": tree_meta,
         }
         return meta, arrays
 
@@ -491,10 +319,8 @@ class CBLAEngine:
         engine = cls(n_sensors=meta["n_sensors"], n_actions=meta["n_actions"], seed=meta["seed"],
                      **meta["params"])
         engine._start()
-        p = engine.p_
         engine.rng_.bit_generator.state = meta["rng"]
-        engine.tick_, engine.learned_, engine.next_id_ = meta["tick"], meta["learned"], meta["next_id"]
-        engine.splits_, engine.merges_ = meta["splits"], meta["merges"]
+        engine.tick_, engine.learned_ = meta["tick"], meta["learned"]
         engine.pending_region_ = meta["pending_region"]
         engine.last_rel_ = float(meta["last_rel"])
         engine.rel_.load(meta["rel"])
@@ -502,17 +328,7 @@ class CBLAEngine:
         engine.idle_mode_.load(meta["idle_mode"])
         engine.pending_z_[...] = arrays["pending_z"]
         engine.pending_pred_[...] = arrays["pending_pred"]
-        engine.regions_ = {}
-        for rm in meta["regions"]:
-            rid = rm["id"]
-            arrs = {k.split(".", 2)[2]: v for k, v in arrays.items() if k.startswith(f"region.{rid}.")}
-            kga = KGA.from_state(p["kga_window"], p["kga_offset"], p["reward_smoothing"], rm["kga"])
-            region = Region.from_state(rm, arrs, kga, p["max_exemplars"], engine.n_sensors)
-            if region.is_leaf and not engine.model_.uses_stats:
-                X, Y, _ = region.exemplars()
-                region.estimator = engine.model_.refit(X, Y)
-            engine.regions_[rid] = region
-        engine._rebuild_leaves()
+        engine.tree_.load(meta["tree"], arrays)
         return engine
 
 

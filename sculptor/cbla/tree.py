@@ -1,0 +1,240 @@
+"""The region tree of one node: a binary partition of SM space whose leaves are the experts.
+
+It owns the regions, finds the leaf of any SM point (all candidates at
+once), splits a region (criteria 3.3-3.4, cut by divide-and-zoom, retract
+and lock), and merges sibling leaves whose experts became equivalent or to
+stay under the region cap (sculptor's answer to thesis 6.1).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sculptor.cbla.kga import KGA
+from sculptor.cbla.region import Region
+from sculptor.cbla.split import find_cut
+
+
+class RegionTree:
+    """Regions by id (the root is 0), the leaves' action values, split and merge counters."""
+
+    def __init__(self, p: dict, model, n_sensors: int, n_actions: int) -> None:
+        self.p = p
+        self.model = model
+        self.n_sensors = n_sensors
+        self.n_actions = n_actions
+        self.d = n_sensors + n_actions
+        self.min_child = self.d + 1  # enough exemplars to determine a linear model with intercept
+        self.next_id = 1
+        self.splits = 0
+        self.merges = 0
+        root = self.new_region(0, None, 0, np.full(self.d, -np.inf), np.full(self.d, np.inf),
+                               p["split_threshold"], p["split_quality"], self.new_kga())
+        self.regions: dict[int, Region] = {0: root}
+        self.rebuild_leaves()
+
+    def new_kga(self) -> KGA:
+        p = self.p
+        return KGA(p["kga_window"], p["kga_offset"], p["reward_smoothing"])
+
+    def new_region(self, rid, parent, depth, lo, hi, tau1, quality, kga) -> Region:
+        return Region(id=rid, parent=parent, depth=depth, lo=lo, hi=hi, split_threshold=float(tau1),
+                      quality_threshold=float(quality), kga=kga, capacity=self.p["max_exemplars"],
+                      n_sensors=self.n_sensors)
+
+    def set_value(self, region: Region) -> None:
+        """Copy the region's current action value into the flat array candidates are scored from."""
+        self.leaf_q[self.leaf_pos[region.id]] = region.kga.action_value
+
+    def maybe_split(self, region: Region) -> None:
+        """Split `region` if it is not locked and meets criteria 1 (eq. 3.3) and 2 (eq. 3.4)."""
+        if region.lock > 0:
+            region.lock -= 1
+        elif (region.count > region.split_threshold                      # eq. 3.3
+              and region.kga.mean_error > self.p["mean_error_threshold"]):  # eq. 3.4
+            self._try_split(region)
+
+    def fit(self, region: Region) -> None:
+        if self.model.uses_stats:
+            self.model.fit(region.M, region.count, region.W)
+        else:
+            X, Y, _ = region.exemplars()
+            region.estimator = self.model.refit(X, Y)
+
+    def predict(self, region: Region, x1: np.ndarray) -> np.ndarray:
+        if self.model.uses_stats:
+            return x1 @ region.W
+        return self.model.predict(region.estimator, x1[:-1], self.n_sensors)
+
+
+    def _try_split(self, region: Region) -> None:
+        p = self.p
+        X, Y, T = region.exemplars()
+        cut = find_cut(X, Y, p["zoom_candidates"], p["zoom_rounds"], self.min_child)
+        if (cut is None or cut.quality < region.quality_threshold  # retract, wait before retrying
+                or (len(self.leaf_ids) >= p["max_regions"] and not self._merge_closest(exclude=region.id))):
+            region.lock = p["split_lock_count"]
+            return
+        left_mask = X[:, cut.dim] < cut.value
+        children = []
+        for mask, side in ((left_mask, "left"), (~left_mask, "right")):
+            lo, hi = region.lo.copy(), region.hi.copy()
+            if side == "left":
+                hi[cut.dim] = cut.value
+            else:
+                lo[cut.dim] = cut.value
+            child = self.new_region(self.next_id, region.id, region.depth + 1, lo, hi,
+                                     region.split_threshold * p["split_threshold_growth"],
+                                     cut.quality * p["split_quality_decay"], region.kga.copy())
+            self.next_id += 1
+            child.fill(X[mask], Y[mask], T[mask])
+            child.W[...] = region.W  # warm start
+            self.fit(child)
+            self.regions[child.id] = child
+            children.append(child.id)
+        region.left, region.right = children
+        region.cut_dim, region.cut_value = cut.dim, cut.value
+        region.release()
+        self.splits += 1
+        self.rebuild_leaves()
+
+    def _model_distance(self, a: Region, b: Region) -> float:
+        """How different two sibling experts are: the larger of the RMS gap of their
+        predictions over both regions' exemplars and the gap of their mean errors."""
+        Xa, _, _ = a.exemplars()
+        Xb, _, _ = b.exemplars()
+        X1 = np.ones((len(Xa) + len(Xb), self.d + 1))
+        X1[:, :-1] = np.concatenate([Xa, Xb])
+        if self.model.uses_stats:
+            gap = X1 @ (a.W - b.W)
+        else:
+            gap = np.array([self.predict(a, x) - self.predict(b, x) for x in X1])
+        return max(math.sqrt(float(np.mean(gap * gap))), abs(a.kga.mean_error - b.kga.mean_error))
+
+    def _sibling_pairs(self) -> list[Region]:
+        """Internal regions whose two children are both leaves."""
+        return [r for r in self.regions.values()
+                if not r.is_leaf and self.regions[r.left].is_leaf and self.regions[r.right].is_leaf]
+
+    def merge_equivalent(self) -> None:
+        tol = self.p["merge_tolerance"]
+        for parent in self._sibling_pairs():
+            a, b = self.regions[parent.left], self.regions[parent.right]
+            if a.count >= self.min_child and b.count >= self.min_child and self._model_distance(a, b) < tol:
+                self._merge(parent)
+
+    def _merge_closest(self, exclude: int) -> bool:
+        """Merge the most similar pair of sibling leaves (not `exclude`) to make room; False if none."""
+        best, best_d = None, math.inf
+        for parent in self._sibling_pairs():
+            if exclude in (parent.left, parent.right):
+                continue
+            dist = self._model_distance(self.regions[parent.left], self.regions[parent.right])
+            if dist < best_d:
+                best, best_d = parent, dist
+        if best is None:
+            return False
+        self._merge(best)
+        return True
+
+    def _merge(self, parent: Region) -> None:
+        """Fold two sibling leaves back into their parent, which becomes a leaf again.
+
+        It keeps the newest exemplars of both, the KGA of the busier child,
+        the larger split threshold (so it does not split straight back) and a
+        split lock.
+        """
+        a, b = self.regions.pop(parent.left), self.regions.pop(parent.right)
+        Xa, Ya, Ta = a.exemplars()
+        Xb, Yb, Tb = b.exemplars()
+        T = np.concatenate([Ta, Tb])
+        order = np.argsort(T, kind="stable")
+        busier = a if a.count >= b.count else b
+        merged = self.new_region(parent.id, parent.parent, parent.depth, parent.lo, parent.hi,
+                                  max(a.split_threshold, b.split_threshold), parent.quality_threshold,
+                                  busier.kga.copy())
+        merged.fill(np.concatenate([Xa, Xb])[order], np.concatenate([Ya, Yb])[order], T[order])
+        merged.W[...] = busier.W
+        merged.lock = self.p["split_lock_count"]
+        self.fit(merged)
+        self.regions[parent.id] = merged
+        self.merges += 1
+        self.rebuild_leaves()
+
+    def leaves(self) -> list[Region]:
+        return [r for r in self.regions.values() if r.is_leaf]
+
+    def rebuild_leaves(self) -> None:
+        """Leaf ids, their positions and a flat array of their action values for scoring."""
+        leaves = self.leaves()
+        self.leaf_ids = [r.id for r in leaves]
+        self.leaf_pos = {r.id: i for i, r in enumerate(leaves)}
+        self.leaf_q = np.array([r.kga.action_value for r in leaves])
+
+    def lookup(self, s: np.ndarray, C: np.ndarray) -> np.ndarray | int:
+        """Leaf positions of the candidates SM = [s, C[i]], all at once.
+
+        Returns a single int when every candidate falls in the same leaf
+        (the common case early on), which spares the per-candidate work.
+        """
+        if len(self.leaf_ids) == 1:
+            return 0
+        near = self._near(s.tolist())
+        if len(near) == 1:
+            return self.leaf_pos[near[0].id]
+        ns = self.n_sensors
+        if self.n_actions == 1:  # the near leaves tile the action axis: one sorted search
+            near.sort(key=lambda r: r.lo[ns])
+            starts = np.array([r.lo[ns] for r in near[1:]])
+            order = np.array([self.leaf_pos[r.id] for r in near])
+            return order[np.searchsorted(starts, C[:, 0], side="right")]
+        lo = np.array([r.lo[ns:] for r in near])
+        hi = np.array([r.hi[ns:] for r in near])
+        Cb = C[:, None, :]
+        inside = ((Cb >= lo) & (Cb < hi)).all(axis=2)
+        return np.array([self.leaf_pos[r.id] for r in near])[inside.argmax(axis=1)]
+
+    def _near(self, s: list[float]) -> list[Region]:
+        """Leaves whose sensor bounds contain s: walk the tree, taking both sides of action cuts."""
+        ns = self.n_sensors
+        regions = self.regions
+        stack, out = [regions[0]], []
+        while stack:
+            r = stack.pop()
+            if r.left is None:
+                out.append(r)
+            elif r.cut_dim < ns:
+                stack.append(regions[r.left] if s[r.cut_dim] < r.cut_value else regions[r.right])
+            else:
+                stack.append(regions[r.left])
+                stack.append(regions[r.right])
+        return out
+
+    def to_state(self) -> tuple[dict, dict[str, np.ndarray]]:
+        """The tree as plain data: a JSON-able dict and arrays named region.<id>.<name>."""
+        regions, arrays = [], {}
+        for r in self.regions.values():
+            meta, arrs = r.to_state()
+            regions.append(meta)
+            arrays.update({f"region.{r.id}.{k}": v.copy() for k, v in arrs.items()})
+        return {"next_id": self.next_id, "splits": self.splits, "merges": self.merges,
+                "regions": regions}, arrays
+
+    def load(self, meta: dict, arrays: dict[str, np.ndarray]) -> None:
+        """Replace the tree by a saved one (see :meth:`to_state`)."""
+        p = self.p
+        self.next_id, self.splits, self.merges = meta["next_id"], meta["splits"], meta["merges"]
+        self.regions = {}
+        for rm in meta["regions"]:
+            rid = rm["id"]
+            prefix = f"region.{rid}."
+            arrs = {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}
+            kga = KGA.from_state(p["kga_window"], p["kga_offset"], p["reward_smoothing"], rm["kga"])
+            region = Region.from_state(rm, arrs, kga, p["max_exemplars"], self.n_sensors)
+            if region.is_leaf and not self.model.uses_stats:
+                X, Y, _ = region.exemplars()
+                region.estimator = self.model.refit(X, Y)
+            self.regions[rid] = region
+        self.rebuild_leaves()
