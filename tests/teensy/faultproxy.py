@@ -111,10 +111,17 @@ class FaultProxy:
                 d.pending.clear()
         self._wake()
 
-    def replug(self) -> None:
-        """A fresh pty behind the same ``link`` path, as after plugging back in."""
+    def replug(self, board: str | None = None) -> None:
+        """A fresh pty behind the same ``link`` path, as after plugging back in.
+
+        With ``board``, another board's pty is behind it now (a swapped board).
+        """
         with self._lock:
             self._close_host_side()
+            if board is not None:
+                os.close(self._board_fd)
+                self._board_fd = _open_raw(board)
+                self._plugs += 1
             master, slave = os.openpty()
             tty.setraw(slave)
             os.set_blocking(master, False)
@@ -210,17 +217,20 @@ class FaultProxy:
     def _run(self) -> None:
         sel = selectors.DefaultSelector()
         sel.register(self._wake_r, selectors.EVENT_READ)
-        sel.register(self._board_fd, selectors.EVENT_READ)
-        registered: int | None = None
+        registered: list[int] = []
+        dead: set[int] = set()  # ends that reported EIO: watched again only after a replug
         plugs = -1
         while self._running:
             with self._lock:
-                if plugs != self._plugs or (registered is not None and self._master is None):
-                    if registered is not None:
-                        sel.unregister(registered)
-                    registered, plugs = self._master, self._plugs
-                    if registered is not None:
-                        sel.register(registered, selectors.EVENT_READ)
+                if plugs != self._plugs:
+                    dead.clear()
+                want = [fd for fd in (self._board_fd, self._master) if fd is not None and fd not in dead]
+                if plugs != self._plugs or want != registered:
+                    for fd in registered:
+                        sel.unregister(fd)
+                    for fd in want:
+                        sel.register(fd, selectors.EVENT_READ)
+                    registered, plugs = want, self._plugs
                 due = [d.pending[0][0] for d in (self.to_board, self.to_host) if d.pending]
             timeout = max(0.0, min(due) - time.monotonic()) if due else 0.5
             events = sel.select(timeout)
@@ -233,8 +243,7 @@ class FaultProxy:
                         continue
                     data = _read(fd)
                     if data is None:  # the board's process is gone or the host side closed
-                        sel.unregister(fd)
-                        registered = None if fd == registered else registered
+                        dead.add(fd)
                         continue
                     if fd == self._board_fd:
                         self._enqueue(self.to_host, data, now)

@@ -1,7 +1,14 @@
 """The Teensy backend against the host-built firmware on a pty: real frames, real pins."""
 
+import os
+import select
+import threading
+import time
+import tty
+
 import pytest
 
+from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.backend import TeensyBackend
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.session import LinkOptions
@@ -86,3 +93,63 @@ def test_a_pin_the_board_lacks_is_named_before_anything_is_driven(board, backend
     with pytest.raises(HardwareError) as info:
         backend.start(graph, seed=0)
     assert "b0.led" in info.value.message and "pin 7" in info.value.message
+
+
+class OtherVersionBoard:
+    """A board on a pty whose firmware speaks protocol 2 (the real codec builds its identify)."""
+
+    def __init__(self):
+        self.master, slave = os.openpty()
+        tty.setraw(slave)
+        self.path = os.ttyname(slave)
+        self._slave = slave
+        self._stop = False
+        self._thread = threading.Thread(target=self._serve, daemon=True)
+        self._thread.start()
+
+    def _serve(self):
+        decoder = p.Decoder()
+        ports = tuple(p.PortInfo(kinds=0b1110, bits=8) for _ in range(8))
+        while not self._stop:
+            ready, _, _ = select.select([self.master], [], [], 0.05)
+            if not ready:
+                continue
+            for frame in decoder.feed(os.read(self.master, 4096)):
+                if isinstance(frame.message, p.IdentifyRequest):
+                    me = p.Identify(2, (2, 0, 0), 0, 0, "future", ports)
+                    os.write(self.master, p.encode(me, frame.seq, version=2))
+
+    def close(self):
+        self._stop = True
+        self._thread.join()
+        os.close(self.master)
+        os.close(self._slave)
+
+
+def test_a_board_with_other_firmware_is_refused_with_both_versions_and_the_fix(backend):
+    other = OtherVersionBoard()
+    try:
+        with pytest.raises(HardwareError) as info:
+            backend.start(board_graph(other.path), seed=0)
+    finally:
+        other.close()
+    message = info.value.message
+    assert "b0" in message and "protocol version 2" in message and "protocol version 1" in message
+    assert "reflash" in info.value.hint
+
+
+def test_sma_limits_hold_against_a_host_commanding_full_power(board, backend):
+    import dataclasses
+
+    from sculptor.graph import SmaLimits
+
+    graph = board_graph(board.pty)
+    sma = dataclasses.replace(graph.devices[1], sma=SmaLimits(0.3, 10.0, 0.2, 2.0))  # 300 ms at full power
+    graph = dataclasses.replace(graph, devices=(graph.devices[0], sma) + graph.devices[2:])
+    backend.start(graph, seed=0)
+    events, start = [], time.monotonic()
+    while time.monotonic() - start < 1.0:
+        events += backend.exchange("b0", {"b0.sma": 1.0}, time.monotonic() - start).events
+        time.sleep(0.01)
+    assert 4095 in board.values_seen(SMA_PORT) and board.output(SMA_PORT) == 0  # cut, and kept off
+    assert any(e.kind == "board" and e.detail == {"condition": "limited"} for e in events)

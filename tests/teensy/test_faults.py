@@ -127,3 +127,19 @@ def test_a_hung_board_reboots_and_is_configured_again(rig):
     assert recovery_time(backend, since) < RECOVERY + 0.3
     backend.exchange("b0", {"b0.led": 0.75}, 1.0)
     assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
+
+
+def test_another_board_in_its_place_is_refused_until_the_right_one_is_back(rig, boards):
+    board, proxy, backend = rig
+    stranger = boards[1]  # answers as "b1"
+    backend.exchange("b0", {"b0.led": 0.75}, 0.0)
+    proxy.unplug()
+    proxy.replug(stranger.pty)
+    readings = drive(backend, 0.6)
+    assert readings[-1][2].stale
+    faults = [e for _, _, r in readings for e in r.events if e.kind == "fault"]
+    assert any("now answers as 'b1'" in e.detail["reason"] for e in faults)
+    assert stranger.values_seen(LED_PORT) <= {0}  # the stranger was never driven
+    proxy.unplug()
+    proxy.replug(board.pty)
+    assert recovery_time(backend, time.monotonic()) < RECOVERY

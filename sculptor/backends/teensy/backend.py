@@ -68,6 +68,25 @@ def connect(
         raise
 
 
+def _same_board(connect_once: Callable[[], BoardLink]) -> Callable[[], BoardLink]:
+    """A connector that refuses, on reconnection, a board answering with another id than at first."""
+    first: list[str] = []
+
+    def connect_again() -> BoardLink:
+        link = connect_once()
+        found = link.identity.board_id
+        if first and found != first[0]:
+            link.close()
+            raise HardwareError(
+                f"board {link.frames.board} now answers as {found!r}, not {first[0]!r} as when the run started",
+                "another board was plugged in its place; put the right one back",
+            )
+        first[:] = [found]
+        return link
+
+    return connect_again
+
+
 @dataclass
 class _Board:
     layout: BoardLayout
@@ -117,7 +136,7 @@ class TeensyBackend:
             wiring = plan(layout, self.host_timeout_ms)
             session = BoardSession(
                 board.name,
-                lambda b=board, w=wiring: connect(b, w, self.options, self._ports),
+                _same_board(lambda b=board, w=wiring: connect(b, w, self.options, self._ports)),
                 wiring.safe_levels,
                 len(wiring.inputs),
                 self.options,
