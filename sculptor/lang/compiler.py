@@ -7,6 +7,7 @@ not cascade. Nothing that is read from a file escapes as a traceback.
 
 from __future__ import annotations
 
+import gc
 from dataclasses import dataclass, field
 
 from sculptor.graph import Graph, Span
@@ -66,6 +67,11 @@ def compile_source(text: str, path: str = "<string>", links: str | None = None, 
 
 
 def _run(path: str, sources: dict[str, str], links: str | None, profile: str | None) -> CompileResult:
+    # The passes allocate many small, short-lived, acyclic objects; the cyclic
+    # garbage collector's repeated full scans of them cost ~40 % of a large
+    # compile, so it is paused for the duration (and restored afterwards).
+    was_enabled = gc.isenabled()
+    gc.disable()
     try:
         graph, diags = _stages(path, sources, links, profile)
     except RecursionError:
@@ -74,4 +80,7 @@ def _run(path: str, sources: dict[str, str], links: str | None, profile: str | N
     except Exception as exc:  # noqa: BLE001 - a compiler bug must still not reach the user as a traceback
         graph, diags = None, [error("E999", f"Internal compiler error ({type(exc).__name__}: {exc}).",
                                     "This is a bug in sculptor; please report it with the file that caused it.", None)]
+    finally:
+        if was_enabled:
+            gc.enable()
     return CompileResult(graph, _order(diags), sources)
