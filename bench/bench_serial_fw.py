@@ -35,7 +35,7 @@ CONFIG = p.Configure(ports=tuple(p.PortConfig(port, kind) for port, kind in OUTP
 def start_board(binary: Path, name: str) -> tuple[subprocess.Popen, serial.Serial]:
     proc = subprocess.Popen([str(binary), "--id", name, "--quiet"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     pty = proc.stdout.readline().split("pty=", 1)[1].strip()
-    return proc, serial.Serial(pty, timeout=0.5)
+    return proc, serial.Serial(pty, timeout=0.5, exclusive=True)
 
 
 def exchange(port: serial.Serial, decoder: p.Decoder, message: p.Message, seq: int) -> p.Message:

@@ -54,7 +54,8 @@ class Link:
 
     def __init__(self, pty: str) -> None:
         self.pty = pty
-        self.port = serial.Serial(pty, timeout=0.01)
+        # exclusive: another session reconnecting to a recycled /dev/pts number must not share this board
+        self.port = serial.Serial(pty, timeout=0.01, exclusive=True)
         self.decoder = p.Decoder()
         self.seq = 0
         self.unsolicited: list[p.Frame] = []

@@ -43,7 +43,9 @@ def hammer(board, values: tuple[int, ...], seconds: float, every: float = 0.005)
     replies = []
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
-        replies.append(board.request(p.Write(values)))
+        reply = board.request(p.Write(values))
+        assert isinstance(reply, p.Inputs), (reply, [line.text for line in board.lines if line.words[0] == "event"])
+        replies.append(reply)
         time.sleep(every)
     return replies
 
