@@ -120,6 +120,9 @@ class Evaluator:
 
         def one(m: re.Match) -> str:
             expr = self.parse_expr(m.group(1), span)
+            if isinstance(expr, ast.Ref) and expr.parts[0] not in self.env:
+                raise EvalError(f"'{expr.parts[0]}' in '{{{m.group(1)}}}' is not a template parameter or loop variable.",
+                                "Only parameters and loop variables can be written inside '{ }'.", span)
             value = self.eval(expr)
             if isinstance(value, Quantity):
                 v = value.value
