@@ -76,7 +76,7 @@ def whole_run(clusters: int, seconds: float, io_period: float, repeats: int) -> 
     exchanges = round(seconds / io_period) * clusters
     per = [w / exchanges * 1e6 for w in wall]
     factor = [seconds / w for w in wall]
-    print(f"{nodes:6d} nodes ({clusters} boards), {seconds:g} s at {io_period:g} s cycles: "
+    print(f"{nodes:6d} nodes ({clusters} boards), {seconds:g} s at {io_period:.3g} s cycles: "
           f"start s: {_spread(build)}; run s: {_spread(wall)}; us/exchange: {_spread(per)}; "
           f"x real time: {_spread(factor)}")
 
@@ -87,7 +87,7 @@ def main() -> None:
     args = parser.parse_args()
     repeats = 3 if args.quick else 7
     exchange_cost(repeats)
-    whole_run(4, 900.0, 0.05, repeats)
+    whole_run(4, 900.0, 1 / 15, repeats)  # the runtime's I/O period for the test bed (15 Hz)
     whole_run(4, 900.0, 0.1, repeats)
     whole_run(40, 90.0, 0.1, max(3, repeats // 2))
     whole_run(400, 10.0, 0.1, 3)

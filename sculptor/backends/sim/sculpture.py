@@ -77,7 +77,3 @@ class SimSculpture:
     def boards(self) -> tuple[str, ...]:
         """Board names in first-seen order."""
         return tuple(dict.fromkeys(d.board for d in self.devices))
-
-    def all_of(self, *kinds: str) -> tuple[SimDevice, ...]:
-        """Devices of the given kinds on every board."""
-        return tuple(d for d in self.devices if d.kind in kinds)

@@ -56,6 +56,8 @@ class SmaWires:
     """
 
     def __init__(self, specs: Sequence[SmaSpec], constants: SmaConstants) -> None:
+        if not 0.0 <= constants.bend_start < constants.bend_end:
+            raise ValueError("SmaConstants needs 0 <= bend_start < bend_end")
         # one extra, never-driven "phantom" wire stays cold: Fins lacking a wire point at it
         pairs = [thermal_constants(s, constants) for s in specs] + [thermal_constants(SmaSpec(), constants)]
         self.size = len(specs)

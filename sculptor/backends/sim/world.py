@@ -1,8 +1,7 @@
 """The sculpture's surroundings over time: visitors, placed objects, touches, ambient light.
 
 Built once from a :class:`Scenario` and the sculpture's layout (names in the
-scenario become plan positions); :meth:`World.at` answers for one time and
-caches the answer, since every board asks about the same instant in a cycle.
+scenario become plan positions); :meth:`World.at` answers for one time.
 """
 
 from __future__ import annotations
@@ -62,8 +61,8 @@ class World:
         if problems:
             raise ScenarioError(problems, scenario.source)
         self._light_t, self._light_lux = _ambient_keyframes(scenario.ambient, physics.ambient_lux)
-        self._t: float | None = None
-        self._now: Surroundings | None = None
+        self._light_changes = len(self._light_t) > 1
+        self._nobody, self._no_radii = np.zeros((0, 2)), np.zeros(0)
 
     def _point(self, name, offset, xy, where, problems) -> tuple[float, float]:
         if name is None:
@@ -76,8 +75,6 @@ class World:
 
     def at(self, t: float) -> Surroundings:
         """Everything present at time ``t`` (seconds)."""
-        if t == self._t:
-            return self._now
         centres, radii = [], []
         for times, xs, ys, start, end, radius in self._paths:
             if start <= t <= end:
@@ -88,11 +85,10 @@ class World:
                 centres.append(centre)
                 radii.append(radius)
         touches = tuple((unit, s) for start, end, unit, s in self._touches if start <= t < end)
-        lux = float(np.interp(t, self._light_t, self._light_lux)) if len(self._light_t) > 1 else self._light_lux[0]
-        self._t = t
-        if centres or self._now is None or len(self._now.targets) or lux != self._now.lux or touches != self._now.touches:
-            self._now = Surroundings(np.array(centres, dtype=float).reshape(-1, 2), np.array(radii, dtype=float), lux, touches)
-        return self._now
+        lux = float(np.interp(t, self._light_t, self._light_lux)) if self._light_changes else self._light_lux[0]
+        if not centres:
+            return Surroundings(self._nobody, self._no_radii, lux, touches)
+        return Surroundings(np.array(centres, dtype=float), np.array(radii, dtype=float), lux, touches)
 
 
 def _places(sculpture: SimSculpture) -> dict[str, tuple[tuple[float, float], tuple[float, float]]]:
