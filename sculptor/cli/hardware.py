@@ -189,11 +189,12 @@ def _live_view(state: LiveState) -> Group:
             + f"   lateness mean {state.mean_lateness_ms:.2f} ms, max {state.max_lateness_ms:.1f} ms"
             + f"   overruns {state.overruns}   events {state.events}")
     boards = Table(title="boards", title_justify="left")
-    for column in ("board", "link", "exchanges", "misses", "losses", "rtt p50", "rtt p99", "last problem"):
+    for column in ("board", "link", "exchanges", "misses", "bad frames", "losses", "rtt p50", "rtt p99",
+                   "last problem"):
         boards.add_column(column)
     for b in state.boards:
         link = "[red]STALE[/]" if b.stale or not b.connected else "[green]ok[/]"
-        boards.add_row(b.name, link, f"{b.exchanges:,}", f"{b.misses:,}", f"{b.losses:,}",
+        boards.add_row(b.name, link, f"{b.exchanges:,}", f"{b.misses:,}", f"{b.rejected:,}", f"{b.losses:,}",
                        f"{b.rtt_p50_ms:.2f} ms", f"{b.rtt_p99_ms:.2f} ms", b.last_error)
     nodes = Table(title="nodes", title_justify="left")
     for column in ("node", "engine", "output", "", "idle", "ticks"):

@@ -72,7 +72,7 @@ def test_noisy_link_never_yields_a_corrupted_reading(rig):
     assert up.corrupted + down.corrupted >= 10 and up.dropped + down.dropped >= 10
     fresh = assert_clean(readings, board)
     assert len(fresh) > len(readings) // 2  # and most exchanges still got through
-    assert backend.health()["b0"].misses > 0
+    assert backend.health()["b0"].misses > 0 and backend.health()["b0"].rejected > 0
     proxy.clear()
     assert recovery_time(backend, time.monotonic()) < RECOVERY
 

@@ -1,8 +1,7 @@
-"""Which channel of the runtime graph is which output or input of which board.
+"""Which channels of the runtime graph are the outputs and inputs of which board.
 
-The wire carries a board's outputs and inputs as plain ordered lists; this
-module fixes that order once per board (devices sorted by name, an
-accelerometer's axes x, y, z) so the host and the configure message agree.
+Only grouping here; wiring.py gives each device its port and fixes the
+order on the wire (ascending port, an accelerometer's axes x, y, z).
 """
 
 from __future__ import annotations
@@ -30,16 +29,8 @@ class BoardLayout:
     """The ordered outputs and inputs of one declared board."""
 
     board: Board
-    devices: tuple[Device, ...]
     outputs: tuple[Slot, ...]
     inputs: tuple[Slot, ...]
-
-    def output_index(self, channel: str) -> int:
-        """Position of output ``channel`` on the wire (KeyError when not on this board)."""
-        for i, slot in enumerate(self.outputs):
-            if slot.channel == channel:
-                return i
-        raise KeyError(channel)
 
 
 def _slots(device: Device, graph_channels: dict[str, str | None]) -> list[Slot]:
@@ -58,6 +49,5 @@ def board_layouts(graph: Graph) -> dict[str, BoardLayout]:
         devices = tuple(sorted((d for d in graph.devices if d.board == board.name), key=lambda d: d.name))
         outputs = [s for d in devices if d.kind in ACTUATOR_KINDS for s in _slots(d, axes)]
         inputs = [s for d in devices if d.kind not in ACTUATOR_KINDS for s in _slots(d, axes)]
-        inputs.sort(key=lambda s: (s.device, s.axis or ""))
-        layouts[board.name] = BoardLayout(board, devices, tuple(outputs), tuple(inputs))
+        layouts[board.name] = BoardLayout(board, tuple(outputs), tuple(inputs))
     return layouts

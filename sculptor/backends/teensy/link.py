@@ -154,6 +154,11 @@ class BoardLink:
         if ack.state == p.STATE_UNCONFIGURED:  # it rebooted: reconnect to configure it again
             raise LinkError(f"board {self.frames.board} reports it is unconfigured (it rebooted)")
 
+    @property
+    def rejected(self) -> int:
+        stats = self.frames.stats
+        return stats.decoder.rejected + stats.stray
+
     def counters(self) -> p.Counters:
         counters = self.frames.request(p.CountersRequest(), p.Counters)
         assert isinstance(counters, p.Counters)

@@ -42,6 +42,7 @@ class BoardState:
     exchanges: int
     misses: int
     losses: int
+    rejected: int
     rtt_p50_ms: float
     rtt_p99_ms: float
     last_error: str
@@ -70,6 +71,7 @@ def _board_state(name: str, health: LinkHealth, stale: bool) -> BoardState:
         health.exchanges,
         health.misses,
         health.losses,
+        health.rejected,
         health.rtt_percentile(50) * 1000,
         health.rtt_percentile(99) * 1000,
         health.last_error,

@@ -43,6 +43,10 @@ class Link(Protocol):
     def heartbeat(self) -> None:
         """Keep the board's host-silence timer from firing."""
 
+    @property
+    def rejected(self) -> int:
+        """Frames from the board this link dropped: damaged, stray or late."""
+
     def close(self) -> None:
         """Release the port."""
 
@@ -72,6 +76,7 @@ class LinkHealth:
     misses: int = 0
     connects: int = 0
     losses: int = 0
+    rejected: int = 0  # frames dropped as damaged, stray or late, over the whole run
     last_error: str = ""
     rtts: deque[float] = field(default_factory=lambda: deque(maxlen=1000))
 
@@ -119,6 +124,7 @@ class BoardSession:
         self._notes: frozenset[str] = frozenset()
         self._seen = False  # any reading received yet
         self._miss_count = 0
+        self._rejected_before = 0  # frames rejected by links dropped earlier in the run
         self._link: Link | None = None
         self._lock = threading.Lock()
         self._events: list[Event] = []
@@ -192,6 +198,8 @@ class BoardSession:
             return False
         finally:
             self._last_io = time.monotonic()
+            current = self._link.rejected if self._link is not None else 0  # a dropped link is counted in before
+            self.health.rejected = self._rejected_before + current
         self._miss_count = 0
         self.health.exchanges += 1
         self.health.rtts.append(time.perf_counter() - start)
@@ -208,6 +216,7 @@ class BoardSession:
     def _drop(self, reason: str | None) -> None:
         """Forget the link (reason None: a normal close, no event)."""
         if self._link is not None:
+            self._rejected_before += self._link.rejected
             try:
                 self._link.close()
             except (OSError, LinkError):

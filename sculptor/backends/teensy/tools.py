@@ -111,7 +111,7 @@ def port_ranges(identity: p.Identify) -> list[tuple[int, int, str, int]]:
 
 def _single_output(target: BoardTarget, channel: str, kind: str) -> BoardLayout:
     """A layout of one output named by its pin label, for a board without a `.sculpt` file."""
-    return BoardLayout(_board(target), (), (Slot(channel, channel, kind, channel, None),), ())
+    return BoardLayout(_board(target), (Slot(channel, channel, kind, channel, None),), ())
 
 
 def poke(
@@ -181,7 +181,7 @@ def _all_inputs(target: BoardTarget) -> Callable[[p.Identify], Wiring]:
             axes = ("x", "y", "z") if kind == p.KIND_ACC else (None,)
             slots += [Slot(f"port{port}" + (f".{a}" if a else ""), f"port{port}", name, f"port:{port}", None, a)
                       for a in axes]
-        return plan(BoardLayout(_board(target), (), (), tuple(slots)))
+        return plan(BoardLayout(_board(target), (), tuple(slots)))
 
     return make
 
