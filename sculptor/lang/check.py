@@ -128,7 +128,7 @@ class Checker:
 
     def run(self, links: str | None, profile: str | None) -> Checked:
         ents = list(self.r.entities.values())
-        header = Entity("header", "", "", None, None, _nospan(), _nospan(), _nospan(), dict(self.r.header))
+        header = Entity("header", "", "", None, None, _nospan(), _nospan(), dict(self.r.header))
         hopts = self.options(header, SCHEMAS["header"])
         for ent in ents:
             self.out.opts[ent.name] = self.options(ent, SCHEMAS[ent.kind])

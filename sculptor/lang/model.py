@@ -52,7 +52,6 @@ class RRule:
 class RRandom:
     call: CallVal
     action: RAction | None
-    scope: str
     span: Span
 
 
@@ -79,7 +78,6 @@ class Entity:
     cluster: str | None
     hint: str | None
     span: Span
-    kind_span: Span
     name_span: Span
     props: dict[str, RProp] = field(default_factory=dict)
     sections: dict[str, RSection] = field(default_factory=dict)

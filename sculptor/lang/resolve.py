@@ -81,7 +81,7 @@ class _Ctx:
 
     scope: str
     cluster: str | None
-    place: str  # "top" | "cluster" | "template"
+    top: bool  # at the top level of a file (not in a cluster or template)
     templates: tuple[str, ...]  # templates being expanded (recursion check)
 
 
@@ -166,7 +166,7 @@ class Resolver:
         if headers:
             self.out.sculpture = headers[0].name
             self.out.header = self.props(headers[0].body or (), ev, "the sculpture header")
-        self.expand([i for i in items if not isinstance(i, ast.Sculpture)], ev, _Ctx("", None, "top", ()))
+        self.expand([i for i in items if not isinstance(i, ast.Sculpture)], ev, _Ctx("", None, True, ()))
         return self.out
 
     def expand(self, items, ev: Evaluator, ctx: _Ctx) -> None:
@@ -185,7 +185,7 @@ class Resolver:
             self.repeat(item, ev, ctx)
         elif isinstance(item, ast.Links):
             self.links(item, ev, ctx)
-        elif isinstance(item, ast.Profile) and ctx.place == "top":
+        elif isinstance(item, ast.Profile) and ctx.top:
             self.profile(item, ev)
         elif isinstance(item, (ast.Template, ast.Include)):
             what = "template" if isinstance(item, ast.Template) else "include"
@@ -222,11 +222,11 @@ class Resolver:
             if ctx.cluster is not None:
                 self.err("E210", "A cluster cannot sit inside another cluster.", "Declare clusters at the top level or in a template.", d.span)
                 return
-            if not self.register(Entity("cluster", qname, ctx.scope, qname, d.hint, d.span, d.kind_span, d.name.span)):
+            if not self.register(Entity("cluster", qname, ctx.scope, qname, d.hint, d.span, d.name.span)):
                 return
-            self.expand(d.body, ev.child(scope=qname), _Ctx(qname, qname, "cluster", ctx.templates))
+            self.expand(d.body, ev.child(scope=qname), _Ctx(qname, qname, False, ctx.templates))
             return
-        ent = Entity(d.kind, qname, ctx.scope, ctx.cluster, d.hint, d.span, d.kind_span, d.name.span)
+        ent = Entity(d.kind, qname, ctx.scope, ctx.cluster, d.hint, d.span, d.name.span)
         if d.hint is not None and d.kind != "node":
             self.err("E210", f"Only nodes take a kind after ':'; '{d.kind} {name}' does not.", "Remove ': " + d.hint + "'.", d.span)
         sections = NODE_SECTIONS if d.kind == "node" else ()
@@ -292,7 +292,7 @@ class Resolver:
                 elif s.name == "prescribed" and isinstance(item, ast.RandomStmt):
                     call = ev.eval(ast.Call("random", item.args, item.span))
                     action = self.action(item.action, ev) if item.action is not None else None
-                    sec.randoms.append(RRandom(call, action, ev.scope, item.span))
+                    sec.randoms.append(RRandom(call, action, item.span))
                 else:
                     self.misplaced(item, f"in a {s.name} block")
             except EvalError as exc:
@@ -326,8 +326,7 @@ class Resolver:
             return
         scope = _join(ctx.scope, self.name_of(u.alias, ev)) if u.alias is not None else ctx.scope
         inner = Evaluator({}, scope, _parse_expr).child(env)
-        place = ctx.place if ctx.place != "top" else "template"
-        self.expand(t.body, inner, _Ctx(scope, ctx.cluster, place, ctx.templates + (u.template,)))
+        self.expand(t.body, inner, _Ctx(scope, ctx.cluster, False, ctx.templates + (u.template,)))
 
     def bind_args(self, t: ast.Template, u: ast.Use, ev: Evaluator) -> dict[str, Binding] | None:
         names = [p.name for p in t.params]
