@@ -2,9 +2,9 @@
 
 Variances are measured on the leading principal component of the labels
 S(t+1) (thesis 3.1.5). Sorting the exemplars once along a dimension and
-keeping prefix sums makes every candidate cut an O(1) evaluation, so the
-search counts evaluations exactly as the thesis describes while costing
-little.
+keeping prefix sums makes every candidate cut an O(1) evaluation; the
+search picks its cut and counts its evaluations exactly as the thesis
+describes (it does not take the global minimum), while costing little.
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ class SortedDimension:
     """
 
     def __init__(self, x: np.ndarray, z: np.ndarray, min_child: int) -> None:
-        order = np.argsort(x, kind="stable")
+        order = np.argsort(x)  # ties are never cut, so their order does not matter
         self.x = x[order]
         zs = z[order]
         self.s1 = np.cumsum(zs)
@@ -94,11 +94,10 @@ def divide_and_zoom(n: int, evaluate: Callable[[np.ndarray], np.ndarray], k: int
     """
     seen: set[int] = set()
     lo, hi = 0, n - 1
-    steps = np.arange(k + 2)
     for _ in range(rounds):
         if hi - lo + 1 <= k:
             break
-        probe = np.unique(lo + ((hi - lo) * steps + (k + 1) // 2) // (k + 1))
+        probe = np.array(sorted({lo + ((hi - lo) * i + (k + 1) // 2) // (k + 1) for i in range(k + 2)}))
         values = evaluate(probe)
         seen.update(probe.tolist())
         b = int(values.argmin())
@@ -124,7 +123,10 @@ def find_cut(X: np.ndarray, Y: np.ndarray, k: int, rounds: int, min_child: int) 
         if len(sd.positions) == 0:
             continue
         pos = sd.positions
-        i, rel, used = divide_and_zoom(len(pos), lambda j: sd.relative_variance(pos[j]), k, rounds)
+        # With prefix sums every cut costs O(1): one vectorised pass over all of them is
+        # cheaper than picking them out one by one, and divide-and-zoom reads from it.
+        rel_all = sd.relative_variance(pos)
+        i, rel, used = divide_and_zoom(len(pos), rel_all.__getitem__, k, rounds)
         evaluations += used
         if best is None or rel < best.relative_variance:
             best = Cut(dim, sd.cut_value(int(pos[i])), rel, 0)
