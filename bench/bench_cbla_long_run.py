@@ -38,7 +38,7 @@ def main() -> None:
                         **{**DEFAULTS_BY_KIND["half_fin"], "max_regions": args.max_regions})
     s = plant.initial()
     errors = np.full(n, np.nan)
-    per_tick = np.empty(n)
+    per_tick = np.full(n, 0.0)  # touched now, so the RSS column shows only the engine's growth
     clock = time.perf_counter_ns
     every = max(n // 10, 1)
     print(f"{'tick':>8} {'regions':>7} {'splits':>6} {'merges':>6} {'state KiB':>9} {'RSS MiB':>7} {'error':>7}")
