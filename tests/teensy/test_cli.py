@@ -94,6 +94,13 @@ def test_run_drives_the_board_and_ends_safe(board, tmp_path):
     log = tmp_path / "run.sqlite"
     result = invoke("run", sculpt, "--duration", "1.5s", "--log", log)
     assert result.exit_code == 0, result.output
-    assert "node ticks" in result.output and log.exists()
+    assert "node ticks" in result.output
+    from sculptor.record import LogReader
+
+    reader = LogReader(log)
+    assert reader.session().backend == "teensy"
+    (ticks,) = reader.query("SELECT count(*) FROM ticks")[0]
+    reader.close()
+    assert ticks >= 20  # 1.5 s of a 50 ms node
     assert 4095 in board.values_seen(0)  # the bright room switched the light on
     assert board.wait_for(lambda: board.output(0) == 0, timeout=0.1)  # and the run ended with it safe
