@@ -18,7 +18,7 @@ ARM_FLAGS := $(CXXFLAGS_COMMON) -mcpu=cortex-m4 -mthumb -Os -ffunction-sections 
 CORE := $(wildcard core/*.cpp)
 HOST := $(wildcard host/*.cpp)
 TEENSY := $(wildcard teensy/*.cpp)
-HEADERS := $(wildcard core/*.h host/*.h teensy/*.h arm-check/*.h)
+HEADERS := $(wildcard core/*.h host/*.h teensy/*.h arm-check/*.h arm-check/avr/*.h)
 
 .PHONY: all host asan tools arm-check sketch clean
 all: host asan tools

@@ -4,6 +4,8 @@ namespace sculptor {
 
 namespace {
 
+constexpr uint32_t kSaveEveryMs = 10u * 60u * 1000u;  // and whenever the host goes silent
+
 bool in_range(uint32_t v, const Range& r) { return v == 0 || (v >= r.lo && v <= r.hi); }
 uint32_t or_default(uint32_t v, const Range& r) { return v == 0 ? r.fallback : v; }
 
@@ -13,8 +15,9 @@ void Board::begin() {
   for (uint8_t p = 0; p < kOutputPorts; ++p) hal_.write_output(p, 0);
   hal_.watchdog_begin(kWatchdogMs);
   const uint32_t now = hal_.millis();
-  last_rx_ = last_enforce_ = sweep_start_ = now;
+  last_rx_ = last_enforce_ = sweep_start_ = saved_at_ = now;
   hal_.note("boot", hal_.reset_cause());
+  if (store_.load(hal_, counters_)) hal_.note("counters_loaded", 0);
 }
 
 void Board::poll() {
@@ -33,12 +36,20 @@ void Board::poll() {
     flags_ |= kFlagTimedOut;
     hal_.note("safe", now - last_rx_);
     send_error(kErrHostTimeout, 0, kUnsolicitedSeq);
+    unsaved_ = true;
+    saved_at_ = now - kSaveEveryMs;  // the show may be over: save now
   }
   enforce(now);
   sample(now);
+  if (unsaved_ && now - saved_at_ >= kSaveEveryMs) {
+    store_.save(hal_, counters_);
+    unsaved_ = false;
+    saved_at_ = now;
+  }
+  store_.poll(hal_);
 }
 
-bool Board::busy() const { return next_sample_ < kPortCount; }
+bool Board::busy() const { return next_sample_ < kPortCount || store_.busy(); }
 
 void Board::handle(const Frame& f) {
   const bool empty = f.length == 0;
@@ -59,6 +70,8 @@ void Board::handle(const Frame& f) {
       if (!empty) break;
       last_rx_ = hal_.millis();
       return on_counters(f.seq);
+    case kCountersReset:
+      return on_counters_reset(f);
     default:  // a board -> host type: not a request the board serves
       return send_error(kErrUnknownType, f.type, f.seq);
   }
@@ -209,6 +222,23 @@ void Board::on_counters(uint16_t seq) {
   reply(kCounters, seq, m);
 }
 
+void Board::on_counters_reset(const Frame& f) {
+  CountersReset m;
+  Reader r(f.payload, f.length);
+  if (!parse(r, m)) {
+    decoder_.reject_payload();
+    return send_error(kErrBadPayload, f.type, f.seq);
+  }
+  last_rx_ = hal_.millis();
+  if (m.port >= kOutputPorts && m.port != 0xFF) return send_error(kErrValueRange, m.port, f.seq);
+  for (uint8_t p = 0; p < kOutputPorts; ++p) {
+    if (m.port == 0xFF || m.port == p) counters_[p] = {0, 0, 0};
+  }
+  store_.save(hal_, counters_);
+  hal_.note("counters_reset", m.port);
+  on_counters(f.seq);
+}
+
 template <typename M>
 void Board::reply(uint8_t type, uint16_t seq, const M& m) {
   uint8_t payload[kMaxPayload];
@@ -238,12 +268,18 @@ void Board::enforce(uint32_t now) {
   last_enforce_ = now;
   for (uint8_t p = 0; p < kOutputPorts; ++p) {
     OutputCounters& c = counters_[p];
-    if (driven_[p] > 0) c.on_ms += dt;
+    if (driven_[p] > 0 && dt > 0) {
+      c.on_ms += dt;
+      unsaved_ = true;
+    }
     uint16_t v = (state_ == kStateRunning && is_output(kind_[p])) ? requested_[p] : 0;
     if (kind_[p] == kSma) {
       v = limiter_[p].step(v, now);
-      if (limiter_[p].hits() != c.limit_hits) hal_.note("limit", p);
-      c.limit_hits = limiter_[p].hits();
+      if (limiter_[p].hits() != seen_hits_[p]) {
+        c.limit_hits += limiter_[p].hits() - seen_hits_[p];
+        seen_hits_[p] = limiter_[p].hits();
+        hal_.note("limit", p);
+      }
     }
     drive(p, v);
   }

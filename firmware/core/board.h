@@ -9,12 +9,9 @@
 #include "messages.h"
 #include "portmap.h"
 #include "sma_limiter.h"
+#include "wear_store.h"
 
 namespace sculptor {
-
-struct OutputCounters {
-  uint32_t activations, on_ms, limit_hits;
-};
 
 class Board {
  public:
@@ -36,6 +33,7 @@ class Board {
   void on_write(const Frame& f);
   void on_heartbeat(uint16_t seq);
   void on_counters(uint16_t seq);
+  void on_counters_reset(const Frame& f);
   bool validate(const Configure& c, uint8_t* bad) const;
   void apply(const Configure& c, uint32_t now);
   void send(uint8_t type, uint16_t seq, const uint8_t* payload, size_t n);
@@ -66,6 +64,10 @@ class Board {
   uint16_t driven_[kOutputPorts] = {};
   SmaLimiter limiter_[kOutputPorts];
   OutputCounters counters_[kOutputPorts] = {};
+  uint32_t seen_hits_[kOutputPorts] = {};  // limiter hits already counted
+  WearStore store_;
+  uint32_t saved_at_ = 0;
+  bool unsaved_ = false;
 
   uint16_t words_[kMaxInputWords] = {};
   uint8_t word_at_[kPortCount] = {};  // first word of each input port

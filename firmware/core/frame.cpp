@@ -8,7 +8,7 @@ namespace sculptor {
 bool known_type(uint8_t t) {
   switch (t) {
     case kIdentifyReq: case kIdentify: case kConfigure: case kConfigureAck: case kWrite: case kInputs:
-    case kHeartbeat: case kHeartbeatAck: case kCountersReq: case kCounters: case kError:
+    case kHeartbeat: case kHeartbeatAck: case kCountersReq: case kCountersReset: case kCounters: case kError:
       return true;
     default:
       return false;

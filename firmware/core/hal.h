@@ -27,6 +27,11 @@ class Hal {
   // Output ports wired to SMA (bit = port), fixed when the board is built:
   // the host cannot declare them anything else, so their limits always apply.
   virtual uint32_t sma_ports() = 0;
+  // Non-volatile bytes for the maintenance counters; size 0 = none.
+  virtual size_t storage_size() = 0;
+  virtual uint8_t storage_read(size_t addr) = 0;
+  // Writes one byte; may take a few milliseconds (flash-backed EEPROM).
+  virtual void storage_write(size_t addr, uint8_t value) = 0;
   // Diagnostics hook for events (safe state, limit hits); the host build logs them.
   virtual void note(const char* event, uint32_t detail) {
     (void)event;

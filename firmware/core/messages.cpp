@@ -99,6 +99,11 @@ bool parse(Reader& r, Counters& m) {
   return r.done();
 }
 
+bool parse(Reader& r, CountersReset& m) {
+  m.port = r.u8();
+  return r.done();
+}
+
 bool parse(Reader& r, ErrorMsg& m) {
   m.code = r.u8();
   m.detail = r.u8();
@@ -171,6 +176,8 @@ void put(Writer& w, const Counters& m) {
     w.u32(a.limit_hits);
   }
 }
+
+void put(Writer& w, const CountersReset& m) { w.u8(m.port); }
 
 void put(Writer& w, const ErrorMsg& m) {
   w.u8(m.code);

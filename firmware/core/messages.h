@@ -72,6 +72,10 @@ struct Counters {
   ActuatorCounters actuators[kMaxEntries];
 };
 
+struct CountersReset {
+  uint8_t port;  // 0xFF: every output port
+};
+
 struct ErrorMsg {
   uint8_t code, detail;
   uint16_t ref_seq;
@@ -84,6 +88,7 @@ bool parse(Reader& r, Write& m);
 bool parse(Reader& r, Inputs& m);
 bool parse(Reader& r, HeartbeatAck& m);
 bool parse(Reader& r, Counters& m);
+bool parse(Reader& r, CountersReset& m);
 bool parse(Reader& r, ErrorMsg& m);
 
 void put(Writer& w, const Identify& m);
@@ -93,6 +98,7 @@ void put(Writer& w, const Write& m);
 void put(Writer& w, const Inputs& m);
 void put(Writer& w, const HeartbeatAck& m);
 void put(Writer& w, const Counters& m);
+void put(Writer& w, const CountersReset& m);
 void put(Writer& w, const ErrorMsg& m);
 
 }  // namespace sculptor

@@ -28,6 +28,7 @@ enum MsgType : uint8_t {
   kHeartbeat = 0x04,
   kHeartbeatAck = 0x84,
   kCountersReq = 0x05,
+  kCountersReset = 0x06,
   kCounters = 0x85,
   kError = 0xE0,
 };

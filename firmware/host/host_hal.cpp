@@ -35,10 +35,24 @@ HostHal::HostHal(const HostOptions& opt) : opt_(opt), start_ns_(now_ns()) {
   for (uint8_t p = 0; p < kPortCount; ++p) input_ok_[p] = true;
   for (uint8_t p = kFirstAccPort; p < kPortCount; ++p) inputs_[p][2] = 256;  // 1 g on z, at rest
   fcntl(0, F_SETFL, fcntl(0, F_GETFL) | O_NONBLOCK);
+  if (!opt_.store.empty()) store_ = open(opt_.store.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+}
+
+uint8_t HostHal::storage_read(size_t addr) {
+  uint8_t v = 0xFF;  // erased EEPROM
+  if (store_ >= 0 && pread(store_, &v, 1, static_cast<off_t>(addr)) != 1) v = 0xFF;
+  return v;
+}
+
+void HostHal::storage_write(size_t addr, uint8_t value) {
+  if (store_ >= 0 && addr < kStoreSize && pwrite(store_, &value, 1, static_cast<off_t>(addr)) != 1) {
+    note("storage_error", static_cast<uint32_t>(addr));
+  }
 }
 
 HostHal::~HostHal() {
   if (slave_ >= 0) close(slave_);
+  if (store_ >= 0) close(store_);
   if (master_ >= 0) close(master_);
 }
 
@@ -129,6 +143,10 @@ void HostHal::reset() {
   const std::string fd = std::to_string(master_);
   std::vector<std::string> args = {opt_.self, "--id", opt_.id, "--fd", fd, "--reset-cause", "watchdog"};
   if (!opt_.log_outputs) args.push_back("--quiet");
+  if (!opt_.store.empty()) {
+    args.push_back("--store");
+    args.push_back(opt_.store);
+  }
   args.push_back("--sma-mask");
   args.push_back(std::to_string(opt_.sma_ports));
   std::vector<char*> argv;

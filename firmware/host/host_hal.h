@@ -17,6 +17,7 @@ struct HostOptions {
   uint8_t reset_cause = kResetPowerOn;
   bool log_outputs = true;
   uint32_t sma_ports = 0;  // --sma-ports 8,9: ports pinned as SMA
+  std::string store;       // --store FILE: the simulated EEPROM
   std::string self;  // path of this executable, for the simulated reset
 };
 
@@ -38,6 +39,9 @@ class HostHal : public Hal {
   const char* board_id() override { return opt_.id.c_str(); }
   uint16_t capabilities() override;
   uint32_t sma_ports() override { return opt_.sma_ports; }
+  size_t storage_size() override { return store_ >= 0 ? kStoreSize : 0; }
+  uint8_t storage_read(size_t addr) override;
+  void storage_write(size_t addr, uint8_t value) override;
   void note(const char* event, uint32_t detail) override;
 
   // Waits up to timeout_ms for serial bytes or a stdin command.
@@ -53,6 +57,8 @@ class HostHal : public Hal {
   [[noreturn]] void reset();
 
   HostOptions opt_;
+  static constexpr size_t kStoreSize = 2048;  // as a Teensy 3.2's EEPROM
+  int store_ = -1;
   int master_ = -1;
   int slave_ = -1;
   bool stdin_open_ = true;

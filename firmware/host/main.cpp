@@ -20,7 +20,7 @@ constexpr uint32_t kStallMs = 20;
 int usage(const char* why) {
   fprintf(stderr,
           "sculptor-fw: %s\n"
-          "usage: sculptor-fw [--id NAME] [--quiet] [--sma-ports P,P...] [--fd N]\n"
+          "usage: sculptor-fw [--id NAME] [--quiet] [--sma-ports P,P...] [--store FILE] [--fd N]\n"
           "                   [--reset-cause power-on|pin|watchdog|software]\n",
           why);
   return 2;
@@ -48,6 +48,8 @@ int main(int argc, char** argv) {
       }
     } else if (strcmp(a, "--sma-mask") == 0 && has_value) {  // used by the simulated watchdog reset
       opt.sma_ports = static_cast<uint32_t>(strtoul(argv[++i], nullptr, 10));
+    } else if (strcmp(a, "--store") == 0 && has_value) {
+      opt.store = argv[++i];
     } else if (strcmp(a, "--fd") == 0 && has_value) {
       opt.fd = atoi(argv[++i]);
     } else if (strcmp(a, "--reset-cause") == 0 && has_value) {

@@ -2,6 +2,7 @@
 
 #include <Arduino.h>
 #include <Wire.h>
+#include <avr/eeprom.h>
 
 #include "../core/protocol.h"
 
@@ -152,6 +153,12 @@ void TeensyHal::watchdog_feed() {
   reg16(kWdogRefresh) = 0xA602;
   reg16(kWdogRefresh) = 0xB480;
   irq_on();
+}
+
+uint8_t TeensyHal::storage_read(size_t addr) { return eeprom_read_byte(reinterpret_cast<const uint8_t*>(addr)); }
+
+void TeensyHal::storage_write(size_t addr, uint8_t value) {
+  eeprom_write_byte(reinterpret_cast<uint8_t*>(addr), value);  // skips bytes that already hold value
 }
 
 uint16_t TeensyHal::capabilities() {

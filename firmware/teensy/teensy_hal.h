@@ -33,6 +33,9 @@ class TeensyHal : public Hal {
   const char* board_id() override { return SCULPTOR_BOARD_ID; }
   uint16_t capabilities() override;
   uint32_t sma_ports() override { return SCULPTOR_SMA_PORTS; }
+  size_t storage_size() override { return 2048; }  // Teensy 3.1/3.2 EEPROM
+  uint8_t storage_read(size_t addr) override;
+  void storage_write(size_t addr, uint8_t value) override;
 
  private:
   bool pca_write(uint8_t channel, uint16_t value);

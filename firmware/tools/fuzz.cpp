@@ -71,6 +71,13 @@ class MemoryHal : public Hal {
   const char* board_id() override { return "fuzz"; }
   uint16_t capabilities() override { return kCapSimulated; }
   uint32_t sma_ports() override { return 1u << 8; }
+  uint8_t eeprom[2048];
+  size_t storage_size() override { return sizeof eeprom; }
+  uint8_t storage_read(size_t addr) override { return addr < sizeof eeprom ? eeprom[addr] : 0xFF; }
+  void storage_write(size_t addr, uint8_t value) override {
+    if (addr >= sizeof eeprom) fail("storage write out of range");
+    eeprom[addr] = value;
+  }
 };
 
 Bytes random_payload(uint8_t type) {
@@ -105,7 +112,8 @@ Bytes random_payload(uint8_t type) {
 }
 
 Bytes random_frame() {
-  static const uint8_t kTypes[] = {kIdentifyReq, kConfigure, kWrite, kWrite, kWrite, kHeartbeat, kCountersReq, kInputs, kError, 0x42};
+  static const uint8_t kTypes[] = {kIdentifyReq, kConfigure, kWrite,  kWrite, kWrite, kHeartbeat,
+                                   kCountersReq, kCountersReset, kInputs, kError, 0x42};
   const uint8_t type = kTypes[rnd(sizeof kTypes)];
   const Bytes payload = random_payload(type);
   Bytes wire(kMaxEncoded + 1);

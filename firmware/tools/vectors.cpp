@@ -65,10 +65,11 @@ std::string words(const Words& w) { return join(std::vector<uint64_t>(w.w, w.w +
 
 // Decodes a frame's payload, prints it as protocol.describe() does and re-serialises it.
 bool describe(const Frame& fr, std::string* text, Bytes* payload) {
-  static const char* const kNames[] = {"identify_req", "identify", "configure", "configure_ack", "write", "inputs",
-                                       "heartbeat", "heartbeat_ack", "counters_req", "counters", "error"};
-  static const uint8_t kTypes[] = {kIdentifyReq, kIdentify, kConfigure, kConfigureAck, kWrite, kInputs,
-                                   kHeartbeat, kHeartbeatAck, kCountersReq, kCounters, kError};
+  static const char* const kNames[] = {"identify_req", "identify",  "configure",      "configure_ack",
+                                       "write",        "inputs",    "heartbeat",      "heartbeat_ack",
+                                       "counters_req", "counters",  "counters_reset", "error"};
+  static const uint8_t kTypes[] = {kIdentifyReq, kIdentify, kConfigure,     kConfigureAck, kWrite, kInputs,   kHeartbeat,
+                                   kHeartbeatAck, kCountersReq, kCounters, kCountersReset, kError};
   Text t;
   for (size_t i = 0; i < sizeof kTypes; ++i) {
     if (kTypes[i] == fr.type) t.s = kNames[i];
@@ -142,6 +143,13 @@ bool describe(const Frame& fr, std::string* text, Bytes* payload) {
       }
       t.f("uptime_ms", m.uptime_ms).f("frames_ok", m.frames_ok).f("frames_bad", m.frames_bad);
       t.f("host_timeouts", m.host_timeouts).f("tx_dropped", m.tx_dropped).raw("actuators", acts);
+      put(w, m);
+      break;
+    }
+    case kCountersReset: {
+      CountersReset m;
+      ok = parse(r, m);
+      t.f("port", m.port);
       put(w, m);
       break;
     }

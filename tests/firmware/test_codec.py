@@ -59,6 +59,7 @@ messages = st.one_of(
     st.just(p.IdentifyRequest()),
     st.just(p.Heartbeat()),
     st.just(p.CountersRequest()),
+    st.builds(p.CountersReset, u8),
     st.builds(
         p.Identify,
         u8,

@@ -6,7 +6,7 @@ import subprocess
 import time
 
 from sculptor.backends.teensy import protocol as p
-from tests.firmware.harness import Link
+from tests.firmware.harness import HostFirmware, Link
 
 CONFIG = p.Configure(
     ports=(
@@ -138,3 +138,46 @@ def test_failed_sensor_reads_are_flagged_and_keep_the_last_value(board):
     board.request(p.Write((0, 0, 0)))  # reports the faults latched before `in`
     healthy = board.request(p.Write((0, 0, 0)))
     assert not healthy.flags & p.FLAG_SENSOR_FAULT and healthy.words[0] == 901
+
+
+def test_counters_reset_after_a_wire_is_replaced(board):
+    board.request(CONFIG)
+    board.request(p.Write((4095, 0, 4095)))
+    board.request(p.Write((0, 0, 0)))
+    reply = board.request(p.CountersReset(0))
+    by_port = {a.port: a for a in reply.actuators}
+    assert by_port[0].activations == 0 and by_port[0].on_ms == 0
+    assert by_port[12].activations == 1
+    assert board.request(p.CountersReset(30)) == p.Error(p.ERR_VALUE_RANGE, 30, board.seq)
+    everything = board.request(p.CountersReset())
+    assert all(a.activations == 0 for a in everything.actuators)
+
+
+def _session(build_dir, store, activations: int) -> None:
+    """One show: configure, switch port 0 on and off, then the host goes away."""
+    with HostFirmware(build_dir / "host" / "sculptor-fw", ("--store", str(store))) as fw:
+        fw.request(CONFIG)
+        for _ in range(activations):
+            fw.request(p.Write((4095, 0, 0)))
+            fw.request(p.Write((0, 0, 0)))
+        mark = len(fw.lines)
+        fw.wait_line(lambda w: w[0] == "event" and w[2] == "safe", timeout=2.0, start=mark)
+        time.sleep(0.3)  # the save is written one byte per loop pass
+
+
+def _counters_after_boot(build_dir, store) -> dict[int, p.ActuatorCounters]:
+    with HostFirmware(build_dir / "host" / "sculptor-fw", ("--store", str(store))) as fw:
+        return {a.port: a for a in fw.request(p.CountersRequest()).actuators}
+
+
+def test_counters_survive_power_cycles_and_a_torn_save(build_dir, tmp_path):
+    store = tmp_path / "eeprom.bin"
+    _session(build_dir, store, 2)  # saved to slot 0
+    assert _counters_after_boot(build_dir, store)[0].activations == 2
+    _session(build_dir, store, 3)  # 2 + 3, saved to slot 1
+    assert _counters_after_boot(build_dir, store)[0].activations == 5
+    data = bytearray(store.read_bytes())
+    slot = 8 + 24 * 12 + 2
+    data[slot + 12] ^= 0xFF  # power cut while slot 1 was written
+    store.write_bytes(bytes(data))
+    assert _counters_after_boot(build_dir, store)[0].activations == 2

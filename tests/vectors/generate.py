@@ -51,6 +51,8 @@ FRAMES: list[tuple[str, p.Message, int, int]] = [
     ("heartbeat", p.Heartbeat(), 256, 1),
     ("heartbeat_ack", p.HeartbeatAck(0xFFFFFFFF, p.STATE_SAFE), 256, 1),
     ("counters_req", p.CountersRequest(), 9, 1),
+    ("counters_reset", p.CountersReset(8), 10, 1),
+    ("counters_reset_all", p.CountersReset(), 11, 1),
     (
         "counters",
         p.Counters(60000, 5000, 3, 1, 0, (p.ActuatorCounters(8, p.KIND_SMA, 12, 24000, 2), p.ActuatorCounters(0, p.KIND_LED, 1, 5, 0))),

@@ -308,6 +308,25 @@ class CountersRequest(Message):
 
 
 @dataclass(frozen=True)
+class CountersReset(Message):
+    """Technician replaced an actuator: zero its counters (0xFF: every output port).
+
+    Answered with COUNTERS; the board stores the zeroed counters at once.
+    """
+
+    TYPE: ClassVar[int] = 0x06
+    NAME: ClassVar[str] = "counters_reset"
+    port: int = 0xFF
+
+    def payload(self) -> bytes:
+        return struct.pack("<B", self.port)
+
+    @classmethod
+    def parse(cls, r: _Reader) -> CountersReset:
+        return cls(*r.take("B"))
+
+
+@dataclass(frozen=True)
 class ActuatorCounters:
     """Wear of one actuator port since the board booted."""
 
@@ -381,6 +400,7 @@ MESSAGE_TYPES: dict[int, type[Message]] = {
         Heartbeat,
         HeartbeatAck,
         CountersRequest,
+        CountersReset,
         Counters,
         Error,
     )

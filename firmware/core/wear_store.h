@@ -1,0 +1,38 @@
+// Maintenance counters that survive power cycles, so technicians can replace
+// SMA wires by their wear. Two slots in the HAL's storage (EEPROM on the
+// Teensy), each with a sequence number and a CRC; a save goes to the older
+// slot one byte per main-loop pass (an EEPROM byte can take milliseconds), so
+// a power cut mid-save leaves the other slot intact.
+#pragma once
+#include <stddef.h>
+#include <stdint.h>
+
+#include "hal.h"
+#include "portmap.h"
+
+namespace sculptor {
+
+struct OutputCounters {
+  uint32_t activations, on_ms, limit_hits;
+};
+
+class WearStore {
+ public:
+  static constexpr size_t kSlotSize = 8 + kOutputPorts * 12 + 2;
+
+  // Loads the newest valid slot into counters; false if there is none.
+  bool load(Hal& hal, OutputCounters* counters);
+  // Queues a save of counters (replacing one still being written).
+  void save(Hal& hal, const OutputCounters* counters);
+  // Writes at most one byte of a queued save.
+  void poll(Hal& hal);
+  bool busy() const { return pos_ < kSlotSize; }
+
+ private:
+  uint8_t image_[kSlotSize] = {};
+  size_t pos_ = kSlotSize;
+  uint32_t seq_ = 0;
+  uint8_t slot_ = 0;  // where the next (or running) save goes
+};
+
+}  // namespace sculptor
