@@ -89,3 +89,21 @@ def test_region_lookup_finds_the_leaf_holding_each_chosen_action():
                 checked += 1
             s = np.clip(0.5 * s + 0.4 * r.action.mean() + 0.05 * rng.normal(size=2), 0, 1)
         assert checked > 500
+
+
+def test_regions_describe_bounds_models_and_exemplars_for_plots():
+    e = CBLAEngine(n_sensors=1, seed=0, split_threshold=30, exploration="fixed", epsilon=1.0)
+    s = np.array([0.1])
+    for _ in range(400):
+        r = e.tick(s)
+        s = np.array([0.1 + 0.8 * r.action[0] ** 2])
+    infos = e.regions()
+    assert len(infos) == r.regions >= 2
+    assert sum(i.n_exemplars for i in infos) == 399
+    for i in infos:
+        assert i.coef.shape == (1, 2) and i.intercept.shape == (1,)
+        assert i.sm.shape == (i.n_exemplars, 2) and i.s_next.shape == (i.n_exemplars, 1)
+        assert np.all((i.lo <= i.sm) & (i.sm < i.hi))
+        # the region's linear model predicts its own exemplars well (noise-free plant)
+        pred = i.sm @ i.coef.T + i.intercept
+        assert np.sqrt(np.mean((pred - i.s_next) ** 2)) < 0.05

@@ -70,3 +70,16 @@ def test_same_seed_same_trace_different_seed_different_trace():
 
     _same(trace(5), trace(5))
     assert not all(np.array_equal(x[0], y[0]) for x, y in zip(trace(5), trace(6)))
+
+
+def test_named_scikit_learn_model_runs_and_round_trips():
+    params = {"model": "Ridge", "split_threshold": 30, "max_exemplars": 60}
+    rng_a = np.random.default_rng(2)
+    a = CBLAEngine(n_sensors=1, seed=4, **params)
+    _, s = _run(a, rng_a, np.array([0.2]), 150, 1)
+    assert len(a.regions()) >= 2
+    meta, arrays = a.get_state()
+    b = CBLAEngine.from_state(json.loads(json.dumps(meta)), arrays)
+    rng_b = np.random.default_rng(0)
+    rng_b.bit_generator.state = rng_a.bit_generator.state
+    _same(_run(a, rng_a, s, 60, 1)[0], _run(b, rng_b, s, 60, 1)[0])
