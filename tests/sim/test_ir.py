@@ -66,3 +66,16 @@ def test_noise_stays_within_the_documented_spread():
     background = float(ir_counts(C.background, C))
     assert r["c1.f0.ir_f"].mean() == pytest.approx(background, abs=2)
     assert r["c1.f0.ir_f"].std() == pytest.approx(C.noise_floor + C.noise_slope * background, rel=0.15)
+
+
+def test_shaken_fronds_flick_into_the_scout_beam_only():
+    _, quiet = run(make_backend(seed=8), {}, until=30.0)
+    _, shaken = run(make_backend(seed=8), {"c1.f0.motor": 1.0}, until=30.0)
+    scout, fin_ir = shaken["c1.f0.ir_s"][1:], shaken["c1.f0.ir_f"][1:]
+    flicks = scout > 600
+    # a frond tip is in the beam about frond_flutter of the time at full level
+    assert abs(flicks.mean() - C.frond_flutter) < 0.06
+    assert scout[flicks].mean() == pytest.approx(float(ir_counts(C.frond_distance, C)), rel=0.05)
+    assert scout.max() < 1000  # fronds never cross the test bed's trigger threshold
+    assert scout.mean() > quiet["c1.f0.ir_s"].mean() + 100
+    assert fin_ir.max() < 500 and shaken["c1.f1.ir_s"].max() < 500  # the Fin IR and other units see nothing

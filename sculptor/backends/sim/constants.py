@@ -67,9 +67,9 @@ class FinConstants:
     """Radians of roll when one wire alone is fully contracted."""
     motor_amplitude: float = 0.35
     """Vibration (g, standard deviation per axis) a motor at full level gives its own Fin."""
-    motor_neighbour_fraction: float = 0.1
+    motor_neighbour_fraction: float = 0.25
     """Share of that vibration a neighbouring Fin at distance 0 would feel."""
-    motor_neighbour_distance: float = 0.4
+    motor_neighbour_distance: float = 0.6
     """Metres at which a neighbour motor's vibration halves."""
     motor_cutoff: float = 1.5
     """Metres beyond which a motor shakes nothing."""
@@ -102,6 +102,12 @@ class IrConstants:
     """Default visitor body radius in plan, metres."""
     object_radius: float = 0.05
     """Default radius of an object placed in front of a sensor, metres."""
+    frond_reach: float = 0.15
+    """Metres within which an IR sensor sits among a vibration motor's fronds (a Fin's scout IR)."""
+    frond_flutter: float = 0.3
+    """Chance per sample, at full motor level, that a shaken frond's tip is in the beam."""
+    frond_distance: float = 0.45
+    """Metres to a frond tip in the beam (reads ~820 counts: visible, under the 1000-count trigger)."""
     noise_floor: float = 6.0
     """Noise standard deviation in counts (after the firmware's 32x averaging)."""
     noise_slope: float = 0.01

@@ -14,6 +14,10 @@ from sculptor.backends.sim.sculpture import AXES, SimDevice, SimSculpture, SmaSp
 
 FIN_DEVICES = (("sma_l", "sma_wire"), ("sma_r", "sma_wire"), ("ir_f", "ir_proximity"), ("ir_s", "ir_proximity"),
                ("acc", "accelerometer"), ("motor", "vibration_motor"), ("leds", "led"))
+BOTTOM = ("ir_s", "motor", "leds")
+"""A Fin's scout IR, motor and LED pair hang among its fronds at the bottom ..."""
+BOTTOM_DROP = 0.6
+"""... this many metres below the Fin's wires, accelerometer and Fin IR."""
 LIGHT_DEVICES = (("led", "high_power_led"), ("als", "ambient_light"))
 
 
@@ -34,5 +38,7 @@ def testbed_sculpture(clusters: int = 4, fins: int = 3, lights: int = 3) -> SimS
                 name = f"{unit}.{short}"
                 channels, axes = ((tuple(f"{name}.{a}" for a in AXES), AXES) if kind == "accelerometer" else ((name,), ()))
                 sma = SmaSpec() if kind == "sma_wire" else None
-                devices.append(SimDevice(name, kind, board, unit, positions[unit], channels, axes, sma=sma))
+                x, y, z = positions[unit]
+                place = (x, y, z - BOTTOM_DROP) if short in BOTTOM else (x, y, z)
+                devices.append(SimDevice(name, kind, board, unit, place, channels, axes, sma=sma))
     return SimSculpture(tuple(devices))

@@ -77,18 +77,24 @@ class IrSensors:
         surface[~seen] = np.inf
         return np.maximum(np.minimum(surface.min(axis=1), self.c.background), 0.0)
 
-    def write(self, targets: np.ndarray, radii: np.ndarray) -> None:
+    def write(self, targets: np.ndarray, radii: np.ndarray, fronds: np.ndarray | None = None) -> None:
         """Noise-free counts and noise standard deviation into :attr:`signal`, :attr:`sigma`.
 
-        With no targets the background is written only when the last call had targets.
+        ``fronds`` indexes the sensors with a shaken frond's tip in their beam
+        at this instant (None: none). With nothing in any beam the background
+        is written only when the last call saw something.
         """
         signal, sigma = self.signal, self.sigma
-        if len(targets):
-            signal[:] = ir_counts(self.distance(targets, radii), self.c)
-            np.multiply(signal, self.c.noise_slope, out=sigma)
-            sigma += self.c.noise_floor
-            self._clear = False
-        elif not self._clear:
-            signal[:] = self._background
-            sigma[:] = self.c.noise_floor + self.c.noise_slope * self._background
-            self._clear = True
+        if len(targets) == 0 and (fronds is None or fronds.size == 0):
+            if not self._clear:
+                signal[:] = self._background
+                sigma[:] = self.c.noise_floor + self.c.noise_slope * self._background
+                self._clear = True
+            return
+        d = self.distance(targets, radii) if len(targets) else np.full(self.size, self.c.background)
+        if fronds is not None and fronds.size:
+            d[fronds] = np.minimum(d[fronds], self.c.frond_distance)
+        signal[:] = ir_counts(d, self.c)
+        np.multiply(signal, self.c.noise_slope, out=sigma)
+        sigma += self.c.noise_floor
+        self._clear = False

@@ -91,6 +91,9 @@ class SculpturePhysics:
         self.light = LightSensors((lw @ diags_array(brightness)).tocsr(), physics.light, sg[:a], sd[:a])
         self.ir = IrSensors(np.array([d.position[:2] for d in ir], dtype=float).reshape(-1, 2),
                             np.array([d.facing for d in ir], dtype=float).reshape(-1, 2), physics.ir, sg[a:i], sd[a:i])
+        self._frond_sensor, self._frond_motor = _fronds(ir, motors, physics.ir.frond_reach)
+        self._flutter = physics.ir.frond_flutter
+        self._frond_draw = np.zeros(len(self._frond_sensor))
         f = physics.fin
         mw = _coupling(acc, motors, f.motor_neighbour_fraction, f.motor_neighbour_distance, f.motor_cutoff)
         left, right = _wire_sides(acc, wires)
@@ -140,7 +143,7 @@ class SculpturePhysics:
         if self.light.size:
             self.light.write(self.led, now.lux)
         if self.ir.size:
-            self.ir.write(now.targets, now.radii)
+            self.ir.write(now.targets, now.radii, self._fronds_in_beam())
         if self.fins.size:
             self.fins.write(self.wires.bend, self.motor, self._touch(now.touches))
         # reading = round((signal + sigma * N(0, 1)) / lsb) * lsb, clipped to the device's range
@@ -151,6 +154,13 @@ class SculpturePhysics:
         np.rint(out, out=out)
         np.minimum(np.maximum(out, self._low, out=out), self._high, out=out)
         out *= self._lsb
+
+    def _fronds_in_beam(self) -> np.ndarray | None:
+        """IR sensors whose motor's shaken fronds flick into the beam now (chance flutter * level)."""
+        if not self._frond_sensor.size:
+            return None
+        self.rng.random(out=self._frond_draw)
+        return self._frond_sensor[self._frond_draw < self._flutter * self.motor[self._frond_motor]]
 
     def _touch(self, touches: tuple[tuple[str, float], ...]) -> np.ndarray | None:
         if not touches:
@@ -187,6 +197,16 @@ def _coupling(receivers: tuple[SimDevice, ...], emitters: tuple[SimDevice, ...],
     tree = cKDTree(ep) if len(emitters) else None
     return neighbour_coupling(rp, np.array([d.unit for d in receivers]), ep, np.array([d.unit for d in emitters]),
                               fraction, half, cutoff, tree)
+
+
+def _fronds(ir: tuple[SimDevice, ...], motors: tuple[SimDevice, ...], reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs (IR sensor, motor of its unit within ``reach`` m): the sensor sits among that motor's fronds."""
+    by_unit: dict[str, list[int]] = {}
+    for k, m in enumerate(motors):
+        by_unit.setdefault(m.unit, []).append(k)
+    pairs = [(i, k) for i, d in enumerate(ir) for k in by_unit.get(d.unit, ())
+             if np.linalg.norm(np.subtract(d.position, motors[k].position)) <= reach]
+    return np.array([p[0] for p in pairs], dtype=np.intp), np.array([p[1] for p in pairs], dtype=np.intp)
 
 
 def _positions(devices: tuple[SimDevice, ...]) -> np.ndarray:
