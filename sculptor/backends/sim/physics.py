@@ -14,10 +14,11 @@ z of each accelerometer (g).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import diags_array
+from scipy.sparse import csr_array, diags_array
 from scipy.spatial import cKDTree
 
 from sculptor.backends.sim.constants import ADC_MAX, Physics
@@ -61,11 +62,7 @@ class SculpturePhysics:
     """
 
     def __init__(self, sculpture: SimSculpture, world: World, physics: Physics, seed: int) -> None:
-        board_order = {b: k for k, b in enumerate(sculpture.boards)}
-        kinds: dict[str, list[SimDevice]] = {}
-        for d in sorted(sculpture.devices, key=lambda d: board_order[d.board]):
-            kinds.setdefault(d.kind, []).append(d)
-        group = lambda *ks: tuple(d for k in ks for d in kinds.get(k, ()))  # noqa: E731
+        group = _grouper(sculpture)
         leds, motors, wires = group(*LED_KINDS), group("vibration_motor"), group("sma_wire")
         als, ir, acc = group("ambient_light"), group("ir_proximity"), group("accelerometer")
         mounting_seed, noise_seed = np.random.SeedSequence(seed).spawn(2)
@@ -107,7 +104,10 @@ class SculpturePhysics:
         self._low[i:], self._high[i:] = -f.full_scale / f.lsb, f.full_scale / f.lsb
         self.boards = self._slots(sculpture.boards, als + ir, acc, i, leds, motors, wires)
 
-    def _slots(self, boards, counted, acc, first_acc, leds, motors, wires) -> dict[str, BoardSlots]:
+    def _slots(self, boards: tuple[str, ...], counted: tuple[SimDevice, ...], acc: tuple[SimDevice, ...],
+               first_acc: int, leds: tuple[SimDevice, ...], motors: tuple[SimDevice, ...],
+               wires: tuple[SimDevice, ...]) -> dict[str, BoardSlots]:
+        """Each board's output setters and the indices of its readings (counted inputs, then axes)."""
         slots = {b: BoardSlots((), np.zeros(0, dtype=np.intp), {}) for b in boards}
         names: dict[str, list[str]] = {b: [] for b in boards}
         take: dict[str, list[int]] = {b: [] for b in boards}
@@ -191,7 +191,21 @@ class SculpturePhysics:
         self.sma_level[:] = 0.0
 
 
-def _coupling(receivers: tuple[SimDevice, ...], emitters: tuple[SimDevice, ...], fraction, half, cutoff):
+def _grouper(sculpture: SimSculpture) -> Callable[..., tuple[SimDevice, ...]]:
+    """``group(*kinds)``: the devices of those kinds, boards in order, so each board's are contiguous."""
+    board_order = {b: k for k, b in enumerate(sculpture.boards)}
+    kinds: dict[str, list[SimDevice]] = {}
+    for d in sorted(sculpture.devices, key=lambda d: board_order[d.board]):
+        kinds.setdefault(d.kind, []).append(d)
+
+    def group(*wanted: str) -> tuple[SimDevice, ...]:
+        return tuple(d for k in wanted for d in kinds.get(k, ()))
+
+    return group
+
+
+def _coupling(receivers: tuple[SimDevice, ...], emitters: tuple[SimDevice, ...],
+              fraction: float, half: float, cutoff: float) -> csr_array:
     """Sparse coupling of every receiver to every emitter by distance (own unit: 1)."""
     rp, ep = _positions(receivers), _positions(emitters)
     tree = cKDTree(ep) if len(emitters) else None

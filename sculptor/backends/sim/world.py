@@ -64,7 +64,9 @@ class World:
         self._light_changes = len(self._light_t) > 1
         self._nobody, self._no_radii = np.zeros((0, 2)), np.zeros(0)
 
-    def _point(self, name, offset, xy, where, problems) -> tuple[float, float]:
+    def _point(self, name: str | None, offset: float, xy: tuple | None, where: str,
+               problems: list[Problem]) -> tuple[float, float]:
+        """``xy``, or ``offset`` m in front of the device or unit ``name`` (a problem when unknown)."""
         if name is None:
             return xy
         if name not in self._places:
