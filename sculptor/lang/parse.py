@@ -20,6 +20,8 @@ from sculptor.lang.diagnostics import Diagnostic, error
 from sculptor.lang.grammar import parser
 
 MAX_NESTING = 100
+MAX_SYNTAX_ERRORS = 10
+RECOVERY_MAX_CHARS = 200_000
 
 
 class ParseError(Exception):
@@ -280,6 +282,28 @@ _PLAIN = {
 }
 
 
+_MISTAKES_SEEN: dict[tuple, str | None] = {}
+
+
+def _common_mistake(exc: UnexpectedInput) -> str | None:
+    """Which of :data:`_COMMON_MISTAKES` this error is (lark's match_examples),
+    remembered per parser state and token so repeated errors cost nothing."""
+    token, state = getattr(exc, "token", None), getattr(exc, "state", None)
+    # lark compares parser states by stack depth and position (ParserState.__eq__)
+    key = None
+    if state is not None and hasattr(state, "position"):
+        key = (type(exc).__name__, len(state.state_stack), state.position, getattr(token, "type", None))
+        if key in _MISTAKES_SEEN:
+            return _MISTAKES_SEEN[key]
+    try:
+        label = exc.match_examples(parser().parse, _COMMON_MISTAKES, use_accepts=True)
+    except Exception:  # noqa: BLE001 - a failed guess must not hide the real error
+        label = None
+    if key is not None:
+        _MISTAKES_SEEN[key] = label
+    return label
+
+
 def _plain(term: str) -> str:
     if term in _PLAIN:
         return _PLAIN[term]
@@ -314,6 +338,17 @@ def _unclosed(text: str, upto: int) -> tuple[int, int, str] | None:
     return line, pos - (text.rfind("\n", 0, pos) + 1) + 1, ch
 
 
+def _looks_like_arrow(text: str, pos: int) -> bool:
+    """Whether the error sits in a run of '=-<>' that is an arrow gone wrong ('=>', '-->', '>>')."""
+    start, end = pos, pos
+    while start > 0 and text[start - 1] in "=-<>":
+        start -= 1
+    while end < len(text) and text[end] in "=-<>":
+        end += 1
+    run = text[start:end]
+    return len(run) >= 2 and run not in ("->", "<-", "<->", "<=", ">=") and (">" in run or "<" in run)
+
+
 def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:
     line = getattr(exc, "line", 1) or 1
     col = getattr(exc, "column", 1) or 1
@@ -323,10 +358,7 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
         if line > 1 and lines[-1] == "":
             line, col = line - 1, len(lines[-2]) + 1
     span = Span(path, line, col, line, col + 1)
-    try:
-        label = exc.match_examples(parser().parse, _COMMON_MISTAKES, use_accepts=True)
-    except Exception:  # noqa: BLE001 - a failed guess must not hide the real error
-        label = None
+    label = _common_mistake(exc)
     expected = getattr(exc, "expected", None) or getattr(exc, "allowed", None) or set()
     plain = _expected_words(expected)
     at_end = isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END")
@@ -338,6 +370,8 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
                      f"Add the matching '{closer}' where the block ends.", Span(path, oline, ocol, oline, ocol + 1))
     pos = getattr(exc, "pos_in_stream", None)
     before = text[:pos].rstrip() if isinstance(pos, int) and pos >= 0 else ""
+    if label is None and isinstance(pos, int) and _looks_like_arrow(text, pos):
+        label = "wrong_arrow"
     if isinstance(exc, UnexpectedToken) and before.endswith("=") and not before.endswith(("<=", ">=")) and label is None:
         label = "missing_value"
     if label == "unclosed":
@@ -377,13 +411,64 @@ def _too_deep(text: str) -> int:
     return deepest
 
 
+def _blank_line(text: str, line: int) -> str | None:
+    """`text` with line `line` replaced by spaces, or None when that would
+    unbalance brackets (the next error would then only echo this one)."""
+    lines = text.split("\n")
+    if not 1 <= line <= len(lines):
+        return None
+    target = lines[line - 1]
+    if _too_deep_line_balance(target) != 0:
+        return None
+    lines[line - 1] = " " * len(target)
+    return "\n".join(lines)
+
+
+def _too_deep_line_balance(line: str) -> int:
+    depth = 0
+    for m in re.finditer(r'"(?:[^"\\\n]|\\.)*"|#[^\n]*|[\[\]{}()]', line):
+        ch = m.group(0)
+        depth += 1 if ch in "([{" else -1 if ch in ")]}" else 0
+    return depth
+
+
+def _syntax_errors(first: UnexpectedInput, text: str, path: str) -> list[Diagnostic]:
+    """The first syntax error and the independent ones after it.
+
+    Recovery blanks the offending line and parses again, so a later error is
+    only reported when it does not depend on the earlier one; it stops at an
+    end-of-file error, at a line whose brackets do not balance, and for very
+    large files (a re-parse each time would be too slow).
+    """
+    found = [_syntax_diagnostic(first, text, path)]
+    current = text
+    while len(found) < MAX_SYNTAX_ERRORS and len(text) <= RECOVERY_MAX_CHARS:
+        last = found[-1]
+        if last.code in ("E103", "E106") or last.span is None:
+            break
+        blanked = _blank_line(current, last.span.line)
+        if blanked is None:
+            break
+        current = blanked
+        try:
+            parser().parse(current)
+            break
+        except UnexpectedInput as exc:
+            d = _syntax_diagnostic(exc, current, path)
+            if d.code in ("E103", "E106") or d.span.line <= last.span.line:
+                break
+            found.append(d)
+    return found
+
+
 def parse_source(text: str, path: str = "<string>") -> ast.File:
     """Parse .sculpt text into a syntax tree.
 
     Raises
     ------
     ParseError
-        With one syntax diagnostic when the text is not valid .sculpt.
+        With the syntax diagnostics (one per line, up to
+        :data:`MAX_SYNTAX_ERRORS`) when the text is not valid .sculpt.
     """
     depth = _too_deep(text)
     if depth > MAX_NESTING:
@@ -394,7 +479,7 @@ def parse_source(text: str, path: str = "<string>") -> ast.File:
         tree = parser().parse(text)
         items = _ToAst(path).transform(tree)
     except UnexpectedInput as exc:
-        raise ParseError([_syntax_diagnostic(exc, text, path)]) from None
+        raise ParseError(_syntax_errors(exc, text, path)) from None
     except (VisitError, RecursionError, lark.exceptions.LarkError) as exc:
         raise ParseError([error("E101", f"The file could not be parsed ({type(exc).__name__}).",
                                 "Simplify the statement near the end of the file.", Span(path, 1, 1, 1, 2))]) from None
