@@ -200,7 +200,7 @@ class CBLAEngine:
             s = s.reshape(-1)
             if s.shape != (self.n_sensors,):
                 raise ValueError(f"CBLA tick: expected {self.n_sensors} sensor value(s), got {s.size}")
-        if not np.isfinite(s).all():
+        if not all(map(math.isfinite, s.tolist())):  # cheaper than numpy for a few values
             raise ValueError(f"CBLA tick: sensor values must be finite numbers, got {s.tolist()}")
         return s
 
@@ -216,7 +216,7 @@ class CBLAEngine:
         tree.fit(region)
         region.kga.add(error)
         q = region.kga.action_value
-        tree.set_value(region)
+        tree.set_value(region, q)
         self.learned_ += 1
         tree.maybe_split(region)
         if self.learned_ % MERGE_INTERVAL == 0:

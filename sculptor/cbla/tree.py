@@ -44,9 +44,9 @@ class RegionTree:
                       quality_threshold=float(quality), kga=kga, capacity=self.p["max_exemplars"],
                       n_sensors=self.n_sensors)
 
-    def set_value(self, region: Region) -> None:
-        """Copy the region's current action value into the flat array candidates are scored from."""
-        self.leaf_q[self.leaf_pos[region.id]] = region.kga.action_value
+    def set_value(self, region: Region, q: float) -> None:
+        """Record the leaf's new action value q in the flat array candidates are scored from."""
+        self.leaf_q[self.leaf_pos[region.id]] = q
 
     def maybe_split(self, region: Region) -> None:
         """Split `region` if it is not locked and meets criteria 1 (eq. 3.3) and 2 (eq. 3.4)."""
