@@ -105,3 +105,11 @@ def test_a_lone_light_unit_without_a_dot_in_its_name():
     dark = backend.exchange("b", {"led": 1.0}, 0.1).values["als"]
     lit = backend.exchange("b", {}, 0.2).values["als"]
     assert lit > dark + 2500
+
+
+def test_a_board_without_devices_exchanges_nothing():
+    sculpture = SimSculpture((SimDevice("als", "ambient_light", "b", "", (0.0, 0.0, 2.0), ("als",)),), ("empty", "b"))
+    backend = SimBackend()
+    backend.start_sculpture(sculpture, 0)
+    assert backend.exchange("empty", {}, 0.1).values == {}
+    assert set(backend.exchange("b", {}, 0.1).values) == {"als"}

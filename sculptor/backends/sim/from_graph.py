@@ -47,7 +47,7 @@ def sculpture_from_graph(graph: Any) -> SimSculpture:
         channels = tuple(d.channels)
         dev_axes = tuple(axes.get(c) or c.rpartition(".")[2] for c in channels) if d.kind == "accelerometer" else ()
         devices.append(SimDevice(d.name, d.kind, d.board, unit, position, channels, dev_axes, sma=sma))
-    return SimSculpture(tuple(devices))
+    return SimSculpture(tuple(devices), tuple(board_order))
 
 
 def _xyz(position: tuple[float, ...]) -> tuple[float, float, float]:

@@ -69,11 +69,16 @@ class SimDevice:
 
 @dataclass(frozen=True)
 class SimSculpture:
-    """All devices of a sculpture; order is kept and defines array order."""
+    """All devices of a sculpture; order is kept and defines array order.
+
+    ``declared_boards`` lists boards that may have no devices (they still
+    exchange, with nothing to read); boards of devices are added to them.
+    """
 
     devices: tuple[SimDevice, ...]
+    declared_boards: tuple[str, ...] = ()
 
     @property
     def boards(self) -> tuple[str, ...]:
-        """Board names in first-seen order."""
-        return tuple(dict.fromkeys(d.board for d in self.devices))
+        """Board names: the declared ones, then those of devices, in first-seen order."""
+        return tuple(dict.fromkeys(self.declared_boards + tuple(d.board for d in self.devices)))
