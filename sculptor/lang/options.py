@@ -29,7 +29,7 @@ class Opt:
     """One option: its type, default, and the allowed interval."""
 
     name: str
-    type: str  # time | rate_time | level | number | int | string | pin | range | position | ref | refs | choice | any
+    type: str  # period | time | level | number | int | string | pin | range | position | ref | refs | choice | any
     default: Any = None
     lo: float | None = None
     hi: float | None = None
@@ -65,7 +65,7 @@ def _unit_error(opt: Opt, v: Quantity, expects: str) -> OptionError:
 
 
 def _example(opt: Opt) -> str:
-    return {"time": "2 s", "rate_time": "1 s", "level": "50 %", "int": "10", "number": "0.5"}.get(opt.type, "...")
+    return {"period": "1 s", "time": "2 s", "level": "50 %", "int": "10", "number": "0.5"}.get(opt.type, "...")
 
 
 def _check_interval(opt: Opt, x: float, span: Span) -> None:
@@ -87,16 +87,16 @@ def _number(opt: Opt, v: Value, what: str = "a number") -> float:
 def coerce(opt: Opt, v: Value) -> Any:
     """The plain value of option `opt` (seconds for times, 0..1 for levels)."""
     t = opt.type
-    if t in ("time", "rate_time"):
+    if t in ("time", "period"):
         x = _number(opt, v, "a time")
-        if v.unit == "Hz" and t == "time":
+        if v.unit == "Hz" and t == "period":
             if x <= 0:
                 raise OptionError("E307", f"'{opt.name}' must be a positive frequency.", "Write e.g. 2 Hz.", v.span)
             x = 1.0 / x
         elif v.unit in _TIME:
             x *= _TIME[v.unit]
         else:
-            raise _unit_error(opt, v, "a time (ms, s, min)" + (" or a frequency (Hz)" if t == "time" else ""))
+            raise _unit_error(opt, v, "a time (ms, s, min)" + (" or a frequency (Hz)" if t == "period" else ""))
         _check_interval(opt, x, v.span)
         return x
     if t == "level":

@@ -65,7 +65,7 @@ SCHEMAS: dict[str, tuple[Opt, ...]] = {
     "node": (
         Opt("output", "any", REQUIRED),
         Opt("inputs", "refs", ()),
-        Opt("period", "time", None, lo=0, lo_open=True),
+        Opt("period", "period", None, lo=0, lo_open=True),
         Opt("samples", "int", None, lo=1),
         Opt("start", "choice", None, choices=("cbla", "prescribed")),
         Opt("position", "position"),
