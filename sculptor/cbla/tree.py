@@ -172,6 +172,7 @@ class RegionTree:
         self.leaf_ids = [r.id for r in leaves]
         self.leaf_pos = {r.id: i for i, r in enumerate(leaves)}
         self.leaf_q = np.array([r.kga.action_value for r in leaves])
+        self._tilings: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
 
     def lookup(self, s: np.ndarray, C: np.ndarray) -> np.ndarray | int:
         """Leaf positions of the candidates SM = [s, C[i]], all at once.
@@ -186,15 +187,25 @@ class RegionTree:
             return self.leaf_pos[near[0].id]
         ns = self.n_sensors
         if self.n_actions == 1:  # the near leaves tile the action axis: one sorted search
-            near.sort(key=lambda r: r.lo[ns])
-            starts = np.array([r.lo[ns] for r in near[1:]])
-            order = np.array([self.leaf_pos[r.id] for r in near])
+            starts, order = self._tiling(near)
             return order[np.searchsorted(starts, C[:, 0], side="right")]
         lo = np.array([r.lo[ns:] for r in near])
         hi = np.array([r.hi[ns:] for r in near])
         Cb = C[:, None, :]
         inside = ((Cb >= lo) & (Cb < hi)).all(axis=2)
         return np.array([self.leaf_pos[r.id] for r in near])[inside.argmax(axis=1)]
+
+    def _tiling(self, near: list[Region]) -> tuple[np.ndarray, np.ndarray]:
+        """For leaves tiling the action axis: their interval starts (after the first) and
+        leaf positions, in axis order; cached until the leaves change."""
+        key = tuple([r.id for r in near])
+        tiling = self._tilings.get(key)
+        if tiling is None:
+            ns = self.n_sensors
+            near = sorted(near, key=lambda r: r.lo[ns])
+            tiling = (np.array([r.lo[ns] for r in near[1:]]), np.array([self.leaf_pos[r.id] for r in near]))
+            self._tilings[key] = tiling
+        return tiling
 
     def _near(self, s: list[float]) -> list[Region]:
         """Leaves whose sensor bounds contain s: walk the tree, taking both sides of action cuts."""
