@@ -51,6 +51,7 @@ class IrSensors:
         self._fx, self._fy = self.facing[:, :1], self.facing[:, 1:]
         self._tan_half, self._sec_half = np.tan(constants.half_angle), 1.0 / np.cos(constants.half_angle)
         self._background = float(ir_counts(constants.background, constants))
+        self._frond = float(ir_counts(min(constants.frond_distance, constants.background), constants))
         self._clear = False
         self.signal = np.zeros(self.size) if signal is None else signal
         self.sigma = np.zeros(self.size) if sigma is None else sigma
@@ -85,16 +86,24 @@ class IrSensors:
         is written only when the last call saw something.
         """
         signal, sigma = self.signal, self.sigma
-        if len(targets) == 0 and (fronds is None or fronds.size == 0):
+        if len(targets) == 0:
             if not self._clear:
                 signal[:] = self._background
-                sigma[:] = self.c.noise_floor + self.c.noise_slope * self._background
+                sigma[:] = self.sigma_of(self._background)
                 self._clear = True
+            if fronds is not None and fronds.size:
+                signal[fronds] = self._frond
+                sigma[fronds] = self.sigma_of(self._frond)
+                self._clear = False
             return
-        d = self.distance(targets, radii) if len(targets) else np.full(self.size, self.c.background)
+        d = self.distance(targets, radii)
         if fronds is not None and fronds.size:
             d[fronds] = np.minimum(d[fronds], self.c.frond_distance)
         signal[:] = ir_counts(d, self.c)
         np.multiply(signal, self.c.noise_slope, out=sigma)
         sigma += self.c.noise_floor
         self._clear = False
+
+    def sigma_of(self, counts: float) -> float:
+        """Noise standard deviation of a reading of ``counts``."""
+        return self.c.noise_floor + self.c.noise_slope * counts
