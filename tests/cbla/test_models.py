@@ -6,6 +6,8 @@ Tolerances: OLS within 1e-8 of `LinearRegression`; Lasso within 1e-6 of
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from sklearn.linear_model import Lasso, LinearRegression
 
 from sculptor.cbla.kga import KGA
@@ -94,3 +96,26 @@ def test_named_sklearn_regressor_is_refitted():
     assert pred.shape == (1,) and abs(pred[0] - Y[0, 0]) < 0.1
     with pytest.raises(ParameterError, match="did you mean 'Ridge'"):
         SklearnModel("Ridgee")
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(12, 200), alpha=st.floats(1e-4, 0.2))
+def test_lasso_meets_its_optimality_conditions(seed, n, alpha):
+    """KKT of sklearn's objective: |c_j - (C w)_j| <= alpha for zero w_j, = alpha sign(w_j) otherwise."""
+    rng = np.random.default_rng(seed)
+    d = 3
+    X = rng.uniform(size=(n, d))
+    Y = (X @ rng.normal(size=(d, 2)) * 0.2 + 0.05 * rng.normal(size=(n, 2)))
+    region = _region(d, 2, capacity=n)
+    model = LassoModel(alpha)
+    _feed(region, X, Y, model, fit_every=False)
+    for _ in range(20):
+        model.fit(region.M, region.count, region.W)
+    Xc = X - X.mean(axis=0)
+    C = Xc.T @ Xc / n
+    c = Xc.T @ (Y - Y.mean(axis=0)) / n
+    W = region.W[:d]
+    grad = c - C @ W
+    zero = W == 0.0
+    assert np.all(np.abs(grad[zero]) <= alpha + 1e-7)
+    np.testing.assert_allclose(grad[~zero], alpha * np.sign(W[~zero]), atol=1e-6)
