@@ -104,3 +104,29 @@ def test_idle_mode_enter_exit_and_minimum_active_time():
 
 def test_sigmoid_infinite_relative_value_is_finite_cap():
     assert math.isfinite(output_cap(1e308, 1e-5, 0.1))
+
+
+def _step_plant_engine(**params):
+    from sculptor.cbla import CBLAEngine
+
+    e = CBLAEngine(n_sensors=1, seed=0, exploration="fixed", epsilon=1.0, **params)
+    s = [0.5]
+    counts = []
+    for _ in range(120):
+        r = e.tick(s)
+        counts.append(r.regions)
+        s = [0.1 if r.action[0] < 0.5 else 0.9]  # a step: a clean cut at m = 0.5
+    return e, counts
+
+
+def test_split_criteria_eq_3_3_and_3_4():
+    # criterion 1: no split while N <= tau1 = 30; the exemplar count after tick t is t
+    e, counts = _step_plant_engine(split_threshold=30, mean_error_threshold=0.0)
+    first = counts.index(2)
+    assert first == 31  # tick 31 adds exemplar 31 > 30 and splits before acting
+    # the children inherit tau1 x growth
+    e, _ = _step_plant_engine(split_threshold=30, split_threshold_growth=1.5, mean_error_threshold=0.0)
+    assert {ri.split_threshold for ri in e.regions() if ri.depth == 1} == {45.0}
+    # criterion 2: a mean error at or below tau2 never splits (errors here stay below 1.0)
+    e, counts = _step_plant_engine(split_threshold=30, mean_error_threshold=1.0)
+    assert max(counts) == 1
