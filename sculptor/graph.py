@@ -58,6 +58,7 @@ prescribed thresholds)
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import types
 import typing
@@ -297,10 +298,26 @@ class Graph:
         return from_data(cls, data)
 
 
+@functools.cache
+def _field_names(cls: type) -> tuple[str, ...] | None:
+    """Field names of a dataclass type (None for other types), looked up once per type."""
+    if dataclasses.is_dataclass(cls):
+        return tuple(f.name for f in dataclasses.fields(cls))
+    return None
+
+
+@functools.cache
+def _field_types(cls: type) -> tuple[tuple[str, Any], ...]:
+    """(name, resolved type) of a dataclass's fields, resolved once per type."""
+    hints = typing.get_type_hints(cls)
+    return tuple((f.name, hints[f.name]) for f in dataclasses.fields(cls))
+
+
 def to_data(value: Any) -> Any:
     """Plain JSON data for a graph element (tuples become lists)."""
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    names = _field_names(type(value))
+    if names is not None:
+        return {n: to_data(getattr(value, n)) for n in names}
     if isinstance(value, (tuple, list)):
         return [to_data(v) for v in value]
     if isinstance(value, dict):
@@ -319,16 +336,14 @@ def _freeze(value: Any) -> Any:
 
 def from_data(tp: Any, data: Any) -> Any:
     """Rebuild a value of type `tp` from :func:`to_data` output."""
+    if isinstance(tp, type) and _field_names(tp) is not None:
+        return tp(**{name: from_data(ftp, data[name]) for name, ftp in _field_types(tp) if name in data})
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
         if data is None:
             return None
         inner = [a for a in typing.get_args(tp) if a is not type(None)]
         return from_data(inner[0], data)
-    if dataclasses.is_dataclass(tp):
-        hints = typing.get_type_hints(tp)
-        kwargs = {f.name: from_data(hints[f.name], data[f.name]) for f in dataclasses.fields(tp) if f.name in data}
-        return tp(**kwargs)
     if origin is tuple:
         args = typing.get_args(tp)
         if len(args) == 2 and args[1] is Ellipsis:
