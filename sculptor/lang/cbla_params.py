@@ -16,7 +16,7 @@ from typing import Any
 from sculptor.lang.diagnostics import did_you_mean
 from sculptor.lang.model import RProp
 from sculptor.lang.options import Opt, OptionError, coerce
-from sculptor.lang.values import CallVal, ListVal, Quantity, RangeVal, RefVal, Value
+from sculptor.lang.values import CallVal, ListVal, RangeVal, RefVal, Value
 
 _INT1 = dict(lo=1)
 
