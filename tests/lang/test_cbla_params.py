@@ -84,3 +84,11 @@ def test_engine_validator_accepts_every_compiled_node(monkeypatch):
         for n in g.nodes:
             if n.cbla is not None:
                 validate_params(n.cbla, n_sensors=max(1, len(n.sensors)), n_actions=1)
+
+
+def test_language_defaults_equal_the_engine_defaults_per_kind():
+    from sculptor.cbla import DEFAULTS_BY_KIND
+    from sculptor.lang.cbla_params import defaults
+
+    for kind, engine in DEFAULTS_BY_KIND.items():
+        assert defaults(kind) == engine, kind
