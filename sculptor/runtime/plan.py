@@ -83,19 +83,21 @@ def plan(graph: Graph) -> Plan:
     level_slot = {name: i for i, name in enumerate(levels)}
     device = {d.name: d for d in graph.devices}
 
-    boards = []
-    for b in graph.boards:
-        ins = tuple(c.name for c in inputs if device[c.device].board == b.name)
-        outs = tuple(c.name for c in outputs if device[c.device].board == b.name)
-        boards.append(
-            BoardPlan(
-                b.name,
-                ins,
-                np.array([slot[n] for n in ins], dtype=np.intp),
-                outs,
-                np.array([level_slot[n] for n in outs], dtype=np.intp),
-            )
+    board_inputs: dict[str, list[str]] = {b.name: [] for b in graph.boards}
+    board_outputs: dict[str, list[str]] = {b.name: [] for b in graph.boards}
+    for c in graph.channels:
+        side = board_inputs if c.direction == "input" else board_outputs
+        side[device[c.device].board].append(c.name)
+    boards = [
+        BoardPlan(
+            b.name,
+            tuple(board_inputs[b.name]),
+            np.array([slot[n] for n in board_inputs[b.name]], dtype=np.intp),
+            tuple(board_outputs[b.name]),
+            np.array([level_slot[n] for n in board_outputs[b.name]], dtype=np.intp),
         )
+        for b in graph.boards
+    ]
 
     writer: dict[str, str] = {}
     nodes = []

@@ -29,7 +29,7 @@ from sculptor.runtime.scheduler import Scheduler, Task
 from sculptor.runtime.switching import EngineName, Switch, check_engine, scope_nodes
 
 LearnerFactory = Callable[[Node, int], Learner]
-RuleFactory = Callable[[Graph, Node, int], RuleEngine]
+RuleFactory = Callable[[Node, int, "str | None"], RuleEngine]
 
 IO_PRIORITY, ACTIVITY_PRIORITY, NODE_PRIORITY = 0, 1, 2
 
@@ -41,21 +41,42 @@ def node_seeds(seed: int, n: int) -> list[int]:
 
 def cbla_factory(node: Node, seed: int) -> Learner:
     """The real CBLA engine of a node: ``CBLAEngine(n_sensors=..., **node.cbla)``."""
-    from sculptor.cbla import CBLAEngine, ParameterError, validate_params
+    from sculptor.cbla import CBLAEngine
 
-    try:
-        validate_params(node.cbla, len(node.sensors), 1)
-    except ParameterError as exc:
-        raise PlanError(f"node {node.name!r}: {exc}; fix it in the node's cbla block") from None
     return CBLAEngine(n_sensors=len(node.sensors), n_actions=1, seed=seed, **node.cbla)
 
 
-def prescribed_factory(graph: Graph, node: Node, seed: int) -> RuleEngine:
-    """The real prescribed engine of a node, executing its compiled rules."""
+def check_cbla(nodes: Iterable[Node]) -> None:
+    """Validate every node's CBLA parameters now, not at its first tick mid-run.
+
+    Each distinct parameter set is checked once (a generated sculpture
+    repeats a handful of them thousands of times).
+
+    Raises
+    ------
+    PlanError
+        Naming the node, the parameter and the fix.
+    """
+    from sculptor.cbla import ParameterError, validate_params
+
+    seen: set[tuple[int, str]] = set()
+    for node in nodes:
+        if node.cbla is None:
+            continue
+        key = (len(node.sensors), repr(sorted(node.cbla.items())))
+        if key in seen:
+            continue
+        try:
+            validate_params(node.cbla, len(node.sensors), 1)
+        except ParameterError as exc:
+            raise PlanError(f"node {node.name!r}: {exc}; fix it in the node's cbla block") from None
+        seen.add(key)
+
+
+def prescribed_factory(node: Node, seed: int, activity: str | None) -> RuleEngine:
+    """The real prescribed engine of a node; ``activity`` is its cluster's activity node."""
     from sculptor.prescribed import PrescribedEngine
 
-    cluster = next((c for c in graph.clusters if c.name == node.cluster), None)
-    activity = cluster.activity if cluster is not None else None
     return PrescribedEngine(node.prescribed, seed, activity=activity, name=node.name)
 
 
@@ -113,6 +134,8 @@ class Runtime:
         for s in self.switches:
             check_engine(s.engine)
             scope_nodes(graph, s.scope)
+        if learner_factory is cbla_factory:
+            check_cbla(n for n in graph.nodes if n.name not in (learners or {}))
         self.runners = self._runners(engine, learners or {}, learner_factory, rule_factory)
         self.by_name = {r.name: r for r in self.runners}
         self.groups = self._groups()
@@ -124,11 +147,12 @@ class Runtime:
 
     def _runners(self, engine, learners, learner_factory, rule_factory) -> list[NodeRunner]:
         seeds = node_seeds(self.seed, len(self.plan.nodes))
+        activity = {c.name: c.activity for c in self.graph.clusters}
         runners = []
         for np_, seed in zip(self.plan.nodes, seeds):
             node = np_.node
             cbla = learners.get(node.name) or (learner_factory(node, seed) if node.cbla is not None else None)
-            rules = rule_factory(self.graph, node, seed) if node.prescribed is not None else None
+            rules = rule_factory(node, seed, activity.get(node.cluster)) if node.prescribed is not None else None
             if cbla is None and rules is None:
                 raise ValueError(f"node {node.name!r} has neither a CBLA nor a prescribed engine")
             first = check_engine(engine) if engine else node.start_engine
