@@ -69,7 +69,8 @@ NAMES = tuple(sorted(set(SPECS) | set(ALIASES) | set(STRUCTURED)))
 
 _COMMON: dict[str, Any] = {
     "max_exemplars": 500, "zoom_candidates": 5, "zoom_rounds": 4,
-    "exploration": "adaptive", "epsilon": 0.3,  # eq. 3.1 (the original ran fixed 0.3: dead code there) "eps_min": 0.01, "eps_max": 0.4, "q_min": -0.03, "q_max": 0.004,
+    # adaptive epsilon, eq. 3.1 (the original system ran a fixed 0.3; its adaptive code was dead)
+    "exploration": "adaptive", "epsilon": 0.3, "eps_min": 0.01, "eps_max": 0.4, "q_min": -0.03, "q_max": 0.004,
     "actions": None, "action_range": (0.0, 1.0), "n_candidates": 100,
     "idle_enter_threshold": 1.5, "idle_probability": 0.9, "idle_action": None,  # None: the least-power action
     "sigmoid_k": None, "merge_tolerance": 0.01, "max_regions": 32,
