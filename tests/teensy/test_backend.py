@@ -153,3 +153,15 @@ def test_sma_limits_hold_against_a_host_commanding_full_power(board, backend):
         time.sleep(0.01)
     assert 4095 in board.values_seen(SMA_PORT) and board.output(SMA_PORT) == 0  # cut, and kept off
     assert any(e.kind == "board" and e.detail == {"condition": "limited"} for e in events)
+
+
+def test_heartbeats_do_not_keep_the_outputs_on_for_a_hung_host(board):
+    backend = TeensyBackend(LinkOptions(reply_timeout=0.1, heartbeat_for=0.3))
+    try:
+        backend.start(board_graph(board.pty), seed=0)
+        backend.exchange("b0", {"b0.led": 0.75}, 0.0)
+        assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
+        # the runtime stops exchanging: 0.3 s of heartbeats, then the board's 200 ms timeout
+        assert board.wait_for(lambda: board.output(LED_PORT) == 0, timeout=1.5)
+    finally:
+        backend.close()

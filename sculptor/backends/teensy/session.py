@@ -56,12 +56,16 @@ class LinkOptions:
     """Timing of a board link; the defaults suit USB CDC and a loaded pty.
 
     ``heartbeat_interval`` is a quarter of the firmware's default 200 ms
-    host-silence timeout; ``backoff_max`` keeps recovery under a second once
+    host-silence timeout. Heartbeats stand in for a runtime that has not
+    exchanged for at most ``heartbeat_for`` seconds: a host whose scheduler
+    has hung must not keep the actuators on, so after that the board's own
+    timeout makes it safe. ``backoff_max`` keeps recovery under a second once
     the board is back.
     """
 
     reply_timeout: float = 0.025
     heartbeat_interval: float = 0.05
+    heartbeat_for: float = 2.0  # > the longest I/O period (1 s), so a slow runtime is not taken for a hung one
     max_misses: int = 3
     backoff_initial: float = 0.02
     backoff_max: float = 0.25
@@ -131,6 +135,7 @@ class BoardSession:
         self._wake = threading.Event()
         self._closed = False
         self._last_io = time.monotonic()
+        self._last_runtime = time.monotonic()  # the runtime's last exchange (heartbeats do not count)
         self._t_ref = (0.0, time.monotonic())  # (run time, monotonic) of the last exchange
         self._thread: threading.Thread | None = None
 
@@ -154,7 +159,8 @@ class BoardSession:
     def exchange(self, levels: Sequence[int], t: float) -> tuple[list[float], bool, list[Event]]:
         """Send ``levels``, return (raw inputs, stale, events since the last call)."""
         with self._lock:
-            self._t_ref = (t, time.monotonic())
+            self._last_runtime = time.monotonic()
+            self._t_ref = (t, self._last_runtime)
             self._levels = list(levels)
             stale = not self._io(lambda link: self._read(link.exchange(self._levels)))
             events, self._events = self._events, []
@@ -263,10 +269,10 @@ class BoardSession:
                 self._install(link)
                 backoff = self.options.backoff_initial
                 continue
-            idle = time.monotonic() - self._last_io
-            wait = self.options.heartbeat_interval - idle
-            if wait > 0:
-                self._wake.wait(wait)
+            now = time.monotonic()
+            wait = self.options.heartbeat_interval - (now - self._last_io)
+            if wait > 0 or now - self._last_runtime > self.options.heartbeat_for:
+                self._wake.wait(max(wait, self.options.heartbeat_interval))
                 self._wake.clear()
                 continue
             with self._lock:
