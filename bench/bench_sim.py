@@ -18,14 +18,14 @@ import time
 import numpy as np
 
 from sculptor.backends.sim import SimBackend, parse_scenario
-from sculptor.backends.sim.generate import testbed_sculpture
+from sculptor.backends.sim.generate import generated_testbed
 from sculptor.backends.sim.sculpture import OUTPUT_KINDS
 
 VISITOR = parse_scenario('[[visitor]]\npath = [{at = 0, near = "c1.f1.ir_f", distance = 1.0}, {at = 1e6, near = "c1.f1.ir_f", distance = 0.1}]\n')
 
 
 def _backend(clusters: int, scenario=None) -> tuple[SimBackend, dict[str, dict[str, float]]]:
-    sculpture = testbed_sculpture(clusters)
+    sculpture = generated_testbed(clusters)
     backend = SimBackend(scenario)
     backend.start_sculpture(sculpture, 1)
     rng = np.random.default_rng(0)

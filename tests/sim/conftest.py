@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from sculptor.backends.sim import Scenario, SimBackend
-from sculptor.backends.sim.generate import testbed_sculpture
+from sculptor.backends.sim.generate import generated_testbed
 
 
 def make_backend(scenario: Scenario | None = None, seed: int = 1, clusters: int = 1, **kwargs) -> SimBackend:
     backend = SimBackend(scenario, **kwargs)
-    backend.start_sculpture(testbed_sculpture(clusters), seed)
+    backend.start_sculpture(generated_testbed(clusters), seed)
     return backend
 
 

@@ -21,7 +21,7 @@ BOTTOM_DROP = 0.6
 LIGHT_DEVICES = (("led", "high_power_led"), ("als", "ambient_light"))
 
 
-def testbed_sculpture(clusters: int = 4, fins: int = 3, lights: int = 3) -> SimSculpture:
+def generated_testbed(clusters: int = 4, fins: int = 3, lights: int = 3) -> SimSculpture:
     """``clusters`` boards ``c1``, ``c2`` ... of ``fins`` Fin and ``lights`` Light units each."""
     plan: dict[str, list[tuple[str, tuple[tuple[str, str], ...]]]] = {}
     for k in range(1, clusters + 1):
