@@ -7,14 +7,8 @@ scenario file format.
 
 from sculptor.backends.sim.backend import SimBackend
 from sculptor.backends.sim.constants import Physics
-from sculptor.backends.sim.scenario import (
-    EngineSwitch,
-    Problem,
-    Scenario,
-    ScenarioError,
-    load_scenario,
-    parse_scenario,
-)
+from sculptor.backends.sim.scenario import EngineSwitch, Problem, Scenario, ScenarioError
+from sculptor.backends.sim.scenario_file import load_scenario, parse_scenario
 from sculptor.backends.sim.sculpture import SimDevice, SimSculpture, SmaSpec
 
 __all__ = [
