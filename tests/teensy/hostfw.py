@@ -37,6 +37,7 @@ class HostBoard:
     outputs: dict[int, int] = field(default_factory=dict)
     history: list[tuple[int, int]] = field(default_factory=list)  # (port, value) of every change
     events: list[str] = field(default_factory=list)
+    lines: list[tuple[str, ...]] = field(default_factory=list)  # every out and event line, in order
 
     def __post_init__(self) -> None:
         self._proc = subprocess.Popen(
@@ -57,6 +58,7 @@ class HostBoard:
         for line in self._proc.stdout:
             parts = line.split()
             with self._lock:
+                self.lines.append(tuple(parts))
                 if parts[:1] == ["out"] and len(parts) == 4:
                     port, value = int(parts[2]), int(parts[3])
                     self.outputs[port] = value
@@ -79,6 +81,22 @@ class HostBoard:
     def values_seen(self, port: int) -> set[int]:
         with self._lock:
             return {v for p, v in self.history if p == port}
+
+    def switched_off_by_host(self, port: int) -> bool:
+        """True when ``port`` last went from on to 0 before the board's own host timeout fired.
+
+        Tells a host's safe-state command apart from the firmware making
+        itself safe after 200 ms of silence, however slow the machine is.
+        """
+        with self._lock:
+            lines = list(self.lines)
+        on = [i for i, ln in enumerate(lines) if ln[0] == "out" and int(ln[2]) == port and ln[3] != "0"]
+        if not on:
+            return False
+        after = lines[on[-1] + 1 :]
+        off = next((i for i, ln in enumerate(after) if ln[0] == "out" and int(ln[2]) == port), None)
+        timeout = next((i for i, ln in enumerate(after) if ln[:1] == ("event",) and ln[2] == "safe"), None)
+        return off is not None and (timeout is None or off < timeout)
 
     def wait_for(self, predicate, timeout: float = 2.0) -> bool:
         """Poll ``predicate()`` until it holds or ``timeout`` seconds pass."""

@@ -51,8 +51,9 @@ def test_safe_state_turns_every_output_off(board, backend):
     backend.start(board_graph(board.pty), seed=0)
     backend.exchange("b0", {"b0.led": 1.0, "b0.sma": 0.2}, 0.0)
     assert board.wait_for(lambda: board.output(LED_PORT) == 4095)
-    backend.safe_state()
-    assert board.wait_for(lambda: board.output(LED_PORT) == 0 and board.output(SMA_PORT) == 0, timeout=0.1)
+    backend.safe_state()  # the keeper's heartbeats go on, so only this can switch them off
+    assert board.wait_for(lambda: board.output(LED_PORT) == 0 and board.output(SMA_PORT) == 0, timeout=1.0)
+    assert board.switched_off_by_host(LED_PORT)
 
 
 def test_heartbeats_keep_a_quiet_host_alive(board, backend):

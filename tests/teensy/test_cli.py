@@ -53,6 +53,7 @@ def test_poke_drives_one_pin_then_everything_safe(board):
     assert result.exit_code == 0, result.output
     assert "port 2" in result.output and "value 2048" in result.output
     assert 2048 in board.values_seen(2) and board.wait_for(lambda: board.output(2) == 0)
+    assert board.switched_off_by_host(2)
 
 
 def test_poke_without_a_kind_is_refused_with_the_fix(board):
@@ -103,4 +104,5 @@ def test_run_drives_the_board_and_ends_safe(board, tmp_path):
     reader.close()
     assert ticks >= 20  # 1.5 s of a 50 ms node
     assert 4095 in board.values_seen(0)  # the bright room switched the light on
-    assert board.wait_for(lambda: board.output(0) == 0, timeout=0.1)  # and the run ended with it safe
+    assert board.wait_for(lambda: board.output(0) == 0, timeout=1.0)  # and the run ended with it safe ...
+    assert board.switched_off_by_host(0)  # ... set so by the host, not by the board's own timeout

@@ -118,8 +118,8 @@ def test_a_fatal_error_sets_every_output_safe_before_it_surfaces(board):
     with pytest.raises(RuntimeError, match="disk full"):
         run_on_boards(sculpture([board.pty]), TeensyBackend(), duration=5.0, sink=FailingSink())
     assert 4095 in board.values_seen(LED)
-    # safe at once, not only after the board's own 200 ms host timeout
-    assert board.wait_for(lambda: board.output(LED) == 0, timeout=0.15)
+    assert board.wait_for(lambda: board.output(LED) == 0, timeout=1.0)
+    assert board.switched_off_by_host(LED)  # at once, not by the board's own 200 ms host timeout
 
 
 def test_ctrl_c_sets_every_output_safe_and_exits_130(board, tmp_path):
@@ -134,7 +134,7 @@ def test_ctrl_c_sets_every_output_safe_and_exits_130(board, tmp_path):
     stdout, stderr = proc.communicate(timeout=10)
     assert proc.returncode == 130, stderr
     assert "interrupted: outputs set safe" in stdout and "Traceback" not in stderr
-    assert board.wait_for(lambda: board.output(LED) == 0, timeout=0.15)
+    assert board.wait_for(lambda: board.output(LED) == 0, timeout=1.0) and board.switched_off_by_host(LED)
 
 
 def test_a_sculpture_without_boards_is_refused():
