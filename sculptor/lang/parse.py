@@ -11,8 +11,8 @@ from __future__ import annotations
 import re
 
 import lark
-from lark import Token, Transformer, v_args
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+from lark import Token, Tree
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from sculptor.graph import Span
 from sculptor.lang import ast
@@ -46,165 +46,153 @@ def _unquote(raw: str) -> str:
     return re.sub(r"\\(.)", lambda m: {"n": "\n", "t": "\t"}.get(m.group(1), m.group(1)), raw[1:-1])
 
 
-class _ToAst(Transformer):
-    """One method per grammar rule; each returns a frozen ast node with its span."""
+class _ToAst:
+    """One method per grammar rule, called with the rule's meta and converted
+    children; each returns a frozen ast node with its span.
+
+    :meth:`convert` walks the parse tree with an explicit stack (post-order),
+    so a very long expression cannot exhaust Python's recursion limit, and
+    it skips lark's Transformer dispatch, which halves the conversion time.
+    """
 
     def __init__(self, path: str):
-        super().__init__()
         self.path = path
+
+    def convert(self, root: Tree):
+        stack: list[tuple[object, bool]] = [(root, False)]
+        values: list = []
+        while stack:
+            node, ready = stack.pop()
+            if not isinstance(node, Tree):
+                values.append(node)
+            elif ready:
+                n = len(node.children)
+                children = values[len(values) - n:] if n else []
+                if n:
+                    del values[len(values) - n:]
+                values.append(getattr(self, node.data)(node.meta, children))
+            else:
+                stack.append((node, True))
+                stack.extend((c, False) for c in reversed(node.children))
+        return values[0]
 
     def s(self, meta) -> Span:
         return _span(self.path, meta)
 
     # ------------------------------------------------------------ statements
-    @v_args(meta=True)
     def start(self, meta, items):
         return tuple(items)
 
-    @v_args(meta=True)
     def body(self, meta, items):
         return tuple(items)
 
-    @v_args(meta=True)
     def sculpture(self, meta, c):
         body = c[1] if len(c) > 1 else None
         return ast.Sculpture(_unquote(c[0]), body, self.s(meta))
 
-    @v_args(meta=True)
     def include(self, meta, c):
         return ast.Include(_unquote(c[0]), self.s(meta))
 
-    @v_args(meta=True)
     def template(self, meta, c):
         params = tuple(p for p in c[1:-1] if p is not None)
         return ast.Template(str(c[0]), params, c[-1], self.s(meta))
 
-    @v_args(meta=True)
     def param(self, meta, c):
         return ast.Param(str(c[0]), c[1], self.s(meta))
 
-    @v_args(meta=True)
     def use(self, meta, c):
         return ast.Use(str(c[0]), c[1] or (), c[2], self.s(meta))
 
-    @v_args(meta=True)
     def repeat(self, meta, c):
         return ast.Repeat(str(c[0]), c[1], c[2], self.s(meta))
 
-    @v_args(meta=True)
     def profile(self, meta, c):
         return ast.Profile(str(c[0]), c[1], self.s(meta))
 
-    @v_args(meta=True)
     def links(self, meta, c):
         return ast.Links(str(c[0]), c[1], self.s(meta))
 
-    @v_args(meta=True)
     def decl(self, meta, c):
         kind, name, hint, body = c
         return ast.Decl(str(kind), name, str(hint) if hint is not None else None, body,
                         _tok_span(self.path, kind), self.s(meta))
 
-    @v_args(meta=True)
     def section(self, meta, c):
         return ast.Section(str(c[0]), c[1], self.s(meta))
 
-    @v_args(meta=True)
     def prop(self, meta, c):
         return ast.Prop(str(c[0]), c[1], _tok_span(self.path, c[0]), self.s(meta))
 
-    @v_args(meta=True)
     def name(self, meta, c):
         tok = c[0]
         if tok.type == "STRING":
             return ast.Name(_unquote(tok), True, self.s(meta))
         return ast.Name(str(tok), False, self.s(meta))
 
-    @v_args(meta=True)
     def link(self, meta, c):
         return ast.Link(c[0], str(c[1]), c[2], self.s(meta))
 
-    @v_args(meta=True)
     def refs(self, meta, c):
         return tuple(c)
 
-    @v_args(meta=True)
     def rule(self, meta, c):
         when, until, unless, action = c
         return ast.Rule(when, until or (), unless or (), action, self.s(meta))
 
-    @v_args(meta=True)
     def otherwise(self, meta, c):
         return ast.Otherwise(c[0], self.s(meta))
 
-    @v_args(meta=True)
     def random(self, meta, c):
         return ast.RandomStmt(c[0] or (), c[1] if len(c) > 1 else None, self.s(meta))
 
-    @v_args(meta=True)
     def conds(self, meta, c):
         return tuple(c)
 
-    @v_args(meta=True)
     def cond(self, meta, c):
         return ast.Cond(c[0], str(c[1]), c[2], self.s(meta))
 
-    @v_args(meta=True)
     def action(self, meta, c):
         return ast.ActionBlock(tuple(x for x in c if x is not None), self.s(meta))
 
-    @v_args(meta=True)
     def clause(self, meta, c):
         return ast.Clause(str(c[0]), c[1] if len(c) > 1 else None, self.s(meta))
 
     # ----------------------------------------------------------- expressions
-    @v_args(meta=True)
     def number(self, meta, c):
         text, unit = c
         return ast.Number(float(text), str(unit) if unit is not None else None, str(text), self.s(meta))
 
-    @v_args(meta=True)
     def hex(self, meta, c):
         return ast.Hex(int(c[0], 16), str(c[0]), self.s(meta))
 
-    @v_args(meta=True)
     def string(self, meta, c):
         return ast.String(_unquote(c[0]), self.s(meta))
 
-    @v_args(meta=True)
     def ref(self, meta, c):
         return ast.Ref(tuple(str(t) for t in c), self.s(meta))
 
-    @v_args(meta=True)
     def call(self, meta, c):
         return ast.Call(str(c[0]), c[1] or (), self.s(meta))
 
-    @v_args(meta=True)
     def args(self, meta, c):
         return tuple(c)
 
-    @v_args(meta=True)
     def arg(self, meta, c):
         return ast.Arg(None, c[0], self.s(meta))
 
-    @v_args(meta=True)
     def kwarg(self, meta, c):
         return ast.Arg(str(c[0]), c[1], self.s(meta))
 
-    @v_args(meta=True)
     def list(self, meta, c):
         return ast.ListExpr(tuple(x for x in c if x is not None), self.s(meta))
 
-    @v_args(meta=True)
     def tuple(self, meta, c):
         return ast.TupleExpr(tuple(x for x in c if x is not None), self.s(meta))
 
-    @v_args(meta=True)
     def range(self, meta, c):
         return ast.Range(c[0], c[1], self.s(meta))
 
     def _bin(op):  # noqa: N805 - builds one method per operator
-        @v_args(meta=True)
         def method(self, meta, c):
             return ast.BinOp(op, c[0], c[1], self.s(meta))
 
@@ -212,7 +200,6 @@ class _ToAst(Transformer):
 
     add, sub, mul, div, mod = _bin("+"), _bin("-"), _bin("*"), _bin("/"), _bin("mod")
 
-    @v_args(meta=True)
     def neg(self, meta, c):
         return ast.Neg(c[0], self.s(meta))
 
@@ -477,10 +464,10 @@ def parse_source(text: str, path: str = "<string>") -> ast.File:
                                 Span(path, 1, 1, 1, 2))])
     try:
         tree = parser().parse(text)
-        items = _ToAst(path).transform(tree)
+        items = _ToAst(path).convert(tree)
     except UnexpectedInput as exc:
         raise ParseError(_syntax_errors(exc, text, path)) from None
-    except (VisitError, RecursionError, lark.exceptions.LarkError) as exc:
+    except (RecursionError, lark.exceptions.LarkError) as exc:
         raise ParseError([error("E101", f"The file could not be parsed ({type(exc).__name__}).",
                                 "Simplify the statement near the end of the file.", Span(path, 1, 1, 1, 2))]) from None
     return ast.File(path, items, _comments(text, path), Span(path, 1, 1, 1, 1))
