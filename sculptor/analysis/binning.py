@@ -4,7 +4,8 @@ Bins are aligned to multiples of the bin width from run time 0, so "the
 interval containing a sample point" (thesis 5.4.7) is ``floor(t / width)``.
 A node that did not tick in a bin keeps the level of its previous tick
 (its actuator holds it), looking back at most :data:`LOOKBACK` seconds before
-the window; before a node's first tick its level is NaN.
+the window; before a node's first tick its level is NaN, and a node with no
+level anywhere in the window is left out.
 """
 
 from __future__ import annotations
@@ -19,7 +20,6 @@ from sculptor.record.reader import LogReader
 
 #: Seconds before a window searched for each node's held level.
 LOOKBACK = 60.0
-_FETCH = 200_000
 
 
 @dataclass
@@ -71,29 +71,26 @@ def binned_levels(log: LogReader, session: int, start: float, end: float, width:
     n_bins = max(0, math.ceil(end / width - 1e-9) - first)
     every = log.nodes()
     nodes = {name: info for name, info in every.items() if select is None or fnmatch.fnmatchcase(name, select)}
-    used = {nid for nid, in log.query("SELECT DISTINCT node FROM ticks WHERE session = ?", (session,))}
-    names = [n for n, (nid, _) in nodes.items() if nid in used]
+    lo, hi = first * width, (first + n_bins) * width
+    ticks = log.array("SELECT node, time, output FROM ticks"
+                      " WHERE session = ? AND time >= ? AND time < ? AND output IS NOT NULL", (session, lo, hi), 3)
+    names = list(nodes)
     row_of = np.full(max([nid for nid, _ in every.values()], default=0) + 1, -1)
     for row, name in enumerate(names):
         row_of[nodes[name][0]] = row
-    sums = np.zeros(len(names) * n_bins)
-    counts = np.zeros(len(names) * n_bins)
-    lo, hi = first * width, (first + n_bins) * width
-    for chunk in log.rows(
-            "SELECT node, time, output FROM ticks WHERE session = ? AND time >= ? AND time < ? AND output IS NOT NULL",
-            (session, lo, hi), _FETCH):
-        a = np.array(chunk, dtype=float)
-        rows = row_of[a[:, 0].astype(np.int64)]
-        keep = rows >= 0
-        cols = np.floor(a[keep, 1] / width).astype(np.int64) - first
-        cols = np.clip(cols, 0, n_bins - 1)  # guards float rounding at the edges
-        flat = rows[keep] * n_bins + cols
-        sums += np.bincount(flat, weights=a[keep, 2], minlength=sums.size)
-        counts += np.bincount(flat, minlength=counts.size)
+    rows = row_of[ticks[:, 0].astype(np.int64)]
+    keep = rows >= 0
+    cols = np.clip(np.floor(ticks[keep, 1] / width).astype(np.int64) - first, 0, max(n_bins - 1, 0))
+    flat = rows[keep] * n_bins + cols  # clip: guards float rounding at the edges
+    size = len(names) * n_bins
+    sums = np.bincount(flat, weights=ticks[keep, 2], minlength=size)
+    counts = np.bincount(flat, minlength=size)
     with np.errstate(invalid="ignore"):
         levels = (sums / counts).reshape(len(names), n_bins)
-    held = _levels_before(log, session, lo, nodes, names)
-    return Binned(names, [nodes[n][1] or n.split(".", 1)[0] for n in names], first, width, _hold(levels, held))
+    levels = _hold(levels, _levels_before(log, session, lo, nodes, names))
+    present = ~np.isnan(levels).all(axis=1) if n_bins else np.zeros(len(names), bool)
+    kept = [n for n, p in zip(names, present) if p]
+    return Binned(kept, [nodes[n][1] or n.split(".", 1)[0] for n in kept], first, width, levels[present])
 
 
 def _levels_before(log: LogReader, session: int, lo: float, nodes: dict, names: list[str]) -> np.ndarray:

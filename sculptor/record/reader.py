@@ -6,9 +6,12 @@ import json
 import os
 import sqlite3
 from collections.abc import Iterator
+from itertools import chain
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from sculptor.record.check import corrupted, open_readonly
 from sculptor.record.errors import LogFileError
@@ -57,6 +60,17 @@ class LogReader:
                 yield chunk
         except sqlite3.DatabaseError as exc:
             raise corrupted(self.path, exc) from None
+
+    def array(self, sql: str, params: Any, columns: int) -> np.ndarray:
+        """A numeric query's result as an (n, columns) float array, without per-row lists.
+
+        Every selected value must be a number (filter NULLs in the SQL).
+        """
+        try:
+            flat = np.fromiter(chain.from_iterable(self.conn.execute(sql, params)), dtype=float)
+        except sqlite3.DatabaseError as exc:
+            raise corrupted(self.path, exc) from None
+        return flat.reshape(-1, columns)
 
     def sessions(self) -> list[Session]:
         """Every session, oldest first."""

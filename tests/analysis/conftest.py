@@ -15,10 +15,10 @@ def _tick(t, node, output, **kw):
     return base
 
 
-@pytest.fixture
-def small_log(tmp_path):
-    """Three nodes over 4 s; see tests/analysis/test_metrics.py for the hand-computed levels."""
-    path = tmp_path / "small.sqlite"
+@pytest.fixture(scope="session")
+def small_log(tmp_path_factory):
+    """Three nodes over 4 s; see tests/analysis/test_metrics.py for the hand-computed levels (read-only)."""
+    path = tmp_path_factory.mktemp("logs") / "small.sqlite"
     with Recorder.create(path, SessionInfo(clusters={"c1.a": "c1", "c1.b": "c1", "c2.a": "c2"})) as rec:
         for t, out in [(0.0, 0.2), (0.5, 0.4), (1.0, 1.0), (1.5, 0.0), (2.0, 0.6), (2.5, 0.6), (3.0, 0.0)]:
             rec.tick(_tick(t, "c1.a", out))
@@ -29,10 +29,10 @@ def small_log(tmp_path):
     return path
 
 
-@pytest.fixture
-def sample_log(tmp_path):
-    """Node X ramps k/100 at t = k s, node Y holds 0.5; X at (0, 0), Y at (3, 4)."""
-    path = tmp_path / "samples.sqlite"
+@pytest.fixture(scope="session")
+def sample_log(tmp_path_factory):
+    """Node X ramps k/100 at t = k s, node Y holds 0.5; X at (0, 0), Y at (3, 4) (read-only)."""
+    path = tmp_path_factory.mktemp("logs") / "samples.sqlite"
     graph = {"nodes": [{"name": "X", "cluster": "k", "position": [0, 0]},
                        {"name": "Y", "cluster": "k", "position": [3, 4]}]}
     with Recorder.create(path, SessionInfo(graph=graph)) as rec:

@@ -1,0 +1,99 @@
+"""kill -9 of a running `sculptor simulate --log`, then `--resume`: the log survives and learning continues.
+
+The simulation runs paced at x50 so the moment of the kill maps to a
+simulated time: a reader polls the committed rows while it runs, which
+bounds when simulated time 0 was (on the wall clock) from above; from that,
+the simulated time reached at the kill is bounded from below, and the file
+must hold every tick up to one wall second (50 simulated seconds) before it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from sculptor.cbla import CBLAEngine
+from sculptor.record import LogReader, latest_snapshots
+
+ROOT = Path(__file__).resolve().parents[2]
+SCULPT = ROOT / "examples" / "single_light.sculpt"
+SCULPTOR = Path(sys.executable).with_name("sculptor")
+SPEED = 50.0
+PERIOD = 0.05  # the light node's period in single_light.sculpt
+
+
+def _committed(path: Path) -> float | None:
+    """Largest committed tick time, read the way any other reader would."""
+    try:
+        conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=1)
+        (top,), = conn.execute("SELECT max(time) FROM ticks").fetchall()
+        conn.close()
+        return top
+    except sqlite3.Error:
+        return None  # not created yet
+
+
+def _kill_while_running(log: Path, run_for: float) -> tuple[float, list[tuple[float, float]]]:
+    proc = subprocess.Popen([str(SCULPTOR), "simulate", str(SCULPT), "--log", str(log), "--seed", "1",
+                             "--speed", f"x{SPEED:g}", "--duration", "100000s"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    polls: list[tuple[float, float]] = []
+    deadline = time.monotonic() + 60
+    first = None
+    while time.monotonic() < deadline:
+        now = time.monotonic()
+        top = _committed(log) if log.exists() else None
+        if top is not None:
+            polls.append((now, top))
+            first = first or now
+            if now - first >= run_for:
+                break
+        time.sleep(0.05)
+    killed = time.monotonic()
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert polls, "the simulation never committed a row"
+    return killed, polls
+
+
+@pytest.mark.parametrize("seed", [11, 12])
+def test_kill_9_of_simulate_then_resume(tmp_path, seed):
+    log = tmp_path / "run.sqlite"
+    killed, polls = _kill_while_running(log, random.Random(seed).uniform(3.0, 4.5))
+    conn = sqlite3.connect(log)
+    assert conn.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+    conn.close()
+    with LogReader(log) as reader:
+        (count, top), = reader.query("SELECT count(*), max(time) FROM ticks WHERE session = 1")
+        assert reader.session(1).ended is None
+        # a paced run that falls behind skips ticks and says so in an overrun event
+        skipped = sum(json.loads(d)["missed"] for d, in reader.query(
+            "SELECT data FROM events WHERE kind = 'overrun' AND source LIKE 'nodes@%' AND time <= ?", (top,)))
+    # sim time 0 was at wall time <= w - c/SPEED for every poll, so at the kill the run had reached at least:
+    reached = max(SPEED * (killed - w) + c for w, c in polls)
+    assert top >= reached - SPEED * 1.0 - PERIOD, (top, reached)
+    assert count == round(top / PERIOD) + 1 - skipped  # no tick missing up to the last one kept
+
+    snaps = latest_snapshots(log)
+    assert set(snaps) == {"light"}, "a snapshot every 120 simulated s should exist by now"
+    saved = CBLAEngine.from_state(snaps["light"].meta, snaps["light"].arrays).regions()
+    resumed = subprocess.run([str(SCULPTOR), "simulate", str(SCULPT), "--resume", str(log), "--seed", "2",
+                              "--duration", "2s"], capture_output=True, text=True, timeout=120)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "session 2" in resumed.stdout
+    with LogReader(log) as reader:
+        assert reader.session(2).resumed_from == 1
+        (region, regions, value), = reader.query(
+            "SELECT region, regions, action_value FROM ticks WHERE session = 2 ORDER BY time LIMIT 1")
+    by_id = {r.id: r for r in saved}
+    assert regions == len(saved) and region in by_id  # a fresh engine would have one region, id 0
+    assert value == pytest.approx(by_id[region].action_value)
