@@ -3,6 +3,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,11 +22,13 @@ namespace sculptor {
 
 namespace {
 
-uint64_t now_ns() {
+uint64_t cpu_ns(clockid_t clock) {
   timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
+  clock_gettime(clock, &ts);
   return static_cast<uint64_t>(ts.tv_sec) * 1000000000u + static_cast<uint64_t>(ts.tv_nsec);
 }
+
+uint64_t now_ns() { return cpu_ns(CLOCK_MONOTONIC); }
 
 const char* const kCauseNames[] = {"power-on", "pin", "watchdog", "software"};
 
@@ -111,29 +114,36 @@ bool HostHal::read_input(uint8_t port, uint8_t kind, uint16_t* words) {
 }
 
 void HostHal::watchdog_begin(uint32_t timeout_ms) {
-  watchdog_feed();
   watchdog_ms_ = timeout_ms;
+  pthread_getcpuclockid(pthread_self(), &loop_clock_);  // called from the main loop's thread
   std::thread([this] { watchdog_loop(); }).detach();
 }
 
-void HostHal::watchdog_feed() { fed_ns_.store(now_ns(), std::memory_order_relaxed); }
+void HostHal::watchdog_feed() { feeds_.fetch_add(1, std::memory_order_relaxed); }
 
 void HostHal::watchdog_loop() {
-  // A shared host can deschedule the whole process for longer than the
-  // timeout; a real watchdog counts time the loop had to run. So the reset
-  // needs both the wall-clock silence and enough of this thread's own 5 ms
-  // ticks without a feed (a descheduled process sees only one tick).
+  // A microcontroller's watchdog counts time its loop had to run. A shared
+  // host may deschedule the loop's thread for longer than the timeout, so
+  // this one counts the CPU time the loop thread spent without feeding (a
+  // spinning hang), and, for a loop blocked in a system call, 10 timeouts of
+  // this thread's own ticks without a feed.
   constexpr uint64_t kTickNs = 5000000;
-  uint64_t seen = fed_ns_.load();
+  uint64_t seen = feeds_.load();
+  uint64_t cpu_at_feed = cpu_ns(loop_clock_);
   uint64_t ticks = 0;
   for (;;) {
     struct timespec tick = {0, static_cast<long>(kTickNs)};
     nanosleep(&tick, nullptr);
-    const uint64_t fed = fed_ns_.load(std::memory_order_relaxed);
-    ticks = fed == seen ? ticks + 1 : 0;
-    seen = fed;
+    const uint64_t feeds = feeds_.load(std::memory_order_relaxed);
+    const uint64_t cpu = cpu_ns(loop_clock_);
+    if (feeds != seen) {
+      seen = feeds;
+      cpu_at_feed = cpu;
+      ticks = 0;
+      continue;
+    }
     const uint64_t limit = static_cast<uint64_t>(watchdog_ms_.load()) * 1000000u;
-    if (now_ns() - fed > limit && ticks * kTickNs > limit) reset();
+    if (cpu - cpu_at_feed > limit || ++ticks * kTickNs > 10 * limit) reset();
   }
 }
 

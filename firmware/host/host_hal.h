@@ -2,6 +2,8 @@
 // pins are simulated, and a thread plays the hardware watchdog. The test
 // interface (stdout lines, stdin commands) is described in docs/firmware.md.
 #pragma once
+#include <time.h>
+
 #include <atomic>
 #include <stdint.h>
 #include <string>
@@ -69,7 +71,8 @@ class HostHal : public Hal {
   uint16_t outputs_[kOutputPorts] = {};
   uint16_t inputs_[kPortCount][3] = {};
   bool input_ok_[kPortCount] = {};
-  std::atomic<uint64_t> fed_ns_{0};
+  std::atomic<uint64_t> feeds_{0};
+  clockid_t loop_clock_ = CLOCK_MONOTONIC;
   std::atomic<uint32_t> watchdog_ms_{0};
 };
 

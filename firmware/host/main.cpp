@@ -75,9 +75,9 @@ int main(int argc, char** argv) {
   board.begin();
   uint32_t last = hal.millis();
   while (hal.commands()) {
-    if (hal.hung()) {  // simulated hang: the loop stops, nothing feeds the watchdog
-      struct timespec ms = {0, 1000000};
-      nanosleep(&ms, nullptr);
+    if (hal.hung()) {  // simulated hang: the loop spins, nothing feeds the watchdog
+      for (volatile uint32_t spin = 0; spin < 1000000u; spin = spin + 1) {
+      }
       continue;
     }
     // A shared host may deschedule the firmware; tests must tell such stalls

@@ -44,7 +44,7 @@ def hammer(board, values: tuple[int, ...], seconds: float, every: float = 0.005)
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
         reply = board.request(p.Write(values))
-        assert isinstance(reply, p.Inputs), (reply, [line.text for line in board.lines if line.words[0] == "event"])
+        assert isinstance(reply, p.Inputs), (reply, " | ".join(line.text for line in board.lines if line.words[0] == "event"))
         replies.append(reply)
         time.sleep(every)
     return replies
@@ -122,7 +122,7 @@ def test_hung_board_is_reset_by_watchdog_into_safe_state(board):
     ready = board.wait_line(lambda w: w[0] == "ready", timeout=2.0, start=mark)
     board.wait_line(lambda w: w[0] == "event" and w[2:] == ["boot", "watchdog"], timeout=2.0, start=mark)
     assert ready.text == f"ready pty={pty}"  # same port, as a rebooted board on its USB port
-    assert reset.at - hung < 1.0
+    assert reset.at - hung < 2.0  # 100 ms of the spinning loop's CPU time, on a loaded machine
     assert board.outputs(0)[-1][1] == 0
     ident = board.request(p.IdentifyRequest())
     assert ident.reset_cause == p.RESET_WATCHDOG
