@@ -141,3 +141,34 @@ def test_a_sculpture_without_boards_is_refused():
     result = compile_source('sculpture "nothing"\n', "empty.sculpt")
     with pytest.raises(HardwareError, match="declares no boards"):
         TeensyBackend().start(result.graph, seed=0)
+
+
+def test_the_test_bed_runs_on_four_boards(firmware):
+    import dataclasses
+
+    from sculptor.lang import compile_file
+
+    from .hostfw import REPO, HostBoard
+
+    four = [HostBoard(firmware, f"c{i + 1}") for i in range(4)]
+    try:
+        graph = compile_file(str(REPO / "examples" / "testbed.sculpt")).graph
+        boards = tuple(dataclasses.replace(b, serial=None, port=hb.pty) for b, hb in zip(graph.boards, four))
+        graph = dataclasses.replace(graph, boards=boards)
+        for hb in four:
+            for port in range(24, 33):  # IR and light sensors of the cluster
+                hb.set_input(port, 600)
+        sink, states = ListSink(), []
+        summary = run_on_boards(graph, TeensyBackend(LinkOptions(reply_timeout=0.05)), duration=3.0, sink=sink,
+                                update=states.append)
+    finally:
+        for hb in four:
+            hb.stop()
+    assert summary.nodes == 60 and {r.node for r in sink.records} == {n.name for n in graph.nodes}
+    assert all(b.connected and not b.stale for b in states[-1].boards)
+    for hb in four:
+        driven = {p for p, v in hb.history if v}
+        assert len(driven) >= 5, (hb.board_id, driven)  # CBLA moved several of its 15 outputs
+        assert all(hb.output(p) == 0 for p in range(24))  # and the run ended with all of them safe
+    light = [r for r in sink.records if graph.node(r.node).kind == "light"]
+    assert light and all(abs(r.sensors[0] - 600 / 4095) < 1e-9 for r in light)  # its light sensor, normalised
