@@ -399,20 +399,25 @@ class Checker:
         self.out.activities[ent.name] = counted
 
     def link_checks(self) -> None:
+        """Every link set is checked; only the chosen one goes into the graph."""
         chosen = self.out.link_set
-        seen: set[tuple[str, str]] = set()
+        seen: dict[str, set[tuple[str, str]]] = {}
         for lk in self.r.links:
             src, dst = self.node_name(lk.source), self.node_name(lk.destination)
-            if src is None or dst is None or lk.link_set != chosen:
+            if src is None or dst is None:
                 continue
+            pairs = seen.setdefault(lk.link_set, set())
             if src == dst:
                 self.err("E312", f"Node {src} is linked to itself.", "A link joins two different nodes; remove this one.", lk.span)
-            elif (src, dst) in seen:
-                self.diags.append(warning("W302", f"The link {src} -> {dst} appears twice in link set {chosen}.", "Remove the repeat.", lk.span))
+            elif (src, dst) in pairs:
+                self.diags.append(warning("W302", f"The link {src} -> {dst} appears twice in link set {lk.link_set}.",
+                                          "Remove the repeat.", lk.span))
             else:
-                seen.add((src, dst))
-                self.out.links.append((src, dst, lk.span))
-        random_done = False
+                pairs.add((src, dst))
+                if lk.link_set == chosen:
+                    self.out.links.append((src, dst, lk.span))
+        nodes = sorted(e.name for e in self.r.entities.values() if e.kind == "node")
+        randomised: set[str] = set()
         for g in self.r.generators:
             call = g.call
             try:
@@ -420,24 +425,24 @@ class Checker:
             except OptionError as exc:
                 self.oerr(exc)
                 continue
-            nodes = sorted(e.name for e in self.r.entities.values() if e.kind == "node")
-            n = len(nodes)
-            pairs = random_links(nodes, count, seed)
-            if pairs is None:
+            if g.link_set in randomised:
+                self.err("E206", f"Link set {g.link_set} has two random(...) requests.", "Keep one.", call.span)
+                continue
+            randomised.add(g.link_set)
+            generated = random_links(nodes, count, seed)
+            if generated is None:
+                n = len(nodes)
                 lo, hi = n, min(2 * n, n * (n - 1))
                 self.err("E309", f"random({count}) cannot be met with {n} nodes: every node first gets one random source, "
                          f"then the rest join distinct sources to distinct destinations, so the count must be between {lo} and {hi}.",
                          f"Ask for between {lo} and {hi} links." if n >= 2 else "Random links need at least two nodes.", call.span)
                 continue
-            if g.link_set == chosen:
-                if random_done:
-                    self.err("E206", f"Link set {chosen} has two random(...) requests.", "Keep one.", call.span)
-                    continue
-                random_done = True
-                for src, dst in pairs:
-                    if (src, dst) in seen:
-                        self.diags.append(warning("W302", f"The random link {src} -> {dst} repeats an explicit link.", "Remove the explicit one.", call.span))
-                    seen.add((src, dst))
+            explicit = seen.get(g.link_set, set())
+            for src, dst in generated:
+                if (src, dst) in explicit:
+                    self.diags.append(warning("W302", f"The random link {src} -> {dst} repeats an explicit link.",
+                                              "Remove the explicit one.", call.span))
+                elif g.link_set == chosen:
                     self.out.links.append((src, dst, call.span))
 
     def random_request(self, call) -> tuple[int, int]:
