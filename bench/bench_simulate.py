@@ -3,6 +3,9 @@
     python bench/bench_simulate.py            # everything (several minutes on 2 cores)
     python bench/bench_simulate.py --quick    # the test bed once, scaling to 6,000 nodes
 
+Scaling sizes are whole test-bed clusters of 15 nodes: 600, 6,000, 10,005
+(the "10,000 nodes keep up with real time" target) and 60,000.
+
 Prints, for each case, the median and the spread (min-max) of wall time,
 real-time factor (simulated seconds per wall second) and node ticks per
 wall second. The test bed is examples/testbed.sculpt when it compiles,
@@ -51,8 +54,10 @@ def spread(values: list[float], fmt: str) -> str:
 
 
 def run_case(graph, duration: float, engine: str, repeats: int, chunk: float) -> dict[str, list[float]]:
-    """``repeats`` runs; per run the wall time, and ticks/s measured per ``chunk`` of simulated time."""
-    walls, rtfs, tps = [], [], []
+    """``repeats`` runs: wall time and real-time factor of each whole run (engine start-up
+    included), and ticks/s and real-time factor of every ``chunk`` of simulated time after
+    the first (the steady state)."""
+    walls, rtfs, tps, steady = [], [], [], []
     for r in range(repeats):
         marks: list[tuple[float, int]] = []
         t0 = time.perf_counter()
@@ -60,11 +65,10 @@ def run_case(graph, duration: float, engine: str, repeats: int, chunk: float) ->
                      progress=lambda p: marks.append((time.perf_counter(), p.node_ticks)))
         walls.append(time.perf_counter() - t0)
         rtfs.append(s.real_time_factor)
-        prev_t, prev_n = t0, 0
-        for t, n in marks:
-            tps.append((n - prev_n) / (t - prev_t))
-            prev_t, prev_n = t, n
-    return {"wall": walls, "rtf": rtfs, "tps": tps}
+        for (t_a, n_a), (t_b, n_b) in zip(marks, marks[1:]):
+            tps.append((n_b - n_a) / (t_b - t_a))
+            steady.append(chunk / (t_b - t_a))
+    return {"wall": walls, "rtf": rtfs, "tps": tps, "steady": steady}
 
 
 def main() -> None:
@@ -78,18 +82,18 @@ def main() -> None:
     for engine in ("cbla", "prescribed"):
         res = run_case(graph, 900.0, engine, repeats, chunk=90.0)
         print(f"  {engine:10s} wall {spread(res['wall'], '.2f')} s   real-time factor {spread(res['rtf'], '.0f')}x   "
-              f"ticks/s {spread(res['tps'], ',.0f')}")
+              f"steady ticks/s {spread(res['tps'], ',.0f')}")
 
-    sizes = (600, 6_000) if args.quick else (600, 6_000, 60_000)
+    sizes = (600, 6_000) if args.quick else (600, 6_000, 10_005, 60_000)
     print("scaling: generated test-bed clusters of 15 nodes, one board each")
     for n in sizes:
         g = testbed_graph(n // 15)
-        duration = {600: 60.0, 6_000: 20.0, 60_000: 5.0}[n]
+        duration = {600: 60.0, 6_000: 20.0, 10_005: 10.0, 60_000: 5.0}[n]
         for engine in ("cbla", "prescribed"):
-            t0 = time.perf_counter()
             res = run_case(g, duration, engine, 1, chunk=duration / 5)
-            print(f"  {n:>6,} nodes {engine:10s} {duration:4.0f} s simulated: wall {res['wall'][0]:7.1f} s   "
-                  f"real-time factor {res['rtf'][0]:7.2f}x   ticks/s {spread(res['tps'], ',.0f')}")
+            print(f"  {n:>6,} nodes {engine:10s} {duration:4.0f} s simulated: wall {res['wall'][0]:6.1f} s "
+                  f"(real-time factor {res['rtf'][0]:.2f}x with start-up)   steady: ticks/s {spread(res['tps'], ',.0f')}   "
+                  f"real-time factor {spread(res['steady'], '.2f')}x")
 
 
 if __name__ == "__main__":
