@@ -1,10 +1,12 @@
 """IR proximity sensors: distance to the nearest target in the beam, through a Sharp-like curve.
 
 The GP2Y0A21YK's output voltage follows the datasheet fit d_cm = a V^-b
-(a = 27.86, b = 1.15), i.e. V(d) = (a / d_cm)^(1/b), between about 6 cm and
+(a = 27.86, b = 1.15), i.e. V(d) = (a / d_cm)^(1/b), between about 8 cm and
 80 cm; closer than ``peak_distance`` the output falls again. A 12-bit ADC at
 3.3 V turns it into counts = 4095 V / 3.3. A sensor with nothing in its beam
-sees the background (a wall or floor) at ``background`` metres.
+sees the background (a wall or floor) at ``background`` metres; a scout IR
+among shaken fronds sometimes sees a frond tip (thesis 4.5.1: the scout IR,
+motor and LED pair sit between two fronds).
 """
 
 from __future__ import annotations
