@@ -4,6 +4,7 @@ scope it was written in) until the name table binds them."""
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from typing import Any, Mapping, Union
@@ -82,7 +83,18 @@ class Binding:
     scope: str
 
 
+def _finite(q: Quantity) -> Quantity:
+    if not math.isfinite(q.value):
+        raise EvalError("This number is too large to use.", "Write a number below 1e300.", q.span)
+    return q
+
+
 def _arith(op: str, a: Value, b: Value, span: Span) -> Value:
+    result = _arith_raw(op, a, b, span)
+    return _finite(result) if isinstance(result, Quantity) else result
+
+
+def _arith_raw(op: str, a: Value, b: Value, span: Span) -> Value:
     if not (isinstance(a, Quantity) and isinstance(b, Quantity)):
         if op == "+" and isinstance(a, Text) and isinstance(b, Text):
             return Text(a.value + b.value, span)
@@ -138,7 +150,7 @@ class Evaluator:
 
     def eval(self, e: ast.Expr) -> Value:
         if isinstance(e, ast.Number):
-            return Quantity(e.value, e.unit, e.span)
+            return _finite(Quantity(e.value, e.unit, e.span))
         if isinstance(e, ast.Hex):
             return Quantity(float(e.value), None, e.span)
         if isinstance(e, ast.String):

@@ -89,3 +89,27 @@ def test_unreadable_file(tmp_path):
             assert all(d.code != "E999" for d in r.diagnostics)
     finally:
         os.chmod(path, 0o644)
+
+
+@pytest.mark.parametrize("value", ["1e999", "1e300 * 1e300", "-1e999"])
+def test_infinite_numbers_are_refused_so_the_graph_stays_valid_json(value):
+    r = compile_source(f"board b {{ }}\nambient_light a {{ position = ({value}, 0) }}", "inf.sculpt")
+    assert_clean_failure(r, "E212")
+
+
+def test_mutated_examples_compile_or_fail_cleanly_and_serialise():
+    import re
+    from pathlib import Path
+
+    rng = random.Random(3)
+    examples = sorted((Path(__file__).resolve().parents[2] / "examples").glob("*.sculpt"))
+    sources = [p.read_text(encoding="utf-8") for p in examples]
+    assert len(sources) >= 4
+    for _ in range(60):
+        toks = re.findall(r'\s+|"[^"\n]*"|\w+|.', rng.choice(sources))
+        j = rng.randrange(len(toks))
+        toks[j] = rng.choice(["", "0", "-1", "{", "}", "=", "->", "%", "Hz", "1e999", toks[rng.randrange(len(toks))]])
+        r = compile_source("".join(toks), "mutant.sculpt")
+        assert all(d.code != "E999" for d in r.diagnostics)
+        if r.graph is not None:
+            r.graph.to_json()
