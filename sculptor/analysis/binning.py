@@ -72,18 +72,17 @@ def binned_levels(log: LogReader, session: int, start: float, end: float, width:
     every = log.nodes()
     nodes = {name: info for name, info in every.items() if select is None or fnmatch.fnmatchcase(name, select)}
     lo, hi = first * width, (first + n_bins) * width
-    ticks = log.array("SELECT node, time, output FROM ticks"
-                      " WHERE session = ? AND time >= ? AND time < ? AND output IS NOT NULL", (session, lo, hi), 3)
+    node_of, time_of, output_of = log.outputs(session, lo, hi)
     names = list(nodes)
     row_of = np.full(max([nid for nid, _ in every.values()], default=0) + 1, -1)
     for row, name in enumerate(names):
         row_of[nodes[name][0]] = row
-    rows = row_of[ticks[:, 0].astype(np.int64)]
+    rows = row_of[node_of]
     keep = rows >= 0
-    cols = np.clip(np.floor(ticks[keep, 1] / width).astype(np.int64) - first, 0, max(n_bins - 1, 0))
+    cols = np.clip(np.floor(time_of[keep] / width).astype(np.int64) - first, 0, max(n_bins - 1, 0))
     flat = rows[keep] * n_bins + cols  # clip: guards float rounding at the edges
     size = len(names) * n_bins
-    sums = np.bincount(flat, weights=ticks[keep, 2], minlength=size)
+    sums = np.bincount(flat, weights=output_of[keep], minlength=size)
     counts = np.bincount(flat, minlength=size)
     with np.errstate(invalid="ignore"):
         levels = (sums / counts).reshape(len(names), n_bins)

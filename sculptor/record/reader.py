@@ -13,8 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from sculptor.record.check import corrupted, open_readonly
+from sculptor.record.check import corrupted, header_version, open_readonly
 from sculptor.record.errors import LogFileError
+from sculptor.record.schema import read_block
 from sculptor.record.snapshots import Snapshot, read_latest_snapshots
 
 
@@ -43,6 +44,7 @@ class LogReader:
 
     def __init__(self, path: str | os.PathLike, *, integrity: bool = True) -> None:
         self.path = Path(path)
+        self.version = header_version(self.path)
         self.conn = open_readonly(self.path, integrity=integrity)
 
     def query(self, sql: str, params: Any = ()) -> list[tuple]:
@@ -71,6 +73,26 @@ class LogReader:
         except sqlite3.DatabaseError as exc:
             raise corrupted(self.path, exc) from None
         return flat.reshape(-1, columns)
+
+    def outputs(self, session: int, start: float, end: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Node ids, times and output levels of the ticks of ``session`` with start <= time < end.
+
+        Read from the columnar ``tick_blocks`` (schema 2), or from ``ticks``
+        in a version-1 file (read-only opening never migrates). Ticks without
+        an output are left out.
+        """
+        if self.version < 2:
+            a = self.array("SELECT node, time, output FROM ticks WHERE session = ? AND time >= ? AND time < ?"
+                           " AND output IS NOT NULL", (session, start, end), 3)
+            return a[:, 0].astype(np.int64), a[:, 1], a[:, 2]
+        blocks = [read_block(*row) for row in self.query(
+            "SELECT nodes, times, outputs FROM tick_blocks WHERE session = ? AND t_min < ? AND t_max >= ?",
+            (session, end, start))]
+        if not blocks:
+            return np.zeros(0, np.int64), np.zeros(0), np.zeros(0)
+        nodes, times, outputs = (np.concatenate(parts) for parts in zip(*blocks))
+        keep = (times >= start) & (times < end) & ~np.isnan(outputs)
+        return nodes[keep].astype(np.int64), times[keep], outputs[keep]
 
     def sessions(self) -> list[Session]:
         """Every session, oldest first."""

@@ -11,10 +11,12 @@ from __future__ import annotations
 import sqlite3
 from collections.abc import Callable
 
+import numpy as np
+
 #: ``PRAGMA application_id``: the bytes "SCLP".
 APPLICATION_ID = 0x53434C50
 #: The schema this program writes; older files are migrated forward to it.
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 _V1 = """
 CREATE TABLE meta (
@@ -86,24 +88,65 @@ CREATE TABLE snapshot_arrays (
 );
 """
 
+_V2_BLOCKS = """
+CREATE TABLE tick_blocks (
+    session INTEGER NOT NULL,
+    t_min   REAL NOT NULL,
+    t_max   REAL NOT NULL,
+    n       INTEGER NOT NULL,
+    nodes   BLOB NOT NULL,    -- n x int32 little-endian (nodes.id)
+    times   BLOB NOT NULL,    -- n x float64 little-endian
+    outputs BLOB NOT NULL     -- n x float64 little-endian, NaN for NULL
+);
+CREATE INDEX tick_blocks_by_time ON tick_blocks(session, t_min);
+"""
+_BACKFILL_ROWS = 4096
+
+
+def block_row(session: int, nodes: np.ndarray, times: np.ndarray, outputs: np.ndarray) -> tuple:
+    """One ``tick_blocks`` row: a columnar copy of some ticks' (node, time, output) for fast analysis."""
+    return (session, float(times.min()), float(times.max()), len(times), nodes.astype("<i4").tobytes(),
+            times.astype("<f8").tobytes(), outputs.astype("<f8").tobytes())
+
+
+def read_block(nodes: bytes, times: bytes, outputs: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The arrays of one ``tick_blocks`` row."""
+    return np.frombuffer(nodes, "<i4"), np.frombuffer(times, "<f8"), np.frombuffer(outputs, "<f8")
+
+
+def _add_tick_blocks(conn: sqlite3.Connection) -> None:
+    """1 -> 2: add ``tick_blocks`` and fill it from the ticks already there."""
+    for statement in filter(str.strip, _V2_BLOCKS.split(";")):
+        conn.execute(statement)  # not executescript: that would commit the migration's transaction
+    cur = conn.execute("SELECT session, node, time, ifnull(output, 'nan') FROM ticks ORDER BY rowid")
+    while rows := cur.fetchmany(_BACKFILL_ROWS):
+        a = np.array(rows, dtype=float)
+        for session in np.unique(a[:, 0]):
+            part = a[a[:, 0] == session]
+            conn.execute("INSERT INTO tick_blocks VALUES (?,?,?,?,?,?,?)",
+                         block_row(int(session), part[:, 1], part[:, 2], part[:, 3]))
+
+
 #: ``MIGRATIONS[v]`` turns a version-``v`` file into version ``v + 1``.
-MIGRATIONS: dict[int, Callable[[sqlite3.Connection], None]] = {}
+MIGRATIONS: dict[int, Callable[[sqlite3.Connection], None]] = {1: _add_tick_blocks}
 
 
 def create(conn: sqlite3.Connection) -> None:
-    """Lay out an empty file at the current version, in one transaction.
+    """Lay out an empty file: version 1 in one transaction, then the migrations to the current version.
 
-    ``conn`` must be in autocommit mode (``isolation_level=None``).
+    Building every new file through the migrations keeps new and migrated
+    files identical. ``conn`` must be in autocommit mode (``isolation_level=None``).
     """
     conn.executescript(
         f"PRAGMA application_id = {APPLICATION_ID};"
         "BEGIN;"
         + _V1
-        + f"INSERT INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}');"
+        + "INSERT INTO meta VALUES ('schema_version', '1');"
         "INSERT INTO meta VALUES ('program', 'sculptor');"
-        f"PRAGMA user_version = {SCHEMA_VERSION};"
+        "PRAGMA user_version = 1;"
         "COMMIT;"
     )
+    migrate(conn, 1)
 
 
 def migrate(conn: sqlite3.Connection, version: int) -> None:

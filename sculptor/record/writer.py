@@ -20,7 +20,10 @@ import threading
 import time
 
 
+import numpy as np
+
 from sculptor.record import wire
+from sculptor.record.schema import block_row
 
 _INSERT_TICK = "INSERT INTO ticks VALUES (" + ",".join("?" * 17) + ")"
 
@@ -65,6 +68,8 @@ class Writer:
             [self.session] * n, times, node_ids, engine_names, map(_json, sensors), s["output"],
             map(_json, predictions), s["error"], s["region"], s["regions"], s["action_value"], s["best_action"],
             s["epsilon"], s["explored"], s["relative_action_value"], s["m_max"], s["idle"]))
+        self.conn.execute("INSERT INTO tick_blocks VALUES (?,?,?,?,?,?,?)", block_row(
+            self.session, np.array(node_ids), np.array(times), np.array(s["output"], dtype=float)))
 
     def _snapshot(self, node: str, t: float, meta: str, arrays: list[tuple[str, bytes]]) -> None:
         nid = self._node_id(node, None)
