@@ -143,7 +143,7 @@ def simulate(
     learners: Mapping[str, Learner] | None = None,
     switches: Iterable[Switch] = (),
     progress: Callable[[Progress], None] | None = None,
-    chunk: float = 10.0,
+    chunk: float | None = None,
     snapshot: SnapshotHandler | None = None,
     snapshot_every: float = 120.0,
     **runtime_options: Any,
@@ -171,7 +171,8 @@ def simulate(
     sink : Sink, optional
         The recorder, a trace hash ...; closed at the end.
     progress : callable, optional
-        Called with a :class:`Progress` after every ``chunk`` simulated seconds.
+        Called with a :class:`Progress` after every ``chunk`` simulated seconds
+        (default: 10 s on the virtual clock, about one wall second otherwise).
     snapshot : callable, optional
         ``snapshot(node, meta, arrays, t)`` with every CBLA engine's state
         every ``snapshot_every`` seconds and once at the end (``--resume``
@@ -190,6 +191,8 @@ def simulate(
             sink.close()
         raise
     clock: Clock = VirtualClock() if scale is None else WallClock(scale)
+    if chunk is None:
+        chunk = 10.0 if scale is None else scale
     try:
         rt = Runtime(
             graph,
