@@ -244,6 +244,4 @@ class Params:
         if v["sigmoid_k"] is None:
             need(v["sigmoid_c"] is not None and v["sigmoid_d"] is not None, "sigmoid_c",
                  "The sigmoid needs either k or both c and d.", "Give sigmoid(b = .., c = .., d = ..) or sigmoid(b = .., k = ..).")
-        need(v["kga_offset"] >= v["kga_window"], "kga_offset", f"The KGA offset tau ({v['kga_offset']}) is below its window delta ({v['kga_window']}).",
-             "Make tau at least delta.")
         return problems

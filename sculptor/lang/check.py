@@ -156,6 +156,7 @@ class Checker:
             if ent.kind == "activity":
                 self.activity(ent)
         self.link_checks()
+        self.sensor_counts()
         if any(d.is_error for d in self.diags):
             return self.out  # an unused device is often only a misspelt reference: say nothing yet
         if not any(e.kind == "node" for e in ents):
@@ -444,6 +445,24 @@ class Checker:
                                               "Remove the explicit one.", call.span))
                 elif g.link_set == chosen:
                     self.out.links.append((src, dst, call.span))
+
+    def sensor_counts(self) -> None:
+        """A CBLA engine needs at least one sensor, and room in each region for
+        more exemplars than sensorimotor dimensions (engine validation)."""
+        linked: dict[str, set[str]] = {}
+        for src, dst, _ in self.out.links:
+            linked.setdefault(dst, set()).add(src)
+        for name, n in self.out.nodes.items():
+            if n.cbla is None:
+                continue
+            sensors = len(n.inputs) + len(linked.get(name, ()))
+            span = n.entity.sections["cbla"].span if "cbla" in n.entity.sections else n.entity.name_span
+            if sensors == 0:
+                self.err("E310", f"CBLA node {name} has no inputs, so it has nothing to learn from.",
+                         "Name a sensor in 'inputs', or link another node to it.", span)
+            elif n.cbla["max_exemplars"] < sensors + 3:
+                self.err("E307", f"max_exemplars ({n.cbla['max_exemplars']}) of node {name} is too small for its "
+                         f"{sensors} inputs and 1 output.", f"Make max_exemplars at least {sensors + 3}.", span)
 
     def random_request(self, call) -> tuple[int, int]:
         if len(call.args) != 1 or set(call.kwargs) - {"seed"}:
