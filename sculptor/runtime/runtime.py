@@ -101,6 +101,8 @@ class Runtime:
         Engine switches at given run times (a scenario's).
     learners : mapping, optional
         Node name -> CBLA engine to use instead of a fresh one (``--resume``).
+    marks : iterable of Event
+        Events to record when run time reaches theirs (a scenario's triggers).
     """
 
     def __init__(
@@ -114,6 +116,7 @@ class Runtime:
         engine: str | None = None,
         switches: Iterable[Switch] = (),
         learners: Mapping[str, Learner] | None = None,
+        marks: Iterable[Event] = (),
         learner_factory: LearnerFactory = cbla_factory,
         rule_factory: RuleFactory = prescribed_factory,
     ):
@@ -131,6 +134,7 @@ class Runtime:
         self.io.on_event = self._event
         self.activities = Activities(self.plan, self.values, self.io.levels)
         self.switches = sorted(switches, key=lambda s: s.time)
+        self.marks = sorted(marks, key=lambda e: e.time)
         for s in self.switches:
             check_engine(s.engine)
             scope_nodes(graph, s.scope)
@@ -226,6 +230,8 @@ class Runtime:
         while self.switches and self.switches[0].time <= t:
             s = self.switches.pop(0)
             self._switch(t, s.engine, s.scope)
+        while self.marks and self.marks[0].time <= t:
+            self._event(self.marks.pop(0))
         self.io(t)
 
     # -- switching ---------------------------------------------------------

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from sculptor.graph import Graph
-from sculptor.runtime.backend import Backend
+from sculptor.runtime.backend import Backend, Event
 from sculptor.runtime.clock import NS, Clock, VirtualClock, WallClock
 from sculptor.runtime.nodes import Learner
 from sculptor.runtime.records import Sink
@@ -122,6 +122,14 @@ def scenario_switches(scenario: Any) -> list[Switch]:
     ]
 
 
+def scenario_marks(scenario: Any) -> list[Event]:
+    """A ``"trigger"`` event for each object a scenario places in front of a sensor (plots mark them)."""
+    return [
+        Event(o.start, "trigger", o.sensor, {"until": o.end, "distance": o.distance})
+        for o in getattr(scenario, "objects", ())
+    ]
+
+
 def default_backend(scenario: Any) -> Backend:
     """The simulated sculpture acting out ``scenario``."""
     from sculptor.backends.sim import SimBackend
@@ -201,6 +209,7 @@ def simulate(
             sink=sink,
             engine=engine,
             switches=[*scenario_switches(scenario), *switches],
+            marks=scenario_marks(scenario),
             learners=learners,
             **runtime_options,
         )

@@ -30,14 +30,16 @@ def test_a_prescribed_trigger_is_answered_within_one_node_period():
     """An object appears in front of the Light's IR at 10.3 s; the Light (period 1 s)
     must command full output at its first tick after that, i.e. by 11.3 s."""
     g = small_graph(start_engine="prescribed")
-    sink, backend = ListSink(), SimBackend(Scenario(objects=(PlacedObject("c1.l0.ir", 10.3, 20.0, distance=0.15),)))
-    simulate(g, duration=25.0, seed=1, sink=sink, backend=backend)
+    sink, sc = ListSink(), Scenario(objects=(PlacedObject("c1.l0.ir", 10.3, 20.0, distance=0.15),))
+    simulate(g, sc, duration=25.0, seed=1, sink=sink)
     light = [(r.time, r.output) for r in sink.records if r.node == "c1.l0.light"]
     assert all(level == 0.0 for t, level in light if t < 10.3)
     first_on = min(t for t, level in light if level == 1.0)
     assert 10.3 < first_on <= 10.3 + 1.0
     # and it lets go after the object left (set 1.0 hold 3 s, then off)
     assert all(level == 0.0 for t, level in light if t >= 24.0)
+    # the scenario's object is recorded as a trigger at its time (plots mark it)
+    assert [(e.time, e.kind, e.source) for e in sink.events] == [(10.3, "trigger", "c1.l0.ir")]
 
 
 def test_scenario_switches_are_applied_at_their_time():
