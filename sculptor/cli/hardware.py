@@ -205,17 +205,22 @@ def _live_view(state: LiveState) -> Group:
     return Group(head, boards, nodes)
 
 
-def _recorder(file: Path, graph: Graph, seed: int, links: str | None, profile: str | None, log: Path | None):
-    """A recorder for the run (the same file format as `simulate`), or None without --log."""
-    if log is None:
-        return None
+def _recorder(file: Path, graph: Graph, seed: int, links: str | None, profile: str | None,
+              log: Path | None, resume: Path | None):
+    """The recorder of the run (same file format as `simulate`) and any CBLA engines resumed, or (None, None)."""
+    from sculptor.cbla import CBLAEngine
+    from sculptor.cli.simulate import default_log
     from sculptor.record import LogFileError, Recorder, SessionInfo
 
     info = SessionInfo(source=file.read_text(encoding="utf-8"), graph=graph, seed=seed, links=links,
                        profile=profile, backend="teensy")
     try:
-        log.parent.mkdir(parents=True, exist_ok=True)
-        return Recorder.create(log, info)
+        if resume is not None:
+            rec = Recorder.resume(resume, info)
+            return rec, {name: CBLAEngine.from_state(s.meta, s.arrays) for name, s in rec.snapshots.items()}
+        path = log or default_log(file)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return Recorder.create(path, info), None
     except LogFileError as exc:
         err.print(f"error: {exc}", markup=False)
         sys.exit(2)
@@ -229,36 +234,42 @@ def _recorder(file: Path, graph: Graph, seed: int, links: str | None, profile: s
 @click.option("--duration", type=DURATION, help="How long to run, e.g. 15m (default: until Ctrl-C).")
 @click.option("--engine", type=click.Choice(["cbla", "prescribed"]), help="Start every node on this engine.")
 @click.option("--log", "log", type=click.Path(dir_okay=False, path_type=Path),
-              help="Record the run into this SQLite file (as `simulate` does).")
+              help="Record the run into this SQLite file (default: a new file in the user data folder).")
+@click.option("--no-log", is_flag=True, help="Do not record the run.")
+@click.option("--resume", "resume", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              help="Continue learning from the newest engine snapshots in this log (a new session in it).")
 @click.option("--live/--no-live", default=True, show_default=True, help="Show the live view on stderr.")
-def run(file: Path, links, profile, seed: int, duration, engine, log: Path | None, live: bool) -> None:
+def run(file: Path, links, profile, seed: int, duration, engine, log: Path | None, no_log: bool,
+        resume: Path | None, live: bool) -> None:
     """Run FILE in real time on its boards; Ctrl-C sets every output safe and stops."""
     from sculptor.backends.teensy.backend import TeensyBackend
 
     graph = _compile(file, links, profile)
-    recorder = _recorder(file, graph, seed, links, profile, log)
-    backend = TeensyBackend()
+    recorder, learners = (None, None) if no_log and resume is None else _recorder(
+        file, graph, seed, links, profile, log, resume)
     with _reported():
         try:
-            summary = _run(graph, backend, duration, seed, engine, recorder, live)
+            summary = _run(graph, TeensyBackend(), duration, seed, engine, recorder, learners, live)
         except ValueError as exc:  # the runtime refusing the graph (an I/O period it cannot keep ...)
             err.print(f"error: {exc}", markup=False)
             sys.exit(2)
-    _print_summary(summary, log)
+    _print_summary(summary, recorder)
     if summary.interrupted:
         sys.exit(EXIT_INTERRUPTED)
 
 
-def _run(graph, backend, duration, seed, engine, recorder, live: bool):
-    """The run, with the live view on stderr when asked for."""
-    if live:
-        with Live(console=err, auto_refresh=False, transient=False) as view:
-            return run_on_boards(graph, backend, duration=duration, seed=seed, engine=engine, sink=recorder,
-                                 update=lambda s: view.update(_live_view(s), refresh=True))
-    return run_on_boards(graph, backend, duration=duration, seed=seed, engine=engine, sink=recorder)
+def _run(graph, backend, duration, seed, engine, recorder, learners, live: bool):
+    """The run, recorded with engine snapshots when there is a recorder, the live view on stderr if asked."""
+    options = dict(duration=duration, seed=seed, engine=engine, sink=recorder, learners=learners,
+                   snapshot=None if recorder is None else (lambda node, meta, arrays, t: recorder.snapshot(
+                       node, meta, arrays, time=t)))
+    if not live:
+        return run_on_boards(graph, backend, **options)
+    with Live(console=err, auto_refresh=False, transient=False) as view:
+        return run_on_boards(graph, backend, update=lambda s: view.update(_live_view(s), refresh=True), **options)
 
 
-def _print_summary(summary, log: Path | None) -> None:
+def _print_summary(summary, recorder) -> None:
     """The summary table on stdout."""
     table = Table(title="run" + (" (interrupted: outputs set safe)" if summary.interrupted else ""), show_header=False)
     for what, value in (
@@ -270,6 +281,6 @@ def _print_summary(summary, log: Path | None) -> None:
         ("overruns", f"{summary.overruns:,}"),
         ("max lateness", f"{summary.max_lateness * 1000:.1f} ms"),
         ("events", f"{summary.events:,}"),
-    ) + ((("log", str(log)),) if log else ()):
+    ) + ((("log", f"{recorder.path} (session {recorder.session})"),) if recorder is not None else ()):
         table.add_row(what, value)
     out.print(table)

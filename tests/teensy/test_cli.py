@@ -84,7 +84,7 @@ def test_sample_reads_the_simulated_inputs(board):
 def test_a_missing_declared_board_names_it(tmp_path):
     sculpt = tmp_path / "light.sculpt"
     sculpt.write_text(LIGHT.format(port="/dev/sculptor-unplugged"))
-    result = invoke("run", sculpt, "--duration", "1s", "--no-live")
+    result = invoke("run", sculpt, "--duration", "1s", "--no-live", "--no-log")
     assert result.exit_code == 1 and "board teensy" in result.output and "sculptor devices" in result.output
 
 
@@ -106,3 +106,37 @@ def test_run_drives_the_board_and_ends_safe(board, tmp_path):
     assert 4095 in board.values_seen(0)  # the bright room switched the light on
     assert board.wait_for(lambda: board.output(0) == 0, timeout=1.0)  # and the run ended with it safe ...
     assert board.switched_off_by_host(0)  # ... set so by the host, not by the board's own timeout
+
+
+LEARNING_LIGHT = """
+sculpture "a learning light on a pty"
+board teensy {{ port = "{port}"  protocol = 1 }}
+ambient_light als {{ pin = "A0"  range = 0..4095 }}
+high_power_led led {{ pin = "pwm0" }}
+led_driver led_drv {{ drives = led  rate = 0.5 }}
+node light : light {{
+    output = led_drv
+    inputs = [als]
+    period = 50 ms
+    samples = 1
+    cbla {{ model = linear  actions = range(0, 1, count = 100)  activation = none }}
+}}
+"""
+
+
+def test_a_run_resumes_what_the_last_run_learnt(board, tmp_path):
+    from sculptor.record import LogReader
+
+    sculpt = tmp_path / "learning.sculpt"
+    sculpt.write_text(LEARNING_LIGHT.format(port=board.pty))
+    log = tmp_path / "show.sqlite"
+    first = invoke("run", sculpt, "--duration", "1s", "--no-live", "--log", log)
+    assert first.exit_code == 0, first.output
+    assert len(board.values_seen(0) - {0}) >= 3  # the learner tried several LED levels
+    second = invoke("run", sculpt, "--duration", "0.5s", "--no-live", "--resume", log)
+    assert second.exit_code == 0, second.output
+    reader = LogReader(log)
+    sessions = reader.sessions()
+    (snapshots,) = reader.query("SELECT count(*) FROM snapshots")[0]
+    reader.close()
+    assert len(sessions) == 2 and sessions[1].resumed_from == sessions[0].id and snapshots >= 2

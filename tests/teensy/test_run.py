@@ -127,7 +127,7 @@ def test_ctrl_c_sets_every_output_safe_and_exits_130(board, tmp_path):
     sculpt = tmp_path / "light.sculpt"
     sculpt.write_text('sculpture "ctrl-c"\n' + CLUSTER.format(name="c0", port=board.pty))
     sculptor = Path(sys.executable).parent / "sculptor"  # the installed console script
-    proc = subprocess.Popen([str(sculptor), "run", str(sculpt), "--no-live"],
+    proc = subprocess.Popen([str(sculptor), "run", str(sculpt), "--no-live", "--no-log"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert board.wait_for(lambda: board.output(LED) == 4095, timeout=10.0)
     proc.send_signal(signal.SIGINT)

@@ -9,16 +9,17 @@ to its safe state before the boards are released.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from sculptor.backends.teensy.backend import TeensyBackend
 from sculptor.backends.teensy.session import LinkHealth
 from sculptor.graph import Graph
 from sculptor.runtime.clock import NS, WallClock
+from sculptor.runtime.nodes import Learner
 from sculptor.runtime.records import Sink
 from sculptor.runtime.runtime import Runtime
-from sculptor.runtime.simulate import RunSummary, summarise
+from sculptor.runtime.simulate import RunSummary, SnapshotHandler, summarise
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,12 @@ def live_state(rt: Runtime, backend: TeensyBackend, duration: float | None) -> L
     )
 
 
+def _save_engines(rt: Runtime, handler: SnapshotHandler, t: float) -> None:
+    for name, engine in rt.engines().items():
+        meta, arrays = engine.get_state()
+        handler(name, meta, arrays, t)
+
+
 def run_on_boards(
     graph: Graph,
     backend: TeensyBackend,
@@ -99,21 +106,37 @@ def run_on_boards(
     seed: int = 0,
     engine: str | None = None,
     sink: Sink | None = None,
+    learners: Mapping[str, Learner] | None = None,
+    snapshot: SnapshotHandler | None = None,
+    snapshot_every: float = 120.0,
     update: Callable[[LiveState], None] | None = None,
     chunk: float = 0.25,
 ) -> RunSummary:
     """Run ``graph`` on the boards in real time until ``duration`` (None: until Ctrl-C).
 
-    Returns the run's summary; ``interrupted`` is True when Ctrl-C ended it.
-    A :class:`~sculptor.backends.teensy.errors.HardwareError` from connecting
-    propagates (after the outputs of the boards already connected are safe).
+    ``learners`` continue CBLA engines of an earlier run; ``snapshot(node,
+    meta, arrays, t)`` receives every engine's state every ``snapshot_every``
+    seconds and at the end, so a later run can resume (an exhibition
+    restarted each morning keeps what it learnt). Returns the run's summary;
+    ``interrupted`` is True when Ctrl-C ended it. A
+    :class:`~sculptor.backends.teensy.errors.HardwareError` from connecting
+    propagates, after the outputs of the boards already connected are safe
+    and ``sink`` is closed.
     """
-    rt = Runtime(graph, backend, seed=seed, sink=sink, engine=engine)
+    try:
+        rt = Runtime(graph, backend, seed=seed, sink=sink, engine=engine, learners=learners)
+    except BaseException:
+        if sink is not None:
+            sink.close()
+        raise
     clock = WallClock(1.0)
     interrupted = False
     wall0 = time.perf_counter()
     try:
         rt.start()
+        if snapshot is not None:
+            rt.scheduler.add("snapshot", snapshot_every, lambda t: _save_engines(rt, snapshot, t),
+                             phase=snapshot_every, priority=2)
         clock.start()
         t = 0.0
         while duration is None or t < duration:
@@ -125,5 +148,9 @@ def run_on_boards(
         interrupted = True
     finally:
         wall = time.perf_counter() - wall0
-        rt.close()
+        try:
+            if snapshot is not None and rt.started:
+                _save_engines(rt, snapshot, rt.time)
+        finally:
+            rt.close()
     return summarise(rt, wall, interrupted)

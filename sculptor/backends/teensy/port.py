@@ -16,6 +16,9 @@ from sculptor.backends.teensy.discovery import FIND_HINT, is_url
 from sculptor.backends.teensy.errors import HardwareError
 
 
+WRITE_TIMEOUT = 0.5  # pyserial checks it after each write; a busy machine must not turn a sent frame into an error
+
+
 def open_port(board: str, target: str, timeout: float = 0.05) -> serial.SerialBase:
     """Open ``target`` (a port path or pyserial URL) for ``board``, exclusively.
 
@@ -30,9 +33,9 @@ def open_port(board: str, target: str, timeout: float = 0.05) -> serial.SerialBa
     """
     try:
         if is_url(target):
-            port = serial.serial_for_url(target, do_not_open=True, timeout=timeout, write_timeout=timeout)
+            port = serial.serial_for_url(target, do_not_open=True, timeout=timeout, write_timeout=WRITE_TIMEOUT)
         else:
-            port = serial.Serial(timeout=timeout, write_timeout=timeout)
+            port = serial.Serial(timeout=timeout, write_timeout=WRITE_TIMEOUT)
             port.port = target
             port.exclusive = True
         port.baudrate = 115200  # ignored by USB CDC; set so a UART bridge also works
