@@ -152,6 +152,7 @@ class CBLAEngine:
             self._start()
 
     def _start(self) -> None:
+        """Validate the parameters and build the learned state (scikit-learn's fit-time check)."""
         validate_params(self.params, self.n_sensors, self.n_actions)
         if self.seed is not None and (not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0):
             raise ParameterError(f"CBLA parameter 'seed' = {self.seed!r}: expected a non-negative integer or None")
@@ -206,6 +207,7 @@ class CBLAEngine:
 
     # -- learning (Algorithm 1, lines 8-11) ---------------------------------------------
     def _learn(self, s: np.ndarray) -> tuple[float, float]:
+        """Score the pending prediction, store the exemplar, update the expert; (error, q)."""
         tree = self.tree_
         region = tree.regions[self.pending_region_]
         diff = s - self.pending_pred_
@@ -225,6 +227,7 @@ class CBLAEngine:
 
     # -- acting (Algorithm 1, lines 4-7 and 9) ------------------------------------------
     def _act(self, s: np.ndarray, error: float | None, q: float | None) -> TickResult:
+        """Activation, candidate scoring, epsilon-greedy choice and the next prediction."""
         p = self.p_
         rng = self.rng_
         activation = p["activation"]

@@ -110,6 +110,7 @@ class LassoModel:
         W[...] = Wl
 
     def _solve_one(self, C: list, c: list, w: list) -> list:
+        """Coordinate descent for one output from warm start w; returns the new w."""
         alpha = self.alpha
         d = len(w)
         sweeps = 0

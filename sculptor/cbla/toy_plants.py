@@ -27,9 +27,11 @@ class LightPlant:
         self.rng = np.random.default_rng(self.seed)
 
     def initial(self) -> np.ndarray:
+        """The reading before the first action."""
         return np.array([0.1])
 
     def step(self, action: np.ndarray) -> np.ndarray:
+        """The reading after `action`."""
         m = float(action[0])
         return np.array([0.1 + 0.8 * m * m + self.rng.normal() * (0.0005 + 0.06 * m * m)])
 
@@ -54,9 +56,11 @@ class ChangingFinPlant:
         self.rng = np.random.default_rng(self.seed)
 
     def initial(self) -> np.ndarray:
+        """The readings before the first action."""
         return self.state.copy()
 
     def step(self, action: np.ndarray) -> np.ndarray:
+        """The readings after `action`."""
         m = float(action[0])
         if self.t < self.change_at:
             target = np.array([0.3, 0.5 + 0.3 * m, 0.5 - 0.2 * m * m])

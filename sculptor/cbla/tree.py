@@ -57,6 +57,7 @@ class RegionTree:
             self._try_split(region)
 
     def fit(self, region: Region) -> None:
+        """Update the region's own model after its exemplars changed."""
         if self.model.uses_stats:
             self.model.fit(region.M, region.count, region.W)
         else:
@@ -64,12 +65,14 @@ class RegionTree:
             region.estimator = self.model.refit(X, Y)
 
     def predict(self, region: Region, x1: np.ndarray) -> np.ndarray:
+        """S' predicted by the region's expert for x1 = [S, M, 1] (eq. 3.2)."""
         if self.model.uses_stats:
             return x1 @ region.W
         return self.model.predict(region.estimator, x1[:-1], self.n_sensors)
 
-
     def _try_split(self, region: Region) -> None:
+        """Cut the region in two (Figure 3.4), or retract and lock when the cut is not good
+        enough or no room can be made under the region cap."""
         p = self.p
         X, Y, T = region.exemplars()
         cut = find_cut(X, Y, p["zoom_candidates"], p["zoom_rounds"], self.min_child)
@@ -119,6 +122,7 @@ class RegionTree:
                 if not r.is_leaf and self.regions[r.left].is_leaf and self.regions[r.right].is_leaf]
 
     def merge_equivalent(self) -> None:
+        """Merge every pair of sibling leaves whose experts became equivalent."""
         tol = self.p["merge_tolerance"]
         for parent in self._sibling_pairs():
             a, b = self.regions[parent.left], self.regions[parent.right]
