@@ -283,8 +283,9 @@ class Checker:
         period, samples = TIMING[kind]
         o["period"] = period if o["period"] is None else o["period"]
         o["samples"] = samples if o["samples"] is None else o["samples"]
-        inputs = tuple(self.input_channel(r, f"an input of node {ent.name}") for r in (o["inputs"] or ()))
-        for ref, ch in zip(o["inputs"] or (), inputs):
+        refs = () if o["inputs"] is _FAILED else o["inputs"]
+        inputs = tuple(self.input_channel(r, f"an input of node {ent.name}") for r in refs)
+        for ref, ch in zip(refs, inputs):
             if ch == f"node:{ent.name}":
                 self.err("E301", f"Node {ent.name} reads its own output.", "Remove it from its inputs.", ref.span)
         out = self.output(ent, o["output"], o["period"], writers)
@@ -305,7 +306,7 @@ class Checker:
         if start == "prescribed" and "prescribed" not in ent.sections:
             self.err("E310", f"Node {ent.name} starts with prescribed but has no 'prescribed {{ }}' block.",
                      "Add its rules in 'prescribed { }' or write start = cbla.", _span_of(ent, "start"))
-        if out is None or None in inputs or o["period"] is _FAILED:
+        if out is None or None in inputs or _FAILED in (o["inputs"], o["period"], o["samples"]):
             return
         self.out.nodes[ent.name] = CheckedNode(ent, kind, out[0], out[1], inputs, cbla, pres, start)
 
@@ -375,6 +376,8 @@ class Checker:
             if self.r.entities[other].cluster == ent.cluster:
                 self.err("E206", f"Cluster {ent.cluster} has two activity nodes ({other} and {ent.name}).", "Keep one.", ent.name_span)
                 return
+        if o["counts"] is _FAILED:
+            return
         if o["counts"] is None:
             counted = tuple(sorted(n.output for n in self.out.nodes.values()
                                    if n.entity.cluster == ent.cluster and self.r.entities[n.output].kind in ("high_power_led", "sma_wire")))

@@ -113,3 +113,39 @@ def test_mutated_examples_compile_or_fail_cleanly_and_serialise():
         assert all(d.code != "E999" for d in r.diagnostics)
         if r.graph is not None:
             r.graph.to_json()
+
+
+WRONG_VALUES = ['5 %', '"x"', '[a, 3]', 'a.b', 'f(1)', '(1, 2)', '0..1', '-3']
+OPTION_BASE = """board b { %(board)s }
+ambient_light als { %(ambient_light)s }
+sma_wire w { %(sma_wire)s }
+sma_controller c { drives = w %(sma_controller)s }
+high_power_led led { %(high_power_led)s }
+led_driver drv { drives = led %(led_driver)s }
+average avg { reads = als %(average)s }
+cluster cl { board cb { } ir_proximity ir { } vibration_motor m { } led_driver md { drives = m }
+    node r : reflex { output = md  inputs = [ir]  prescribed { when ir > 1 { set 1 } } }
+    activity act { %(activity)s } }
+node n : half_fin { output = c  inputs = [als] cbla { %(cbla)s } prescribed { %(pres)s } }
+node l : light { %(node)s }
+"""
+
+
+def test_odd_values_for_every_option_never_crash_the_compiler():
+    from sculptor.lang.cbla_params import NAMES
+    from sculptor.lang.schemas import SCHEMAS
+
+    kinds = ["board", "ambient_light", "sma_wire", "sma_controller", "high_power_led", "led_driver", "average", "activity"]
+    cases = [{k: f"{o.name} = {v}"} for k in kinds for o in SCHEMAS[k] for v in WRONG_VALUES]
+    cases += [{"node": f"output = drv  {o.name} = {v}" if o.name != "output" else f"output = {v}"}
+              for o in SCHEMAS["node"] for v in WRONG_VALUES]
+    cases += [{"cbla": f"{name} = {v}"} for name in NAMES for v in WRONG_VALUES]
+    cases += [{"pres": t.format(v=v)} for v in WRONG_VALUES for t in (
+        "when als > {v} {{ set 1 }}", "when als > 1 {{ pulse {v}, on {v}, off 1 }}",
+        "random(every = {v}, neighbours = {v}) {{ set 1 }}", "otherwise {{ ramp {v}, rate {v} }}")]
+    for case in cases:
+        fields = {k: "" for k in kinds + ["cbla", "pres"]}
+        fields["node"] = "output = drv  inputs = [avg]"
+        fields.update(case)
+        r = compile_source(OPTION_BASE % fields, "options.sculpt")  # some values are valid for some options
+        assert all(d.code != "E999" for d in r.diagnostics), (case, [d.message for d in r.diagnostics])
