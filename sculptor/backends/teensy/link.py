@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 import serial
 
@@ -25,7 +26,7 @@ from sculptor.backends.teensy.wiring import Wiring
 FLAG_NOTES = {p.FLAG_LIMITED: "limited", p.FLAG_TIMED_OUT: "timed_out", p.FLAG_SENSOR_FAULT: "sensor_fault"}
 
 
-_GARBLED = p.Error(p.ERR_BAD_FRAME)  # marker: the board reported a damaged frame from us
+M = TypeVar("M", bound=p.Message)
 
 
 class BoardRefused(LinkError):
@@ -69,9 +70,10 @@ class FrameLink:
         self._decoder = p.Decoder(stats=self.stats.decoder)
         self._seq = 0
         self._notes: set[str] = set()
+        self._garbled = False  # the board reported a damaged frame since the last request
         self.resends = 1
 
-    def request(self, message: p.Message, reply: type[p.Message], timeout: float | None = None) -> p.Message:
+    def request(self, message: p.Message, reply: type[M], timeout: float | None = None) -> M:
         """Send ``message``; return its reply of type ``reply`` (waiting ``timeout``, default the link's).
 
         Raises :class:`LinkTimeout` when no matching intact reply arrives in
@@ -82,7 +84,7 @@ class FrameLink:
         self._seq = (seq + 1) % p.UNSOLICITED_SEQ  # 0..0xFFFE
         self.stats.requests += 1
         wire = p.encode(message, seq)
-        resends = self.resends
+        resends, self._garbled = self.resends, False
         try:
             self.port.write(wire)
             wait = self.timeout if timeout is None else timeout
@@ -91,25 +93,27 @@ class FrameLink:
                 chunk = self.port.read(self.port.in_waiting or 1)
                 for frame in self._decoder.feed(chunk):
                     found = self._match(frame, seq, reply)
-                    if found is _GARBLED and resends:  # our request arrived damaged: send it again now
+                    if found is not None:
+                        return found
+                    if self._garbled and resends:  # our request arrived damaged: send it again now
+                        self._garbled = False
                         resends -= 1
                         self.stats.resends += 1
                         self.port.write(wire)
-                    elif found is not None and found is not _GARBLED:
-                        return found
         except (serial.SerialException, OSError) as exc:
             raise LinkError(f"board {self.board}: serial I/O failed: {exc}") from None
         self.stats.timeouts += 1
         raise LinkTimeout(f"no reply from board {self.board} within {wait * 1000:.0f} ms")
 
-    def _match(self, frame: p.Frame, seq: int, reply: type[p.Message]) -> p.Message | None:
-        """The reply to request ``seq``; _GARBLED when the board says it got a damaged frame."""
+    def _match(self, frame: p.Frame, seq: int, reply: type[M]) -> M | None:
+        """The reply to request ``seq``, if ``frame`` is it; notes a board's report of a damaged frame."""
         message = frame.message
         if frame.seq == p.UNSOLICITED_SEQ and isinstance(message, p.Error):
             if message.code == p.ERR_HOST_TIMEOUT:
                 self.stats.host_timeouts += 1
                 self._notes.add("timed_out")
-            return _GARBLED if message.code == p.ERR_BAD_FRAME else None
+            self._garbled = message.code == p.ERR_BAD_FRAME
+            return None
         if frame.seq != seq:
             self.stats.stray += 1
             return None
@@ -141,7 +145,6 @@ class BoardLink:
     def exchange(self, levels: Sequence[int]) -> tuple[list[float], frozenset[str]]:
         """One WRITE of every output, its INPUTS reply as raw readings (counts, g)."""
         inputs = self.frames.request(p.Write(tuple(levels)), p.Inputs)
-        assert isinstance(inputs, p.Inputs)
         try:
             values = p.input_values(inputs.words, list(self.wiring.input_layout))
         except p.PayloadError as exc:
@@ -150,7 +153,6 @@ class BoardLink:
 
     def heartbeat(self) -> None:
         ack = self.frames.request(p.Heartbeat(), p.HeartbeatAck)
-        assert isinstance(ack, p.HeartbeatAck)
         if ack.state == p.STATE_UNCONFIGURED:  # it rebooted: reconnect to configure it again
             raise LinkError(f"board {self.frames.board} reports it is unconfigured (it rebooted)")
 
@@ -161,7 +163,6 @@ class BoardLink:
 
     def counters(self) -> p.Counters:
         counters = self.frames.request(p.CountersRequest(), p.Counters)
-        assert isinstance(counters, p.Counters)
         return counters
 
     def close(self) -> None:
@@ -173,15 +174,13 @@ IDENTIFY_TIMEOUT = 0.2  # a board just plugged in may still be enumerating
 
 def identify(link: FrameLink, attempts: int = 3) -> p.Identify:
     """Ask the board who it is, retrying a lost or corrupted reply a few times."""
-    for attempt in range(attempts):
+    wait = max(link.timeout, IDENTIFY_TIMEOUT / attempts)
+    for _ in range(attempts - 1):
         try:
-            found = link.request(p.IdentifyRequest(), p.Identify, max(link.timeout, IDENTIFY_TIMEOUT / attempts))
-            assert isinstance(found, p.Identify)
-            return found
+            return link.request(p.IdentifyRequest(), p.Identify, wait)
         except LinkTimeout:
-            if attempt == attempts - 1:
-                raise
-    raise AssertionError("unreachable")
+            continue
+    return link.request(p.IdentifyRequest(), p.Identify, wait)
 
 
 def check_version(board: str, target: str, identity: p.Identify) -> None:
@@ -207,7 +206,6 @@ def configure(link: FrameLink, wiring: Wiring) -> None:
             f"board {link.board} refused its configuration at {what}: {exc.error.describe()}",
             "check the device's pin and limits against docs/hardware.md",
         ) from None
-    assert isinstance(ack, p.ConfigureAck)
     words = len(wiring.input_layout)
     if (ack.n_outputs, ack.n_input_words) != (len(wiring.outputs), words):
         raise LinkError(

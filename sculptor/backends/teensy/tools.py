@@ -55,15 +55,14 @@ class PokeResult:
 
 def _exchange(link: BoardLink, levels: Sequence[int], attempts: int = 3) -> tuple[list[float], frozenset[str]]:
     """One exchange, retried over a lost reply or two; a dead link is a HardwareError."""
-    for attempt in range(attempts):
+    for _ in range(attempts):
         try:
             return link.exchange(levels)
         except LinkTimeout:
-            if attempt == attempts - 1:
-                raise HardwareError(f"board {link.frames.board} stopped answering", FIND_HINT) from None
+            continue
         except LinkError as exc:
             raise HardwareError(str(exc), FIND_HINT) from None
-    raise AssertionError("unreachable")
+    raise HardwareError(f"board {link.frames.board} stopped answering ({attempts} replies missed)", FIND_HINT)
 
 
 def _board(target: BoardTarget) -> Board:
@@ -83,7 +82,6 @@ def inspect(target: str, name: str | None = None, serial: str | None = None, tim
         if identity.protocol_version != p.PROTOCOL_VERSION:
             return BoardInfo(target, serial, identity, None, f"protocol version {identity.protocol_version}: reflash")
         counters = frames.request(p.CountersRequest(), p.Counters)
-        assert isinstance(counters, p.Counters)
         return BoardInfo(target, serial, identity, counters)
     except LinkError as exc:
         return BoardInfo(target, serial, None, None, f"no sculptor firmware answered ({exc})")
