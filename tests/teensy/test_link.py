@@ -1,0 +1,88 @@
+"""The link's reply matching, property-tested with real bytes over a pty.
+
+A scripted board answers every request with distractors first (garbage,
+replies to other requests, a damaged copy of the right reply, unsolicited
+errors) and the right reply last: the link must return exactly that reply.
+"""
+
+import os
+import threading
+import tty
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sculptor.backends.teensy import protocol as p
+from sculptor.backends.teensy.link import FrameLink
+from sculptor.backends.teensy.port import open_port
+
+RIGHT = (1234, 777, 4095)
+
+distractor = st.one_of(
+    st.binary(min_size=1, max_size=40).map(lambda b: ("garbage", b)),
+    st.integers(1, 50).map(lambda d: ("other_seq", d)),
+    st.integers(0, 8 * 20 - 1).map(lambda bit: ("damaged", bit)),
+    st.just(("unsolicited", 0)),
+)
+
+
+def script(seq, distractors):
+    """The bytes the board sends back for request ``seq``."""
+    right = p.encode(p.Inputs(5, 0, RIGHT), seq)
+    out = b""
+    for kind, arg in distractors:
+        if kind == "garbage":
+            out += arg + b"\x00"
+        elif kind == "other_seq":
+            out += p.encode(p.Inputs(5, 0, (1, 2, 3)), (seq - arg) % p.UNSOLICITED_SEQ)
+        elif kind == "damaged":
+            body = bytearray(right[:-1])
+            body[arg // 8 % len(body)] ^= 1 << (arg % 8)
+            out += bytes(body).replace(b"\x00", b"\x01") + b"\x00"
+        else:
+            out += p.encode(p.Error(p.ERR_HOST_TIMEOUT), p.UNSOLICITED_SEQ)
+    return out + right
+
+
+class ScriptedBoard:
+    def __init__(self):
+        self.master, self.slave = os.openpty()
+        tty.setraw(self.slave)
+        self.path = os.ttyname(self.slave)
+        self.distractors = []
+        self._thread = threading.Thread(target=self._serve, daemon=True)
+        self._thread.start()
+
+    def _serve(self):
+        decoder = p.Decoder()
+        while True:
+            try:
+                data = os.read(self.master, 4096)
+            except OSError:
+                return
+            for frame in decoder.feed(data):
+                os.write(self.master, script(frame.seq, self.distractors))
+
+
+    def close(self):
+        os.close(self.master)
+        os.close(self.slave)
+
+
+@pytest.fixture(scope="module")
+def rig():
+    board = ScriptedBoard()
+    link = FrameLink("b0", open_port("b0", board.path, timeout=0.01), timeout=0.5)
+    yield board, link
+    link.close()
+    board.close()
+
+
+@settings(max_examples=60, deadline=None)
+@given(distractors=st.lists(distractor, max_size=8))
+def test_only_the_intact_reply_to_this_request_is_returned(rig, distractors):
+    board, link = rig
+    board.distractors = distractors
+    reply = link.request(p.Write((0, 0)), p.Inputs)
+    assert reply.words == RIGHT
