@@ -336,30 +336,70 @@ def _looks_like_arrow(text: str, pos: int) -> bool:
     return len(run) >= 2 and run not in ("->", "<-", "<->", "<=", ">=") and (">" in run or "<" in run)
 
 
-def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:
-    line = getattr(exc, "line", 1) or 1
-    col = getattr(exc, "column", 1) or 1
-    if isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END"):
-        lines = text.split("\n")
-        line, col = len(lines), len(lines[-1]) + 1
-        if line > 1 and lines[-1] == "":
-            line, col = line - 1, len(lines[-2]) + 1
-    span = Span(path, line, col, line, col + 1)
-    label = _common_mistake(exc)
-    expected = getattr(exc, "expected", None) or getattr(exc, "allowed", None) or set()
-    plain = _expected_words(expected)
-    at_end = isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END")
-    opened = _unclosed(text, len(text)) if at_end else None
+_UNITS = ("ms", "s", "min", "Hz", "%")
+_GLUED = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?)([A-Za-z_]\w*)")
+
+
+def _at_end(exc: UnexpectedInput) -> bool:
+    return isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END")
+
+
+def _end_of_file(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:
+    opened = _unclosed(text, len(text))
     if opened is not None:
-        oline, ocol, ch = opened
+        line, col, ch = opened
         closer = {"{": "}", "[": "]", "(": ")"}[ch]
-        return error("E103", f"The '{ch}' opened at line {oline} is never closed.",
-                     f"Add the matching '{closer}' where the block ends.", Span(path, oline, ocol, oline, ocol + 1))
-    pos = getattr(exc, "pos_in_stream", None)
-    before = text[:pos].rstrip() if isinstance(pos, int) and pos >= 0 else ""
-    if label is None and isinstance(pos, int) and _looks_like_arrow(text, pos):
+        return error("E103", f"The '{ch}' opened at line {line} is never closed.",
+                     f"Add the matching '{closer}' where the block ends.", Span(path, line, col, line, col + 1))
+    lines = text.split("\n")
+    line, col = len(lines), len(lines[-1]) + 1
+    if line > 1 and lines[-1] == "":
+        line, col = line - 1, len(lines[-2]) + 1
+    span = Span(path, line, col, line, col + 1)
+    stripped = text.rstrip()
+    if stripped.endswith("=") and not stripped.endswith(("<=", ">=")):
+        return error("E104", "A value is missing here.", "Write a value after '=' at the end of the file.", span)
+    expected = _expected_words(getattr(exc, "expected", None) or set())
+    return error("E106", "The file ends in the middle of a statement.", f"Expected {expected}.", span)
+
+
+def _glued_unit(text: str, pos: int, path: str) -> Diagnostic | None:
+    """`5sec`: a number with a word stuck to it that is not a unit (E107)."""
+    start = text.rfind("=", 0, pos) + 1
+    found = None
+    for m in _GLUED.finditer(text, start, pos):
+        word = m.group(2)
+        if word in _UNITS or (m.group(1) == "0" and word[0] in "xX") or re.fullmatch(r"[eE]\d+", word):
+            continue
+        found = m
+    if found is None:
+        return None
+    at = found.start(2)
+    line = text.count("\n", 0, at) + 1
+    col = at - (text.rfind("\n", 0, at) + 1) + 1
+    return error("E107", f"'{found.group(2)}' is not a unit.",
+                 f"Units are ms, s, min, Hz and %; write e.g. {found.group(1)} s.", Span(path, line, col, line, col + len(found.group(2))))
+
+
+def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:
+    """One syntax diagnostic: the common mistakes by name, else the expected tokens in plain words."""
+    if _at_end(exc):
+        return _end_of_file(exc, text, path)
+    line, col = getattr(exc, "line", 1) or 1, getattr(exc, "column", 1) or 1
+    span = Span(path, line, col, line, col + 1)
+    pos = exc.pos_in_stream if isinstance(getattr(exc, "pos_in_stream", None), int) else 0
+    glued = _glued_unit(text, pos, path)
+    if glued is not None:
+        return glued
+    plain = _expected_words(getattr(exc, "expected", None) or getattr(exc, "allowed", None) or set())
+    label = _common_mistake(exc)
+    arrowish = _looks_like_arrow(text, pos) or text[pos:pos + 1] in ("=", ">", "<", "-")
+    if label == "wrong_arrow" and not arrowish:
+        label = None  # the same parser state, but not an arrow character
+    if label is None and arrowish and _looks_like_arrow(text, pos):
         label = "wrong_arrow"
-    if isinstance(exc, UnexpectedToken) and before.endswith("=") and not before.endswith(("<=", ">=")) and label is None:
+    before = text[:pos].rstrip()
+    if label is None and isinstance(exc, UnexpectedToken) and before.endswith("=") and not before.endswith(("<=", ">=")):
         label = "missing_value"
     if label == "unclosed":
         return error("E103", "A '{', '[' or '(' is not closed before the end of the file.",
@@ -368,21 +408,20 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
         return error("E104", "A value is missing here.",
                      "Write a value after '=': a number (with its unit), a name, a \"string\", a [list] or a call.", span)
     if label == "wrong_arrow":
-        if isinstance(pos, int):
-            start = pos
-            while start > 0 and text[start - 1] in "=-<>":
-                start -= 1
-            col -= pos - start
-            span = Span(path, line, col, line, col + 1)
+        start = pos
+        while start > 0 and text[start - 1] in "=-<>":
+            start -= 1
+        col -= pos - start
         return error("E105", "This is not a link arrow.",
-                     "Links use '->' (one way), '<-' (from right to left) or '<->' (both ways).", span)
+                     "Links use '->' (one way), '<-' (from right to left) or '<->' (both ways).", Span(path, line, col, line, col + 1))
     if isinstance(exc, UnexpectedCharacters):
-        char = text[exc.pos_in_stream] if 0 <= exc.pos_in_stream < len(text) else "?"
+        char = text[pos] if 0 <= pos < len(text) else "?"
         return error("E102", f"The character {char!r} cannot appear here.",
                      f"Expected {plain}." if plain else "Remove it or put it inside a quoted string.", span)
-    if isinstance(exc, UnexpectedToken) and exc.token.type != "$END":
-        return error("E101", f"Unexpected '{exc.token}'.", f"Expected {plain}.", span)
-    return error("E106", "The file ends in the middle of a statement.", f"Expected {plain}.", span)
+    token = str(exc.token)
+    hints = {",": "Put lists in brackets, [a, b], and positions or tuples in parentheses, (x, y, z).",
+             ":": "Write options as name = value; ':' only gives a node its kind (node n : light)."}
+    return error("E101", f"Unexpected '{token}'.", hints.get(token, f"Expected {plain}."), span)
 
 
 def _too_deep(text: str) -> int:
