@@ -287,7 +287,7 @@ class Graph:
         Raises
         ------
         ValueError
-            When the text is not a graph of this schema version.
+            When the text is not JSON, not a graph, or of another schema version.
         """
         data = json.loads(text)
         version = data.get("schema_version") if isinstance(data, dict) else None
@@ -295,7 +295,10 @@ class Graph:
             raise ValueError(
                 f"graph schema_version {version!r} is not {SCHEMA_VERSION}; recompile the .sculpt file"
             )
-        return from_data(cls, data)
+        try:
+            return from_data(cls, data)
+        except (KeyError, TypeError, AttributeError) as exc:
+            raise ValueError(f"not a sculptor graph ({type(exc).__name__}: {exc}); recompile the .sculpt file") from None
 
 
 @functools.cache

@@ -84,3 +84,9 @@ def test_other_schema_version_refused():
 
 def test_sensors_are_inputs_then_links():
     assert small_graph().node("c.n").sensors == ("c.ir", "node:c.n2")
+
+
+@pytest.mark.parametrize("text", ["not json", "[]", '{"schema_version": 1}', '{"schema_version": 1, "boards": 3}'])
+def test_malformed_graph_json_is_a_value_error(text):
+    with pytest.raises(ValueError):
+        Graph.from_json(text)
