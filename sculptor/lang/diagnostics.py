@@ -80,7 +80,8 @@ def render_diagnostics(diagnostics: Iterable[Diagnostic], sources: Mapping[str, 
         lines = [f"{where}{d.severity}[{d.code}]: {d.message}"]
         line = _source_line(s, sources) if s else None
         if line is not None:
-            shown = line.expandtabs(1)[:200]
+            # never echo control characters (a binary file) to the terminal
+            shown = "".join(ch if ch.isprintable() else "\ufffd" for ch in line.expandtabs(1)[:200])
             width = 1
             if s.end_line == s.line and s.end_col > s.col:
                 width = s.end_col - s.col

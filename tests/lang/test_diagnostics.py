@@ -104,3 +104,13 @@ def test_diagnostics_are_ordered_by_position():
     src = HEAD + "node z : light { output = drv  inputs = [q2] }\nnode y : light { output = led  inputs = [q1] }\n"
     lines = [(d.span.line, d.span.col) for d in diags(src)]
     assert lines == sorted(lines)
+
+
+def test_rendering_never_echoes_control_characters(tmp_path):
+    from sculptor.lang import compile_file
+
+    path = tmp_path / "bin.sculpt"
+    path.write_bytes(b"\x1b[31m\x07\xff\xfe garbage")
+    r = compile_file(str(path))
+    text = render_diagnostics(r.diagnostics, r.sources)
+    assert "E001" in text and "\x1b" not in text and "\x07" not in text
