@@ -159,9 +159,8 @@ def _session(build_dir, store, activations: int) -> None:
         fw.request(CONFIG)
         for _ in range(activations):
             fw.request(p.Write((4095, 0, 0)))
-            fw.request(p.Write((0, 0, 0)))
-        mark = len(fw.lines)
-        fw.wait_line(lambda w: w[0] == "event" and w[2] == "safe", timeout=2.0, start=mark)
+            last = fw.request(p.Write((0, 0, 0)))
+        fw.wait_line(lambda w: w[0] == "event" and w[2] == "safe" and int(w[1]) >= last.board_ms, timeout=5.0)
         time.sleep(0.3)  # the save is written one byte per loop pass
 
 

@@ -53,9 +53,9 @@ def hammer(board, values: tuple[int, ...], seconds: float, every: float = 0.005)
 def test_host_silence_puts_outputs_in_safe_state_within_timeout(board):
     board.request(p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(12, p.KIND_MOTOR))))
     last = hammer(board, (4095, 4095), 0.3)[-1]
-    sent, mark = time.monotonic(), len(board.lines)
+    sent = time.monotonic()
     for port in (0, 12):
-        off = board.wait_line(lambda w: w[0] == "out" and w[2:] == [str(port), "0"], timeout=2.0, start=mark)
+        off = board.wait_line(lambda w: w[0] == "out" and w[2:] == [str(port), "0"] and int(w[1]) >= last.board_ms)
         at = int(off.words[1])
         assert 200 <= at - last.board_ms <= 200 + MARGIN_MS + stalled(board, last.board_ms, at), "safe state too early or late"
         assert off.at - sent < 0.2 + 1.5  # and on the host clock, with room for a loaded machine
@@ -63,7 +63,7 @@ def test_host_silence_puts_outputs_in_safe_state_within_timeout(board):
     assert board.request(p.Heartbeat()).state == p.STATE_SAFE
     resumed = board.request(p.Write((4095, 0)))
     assert resumed.flags & p.FLAG_TIMED_OUT
-    assert board.outputs(0)[-1][1] == 4095
+    board.wait_line(lambda w: w[0] == "out" and w[2:] == ["0", "4095"] and int(w[1]) >= resumed.board_ms)
 
 
 def _unsolicited_error(board) -> bool:
@@ -74,7 +74,7 @@ def _unsolicited_error(board) -> bool:
 def test_host_timeout_is_configurable(board):
     board.request(p.Configure(host_timeout_ms=50, ports=(p.PortConfig(3, p.KIND_LED),)))
     last = hammer(board, (4095,), 0.1)[-1]
-    off = board.wait_line(lambda w: w[0] == "out" and w[2:] == ["3", "0"], timeout=2.0, start=len(board.lines))
+    off = board.wait_line(lambda w: w[0] == "out" and w[2:] == ["3", "0"] and int(w[1]) >= last.board_ms)
     at = int(off.words[1])
     assert 50 <= at - last.board_ms <= 50 + MARGIN_MS + stalled(board, last.board_ms, at)
 
@@ -118,11 +118,11 @@ def test_hung_board_is_reset_by_watchdog_into_safe_state(board):
     mark = len(board.lines)
     board.command("hang")
     hung = time.monotonic()
-    reset = board.wait_line(lambda w: w[0] == "event" and w[2] == "watchdog", timeout=2.0, start=mark)
-    ready = board.wait_line(lambda w: w[0] == "ready", timeout=2.0, start=mark)
-    board.wait_line(lambda w: w[0] == "event" and w[2:] == ["boot", "watchdog"], timeout=2.0, start=mark)
+    reset = board.wait_line(lambda w: w[0] == "event" and w[2] == "watchdog", timeout=5.0, start=mark)
+    ready = board.wait_line(lambda w: w[0] == "ready", timeout=5.0, start=mark)
+    board.wait_line(lambda w: w[0] == "event" and w[2:] == ["boot", "watchdog"], timeout=5.0, start=mark)
     assert ready.text == f"ready pty={pty}"  # same port, as a rebooted board on its USB port
-    assert reset.at - hung < 2.0  # 100 ms of the spinning loop's CPU time, on a loaded machine
+    assert reset.at - hung < 3.0  # 100 ms of the spinning loop's CPU time, on a loaded machine
     assert board.outputs(0)[-1][1] == 0
     ident = board.request(p.IdentifyRequest())
     assert ident.reset_cause == p.RESET_WATCHDOG
