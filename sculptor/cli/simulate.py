@@ -18,6 +18,7 @@ from rich.table import Table
 
 from sculptor.cli import main
 from sculptor.cli.console import err, out
+from sculptor.cli.options import links_option, profile_option, seed_option
 from sculptor.cli.record import DURATION
 from sculptor.runtime.simulate import Progress, RunSummary, SpeedError, parse_speed, simulate as run_simulation
 
@@ -54,9 +55,9 @@ def default_log(sculpt: Path) -> Path:
 @click.option("--scenario", "-s", "scenario_name", metavar="S", help="Scenario file or shipped scenario name.")
 @click.option("--duration", type=DURATION, help="Simulated time, e.g. 900s, 15m (default: the scenario's, else 900 s).")
 @click.option("--steps", type=click.IntRange(min=1), help="Run for N ticks of the slowest node instead.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seeds engines and physics.")
-@click.option("--links", metavar="NAME", help="Link set to use (declared in the file).")
-@click.option("--profile", metavar="NAME", help="Parameter profile to use (declared in the file).")
+@seed_option
+@links_option
+@profile_option
 @click.option("--engine", type=click.Choice(["cbla", "prescribed"]), help="Start every node on this engine.")
 @click.option("--speed", default="max", show_default=True, help="max, realtime or xN (N times real time).")
 @click.option("--log", "log_path", type=click.Path(dir_okay=False, path_type=Path),

@@ -73,7 +73,8 @@ class IoCycle:
             dt = self.period
             for bank in self.banks:
                 bank.step(targets, levels, dt)
-            levels[self.direct] = np.clip(targets[self.direct], 0.0, 1.0)
+            if len(self.direct):
+                levels[self.direct] = np.clip(targets[self.direct], 0.0, 1.0)
             self.guard.apply(levels)
         self.cycles += 1
         values, exchange = self.values, self.backend.exchange

@@ -62,3 +62,29 @@ def test_a_scenario_that_names_unknown_sensors_is_refused(tmp_path):
     sc.write_text('[scenario]\nname = "x"\n\n[[object]]\nin_front_of = "c9.nope"\nfrom = "1s"\nuntil = "2s"\n')
     r = _run(PRESCRIBED, "--scenario", str(sc), "--no-log")
     assert r.exit_code == 2 and "c9.nope" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_ctrl_c_ends_a_run_cleanly(tmp_path):
+    """SIGINT to a real-time run: exit code 130, the summary printed, the log intact and closed."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    log = tmp_path / "run.sqlite"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", "from sculptor.cli import main; main()", "simulate", PRESCRIBED, "--speed", "realtime", "--duration", "60s",
+         "--log", str(log)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    deadline = time.monotonic() + 60
+    while not log.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(2.0)
+    os.kill(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert "interrupted" in stdout and "Traceback" not in stderr
+    with sqlite3.connect(log) as db:
+        assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"

@@ -26,6 +26,24 @@ def test_same_file_scenario_and_seed_give_an_identical_trace():
     assert c[0] != a[0]  # the seed matters
 
 
+def test_the_test_bed_file_with_a_scenario_and_seed_replays_bit_for_bit():
+    from pathlib import Path
+
+    from sculptor.backends.sim import load_scenario
+    from sculptor.lang import compile_file
+
+    examples = Path(__file__).resolve().parents[2] / "examples"
+    graph = compile_file(str(examples / "testbed.sculpt")).graph
+    sc = load_scenario(examples / "scenarios" / "single_trigger.toml")
+    runs = []
+    for seed in (11, 11, 12):
+        h = TraceHash()
+        simulate(graph, sc, duration=20.0, seed=seed, sink=h)
+        runs.append((h.hexdigest(), h.ticks))
+    assert runs[0] == runs[1] and runs[0][1] == 24 * 40 + 12 * 20 + 24 * 4  # Reflex 0.5 s, Light 1 s, Half-Fin 5 s
+    assert runs[2][0] != runs[0][0]
+
+
 def test_a_prescribed_trigger_is_answered_within_one_node_period():
     """An object appears in front of the Light's IR at 10.3 s; the Light (period 1 s)
     must command full output at its first tick after that, i.e. by 11.3 s."""
