@@ -222,7 +222,7 @@ def simulate(
     try:
         rt.start()
         if snapshot is not None:
-            rt.scheduler.add("snapshot", snapshot_every, lambda t: _snapshot(rt, snapshot, t),
+            rt.scheduler.add("snapshot", snapshot_every, lambda t: snapshot_engines(rt, snapshot, t),
                              phase=snapshot_every, priority=2)
         clock.start()
         t = 0.0
@@ -238,13 +238,13 @@ def simulate(
         wall = time.perf_counter() - wall0
         try:
             if snapshot is not None and rt.started:
-                _snapshot(rt, snapshot, rt.time)
+                snapshot_engines(rt, snapshot, rt.time)
         finally:
             rt.close()
     return summarise(rt, wall, interrupted)
 
 
-def _snapshot(rt: Runtime, handler: SnapshotHandler, t: float) -> None:
+def snapshot_engines(rt: Runtime, handler: SnapshotHandler, t: float) -> None:
     """Hand every CBLA engine's plain-data state to ``handler``."""
     for name, engine in rt.engines().items():
         meta, arrays = engine.get_state()
