@@ -50,6 +50,8 @@ def start_boards(binary: Path, n: int) -> tuple[list[subprocess.Popen], list[str
                                 stdout=subprocess.PIPE, text=True)
         procs.append(proc)
         ptys.append(proc.stdout.readline().split("pty=", 1)[1].strip())
+        # keep draining its event lines (loop stalls ...): a full pipe would block the firmware
+        threading.Thread(target=proc.stdout.read, daemon=True).start()
     return procs, ptys
 
 
