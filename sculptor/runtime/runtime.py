@@ -12,7 +12,7 @@ Embedding::
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -28,9 +28,6 @@ from sculptor.runtime.records import Sink
 from sculptor.runtime.scheduler import Scheduler, Task
 from sculptor.runtime.switching import EngineName, Switch, check_engine, scope_nodes
 
-LearnerFactory = Callable[[Node, int], Learner]
-RuleFactory = Callable[[Node, int, "str | None"], RuleEngine]
-
 IO_PRIORITY, ACTIVITY_PRIORITY, NODE_PRIORITY = 0, 1, 2
 
 
@@ -39,7 +36,7 @@ def node_seeds(seed: int, n: int) -> list[int]:
     return [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(n)]
 
 
-def cbla_factory(node: Node, seed: int) -> Learner:
+def cbla_engine(node: Node, seed: int) -> Learner:
     """The real CBLA engine of a node: ``CBLAEngine(n_sensors=..., **node.cbla)``."""
     from sculptor.cbla import CBLAEngine
 
@@ -73,7 +70,7 @@ def check_cbla(nodes: Iterable[Node]) -> None:
         seen.add(key)
 
 
-def prescribed_factory(node: Node, seed: int, activity: str | None) -> RuleEngine:
+def prescribed_engine(node: Node, seed: int, activity: str | None) -> RuleEngine:
     """The real prescribed engine of a node; ``activity`` is its cluster's activity node."""
     from sculptor.prescribed import PrescribedEngine
 
@@ -117,8 +114,6 @@ class Runtime:
         switches: Iterable[Switch] = (),
         learners: Mapping[str, Learner] | None = None,
         marks: Iterable[Event] = (),
-        learner_factory: LearnerFactory = cbla_factory,
-        rule_factory: RuleFactory = prescribed_factory,
     ):
         self.graph, self.backend, self.seed, self.sink = graph, backend, seed, sink
         self.plan = make_plan(graph)
@@ -138,9 +133,8 @@ class Runtime:
         for s in self.switches:
             check_engine(s.engine)
             scope_nodes(graph, s.scope)
-        if learner_factory is cbla_factory:
-            check_cbla(n for n in graph.nodes if n.name not in (learners or {}))
-        self.runners = self._runners(engine, learners or {}, learner_factory, rule_factory)
+        check_cbla(n for n in graph.nodes if n.name not in (learners or {}))
+        self.runners = self._runners(engine, learners or {})
         self.by_name = {r.name: r for r in self.runners}
         self.groups = self._groups()
         self.scheduler = Scheduler(on_overrun=self._overrun)
@@ -149,14 +143,14 @@ class Runtime:
         self.closed = False
         self.time = 0.0
 
-    def _runners(self, engine, learners, learner_factory, rule_factory) -> list[NodeRunner]:
+    def _runners(self, engine: str | None, learners: Mapping[str, Learner]) -> list[NodeRunner]:
         seeds = node_seeds(self.seed, len(self.plan.nodes))
         activity = {c.name: c.activity for c in self.graph.clusters}
         runners = []
         for np_, seed in zip(self.plan.nodes, seeds):
             node = np_.node
-            cbla = learners.get(node.name) or (learner_factory(node, seed) if node.cbla is not None else None)
-            rules = rule_factory(node, seed, activity.get(node.cluster)) if node.prescribed is not None else None
+            cbla = learners.get(node.name) or (cbla_engine(node, seed) if node.cbla is not None else None)
+            rules = prescribed_engine(node, seed, activity.get(node.cluster)) if node.prescribed is not None else None
             if cbla is None and rules is None:
                 raise ValueError(f"node {node.name!r} has neither a CBLA nor a prescribed engine")
             first = check_engine(engine) if engine else node.start_engine
@@ -273,7 +267,3 @@ class Runtime:
     def engines(self) -> dict[str, Any]:
         """Node name -> its CBLA engine (for snapshots)."""
         return {r.name: r.cbla for r in self.runners if r.cbla is not None}
-
-    def engine_of(self, name: str) -> EngineName:
-        """The engine node ``name`` runs now."""
-        return self.by_name[name].engine

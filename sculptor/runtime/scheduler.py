@@ -95,9 +95,6 @@ class Scheduler:
         """End :meth:`run` after the task now running (safe from a signal handler)."""
         self._stop = True
 
-    def next_deadline_ns(self) -> int | None:
-        return self._heap[0][0] if self._heap else None
-
     def run(self, until: float, clock: Clock) -> float:
         """Run every task whose deadline is before ``until`` seconds (end exclusive).
 
