@@ -7,9 +7,9 @@ from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.udev import link_name, udev_rules
 
 PORTS = [
-    PortInfo("/dev/ttyACM0", "1234560", 0x16C0, 0x0483, "USB Serial"),
-    PortInfo("/dev/ttyACM1", "7654320", 0x16C0, 0x0483, "USB Serial"),
-    PortInfo("/dev/ttyUSB0", "1234560", 0x0403, 0x6001, "FT232R"),  # same serial, not a Teensy
+    PortInfo("/dev/ttyACM0", "1234560", 0x16C0, 0x0483),
+    PortInfo("/dev/ttyACM1", "7654320", 0x16C0, 0x0483),
+    PortInfo("/dev/ttyUSB0", "1234560", 0x0403, 0x6001),  # same serial, not a Teensy
     PortInfo("/dev/ttyS0", None, None, None),
 ]
 

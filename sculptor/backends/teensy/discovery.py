@@ -36,8 +36,6 @@ class PortInfo:
     serial: str | None
     vid: int | None
     pid: int | None
-    description: str = ""
-    location: str | None = None
 
     @property
     def is_teensy(self) -> bool:
@@ -52,7 +50,7 @@ def is_url(target: str) -> bool:
 def list_serial_ports() -> list[PortInfo]:
     """Every serial port the operating system lists, Teensy or not."""
     return [
-        PortInfo(p.device, p.serial_number, p.vid, p.pid, p.description or "", p.location)
+        PortInfo(p.device, p.serial_number, p.vid, p.pid)
         for p in list_ports.comports()
     ]
 

@@ -161,10 +161,6 @@ class BoardLink:
         stats = self.frames.stats
         return stats.decoder.rejected + stats.stray
 
-    def counters(self) -> p.Counters:
-        counters = self.frames.request(p.CountersRequest(), p.Counters)
-        return counters
-
     def close(self) -> None:
         self.frames.close()
 
