@@ -63,8 +63,8 @@ def exemplars(log: LogReader, session: int, node: str | None) -> Figure:
             slope, icpt = np.polyfit(m, y, 1) if np.ptp(m) > 0 else (0.0, y.mean())
             line = slope * grid + icpt
         ax.plot(grid, line, color="black", linewidth=1.5)
-    ax.set_xlabel("action M(t)")
-    ax.set_ylabel("sensor S(t+1)")
+    ax.set_xlabel("action M(t)" if engine.n_actions == 1 else "first action M(t)")
+    ax.set_ylabel("sensor S(t+1)" if ns == 1 else "first sensor S(t+1)")
     ax.legend(loc="best", fontsize=8)
     return fig
 
