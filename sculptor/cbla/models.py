@@ -79,35 +79,37 @@ class LassoModel:
     def fit(self, M: np.ndarray, n: int, W: np.ndarray) -> None:
         """Update the coefficients W (warm start) for the statistics M of n exemplars.
 
-        Plain Python on lists: for the handful of coefficients of a node this
-        is several times faster than numpy's per-call overhead.
+        Outputs whose coefficients are zero and stay optimal at zero
+        (|c_j| <= alpha for every input, the KKT condition) only get their
+        intercept; the others run coordinate descent. Plain Python on lists:
+        for a node's handful of coefficients it beats numpy's per-call overhead.
         """
         if n == 0:
             W.fill(0.0)
             return
         p, ns = W.shape
         d = p - 1
-        Ml = M.tolist()
         inv = 1.0 / n
-        row = Ml[d]
-        mu = [row[j] * inv for j in range(d)]
-        ybar = [row[p + o] * inv for o in range(ns)]
-        C = None
         alpha = self.alpha
-        Wl = W.tolist()
+        B = M[:p, p:].tolist()  # X1^T Y: rows of the inputs, then the sums of Y
+        mu = [v * inv for v in M[d, :d].tolist()]
+        ybar = [v * inv for v in B[d]]
+        WT = W.T.tolist()  # per output: its coefficients, then its intercept
+        C = None
         for o in range(ns):
-            c = [Ml[j][p + o] * inv - mu[j] * ybar[o] for j in range(d)]
-            w = [Wl[j][o] for j in range(d)]
-            if not any(w) and max(map(abs, c)) <= alpha:
-                Wl[d][o] = ybar[o]  # zero stays optimal: what a sweep from zero would return
+            yo = ybar[o]
+            c = [B[j][o] * inv - mu[j] * yo for j in range(d)]
+            w = WT[o]
+            if not any(w[:d]) and max(map(abs, c)) <= alpha:
+                w[d] = yo  # zero stays optimal: what a sweep from zero would return
                 continue
             if C is None:
-                C = [[Ml[i][j] * inv - mu[i] * mu[j] for j in range(d)] for i in range(d)]
-            w = self._solve_one(C, c, w)
-            for j in range(d):
-                Wl[j][o] = w[j]
-            Wl[d][o] = ybar[o] - sum([a * b for a, b in zip(mu, w)])
-        W[...] = Wl
+                G = M[:d, :d].tolist()
+                C = [[G[i][k] * inv - mu[i] * mu[k] for k in range(d)] for i in range(d)]
+            coef = self._solve_one(C, c, w[:d])
+            w[:d] = coef
+            w[d] = yo - sum([a * b for a, b in zip(mu, coef)])
+        W.T[...] = WT
 
     def _solve_one(self, C: list, c: list, w: list) -> list:
         """Coordinate descent for one output from warm start w; returns the new w."""
