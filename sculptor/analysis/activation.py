@@ -10,13 +10,10 @@ import numpy as np
 
 from sculptor.analysis import metrics
 from sculptor.analysis.binning import Binned, binned_levels, time_range
+from sculptor.analysis.errors import AnalysisError
 from sculptor.analysis.ratings import Sample
 from sculptor.record.graphinfo import node_positions
 from sculptor.record.reader import LogReader
-
-
-class AnalysisError(ValueError):
-    """A request the log cannot answer (no such window, no positions ...); says what to change."""
 
 
 @dataclass

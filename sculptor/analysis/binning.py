@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sculptor.analysis.errors import AnalysisError
 from sculptor.record.reader import LogReader
 
 #: Seconds before a window searched for each node's held level.
@@ -66,7 +67,7 @@ def binned_levels(log: LogReader, session: int, start: float, end: float, width:
     ``select`` is a glob over node names (e.g. ``"*.light*"``) to keep a subset.
     """
     if width <= 0:
-        raise ValueError("the bin width must be positive")
+        raise AnalysisError(f"the bin width must be positive, not {width:g} s; give e.g. --bin 1s")
     first = math.ceil(start / width - 1e-9)
     n_bins = max(0, math.ceil(end / width - 1e-9) - first)
     every = log.nodes()

@@ -13,7 +13,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from sculptor.analysis.activation import AnalysisError, analyze
+from sculptor.analysis.activation import analyze
+from sculptor.analysis.errors import AnalysisError
 from sculptor.analysis.series import learning_node, node_series, trigger_times
 from sculptor.record.reader import LogReader
 
@@ -45,7 +46,10 @@ def exemplars(log: LogReader, session: int, node: str | None) -> Figure:
     snap = log.latest_snapshots(session).get(node)
     if snap is None:
         raise AnalysisError(f"session {session} has no snapshot of node {node}; exemplars come from engine snapshots")
-    engine = CBLAEngine.from_state(snap.meta, snap.arrays)
+    try:
+        engine = CBLAEngine.from_state(snap.meta, snap.arrays)
+    except (ValueError, KeyError) as exc:
+        raise AnalysisError(f"the snapshot of node {node} cannot be loaded by this sculptor ({exc})") from None
     ns = engine.n_sensors
     fig, ax = _figure(f"{node}: exemplars and prediction models by region (snapshot at t = {snap.time:g} s)")
     for r in engine.regions():

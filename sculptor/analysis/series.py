@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sculptor.analysis.activation import AnalysisError
+from sculptor.analysis.errors import AnalysisError
 from sculptor.record.reader import LogReader
 
 #: Tick columns a series may ask for (all numeric).

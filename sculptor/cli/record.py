@@ -11,7 +11,8 @@ import sys
 import click
 from rich.table import Table
 
-from sculptor.analysis.activation import AnalysisError, Report, analyze as analyze_log
+from sculptor.analysis.activation import Report, analyze as analyze_log
+from sculptor.analysis.errors import AnalysisError
 from sculptor.analysis.export import export_csv
 from sculptor.analysis.plots import KINDS, plot as plot_log
 from sculptor.analysis.ratings import RatingsError, Sample, read_ratings

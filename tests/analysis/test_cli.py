@@ -55,6 +55,8 @@ def test_analyze_ratings_and_visitor(run, sample_log, tmp_path):
     (["--bin", "fast"], "not a duration"),
     (["--visitor", "1"], "not a position"),
     (["--session", "7"], "has no session 7"),
+    (["--bin", "0"], "bin width must be positive"),
+    (["--nodes", "zz*"], "no nodes matching"),
 ])
 def test_analyze_bad_input_is_explained(run, small_log, args, message):
     result = run("analyze", small_log, *args)
@@ -104,3 +106,20 @@ def test_plot_writes_a_png(run, small_log, tmp_path):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     bad = run("plot", small_log, "--kind", "action", "--node", "nope", "-o", out)
     assert bad.exit_code == 1 and "no node 'nope'" in bad.stderr
+
+
+def test_a_corrupted_log_is_explained_and_left_alone(run, tmp_path, make_tick):
+    from sculptor.record import Recorder, SessionInfo
+
+    path = tmp_path / "run.sqlite"
+    with Recorder.create(path, SessionInfo()) as rec:
+        for i in range(3000):
+            rec.tick(make_tick(i * 0.1, f"c{i % 4}.n{i % 15}", (i % 10) / 10))
+    data = bytearray(path.read_bytes())
+    for p in range(2, len(data) // 4096 - 1, 3):
+        data[p * 4096 : p * 4096 + 64] = bytes(range(64))
+    path.write_bytes(bytes(data))
+    for command in (["analyze", path], ["export", path], ["plot", path, "--kind", "action", "-o", tmp_path / "p.png"]):
+        result = run(*command)
+        assert result.exit_code == 1 and "corrupted" in result.stderr and "Traceback" not in result.output
+    assert path.read_bytes() == bytes(data)

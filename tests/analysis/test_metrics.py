@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from sculptor.analysis import metrics
-from sculptor.analysis.activation import AnalysisError, analyze
+from sculptor.analysis.activation import analyze
+from sculptor.analysis.errors import AnalysisError
 from sculptor.analysis.ratings import Sample
 
 # small_log, binned at 1 s, zero-order hold:

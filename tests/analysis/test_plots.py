@@ -7,7 +7,7 @@ import pytest
 from matplotlib.collections import PathCollection
 from matplotlib.image import imread
 
-from sculptor.analysis.activation import AnalysisError
+from sculptor.analysis.errors import AnalysisError
 from sculptor.analysis.plots import plot, region_colour
 from sculptor.cbla import CBLAEngine
 from sculptor.record import Recorder, SessionInfo

@@ -1,0 +1,5 @@
+"""The analysis' one error for a request the log cannot answer."""
+
+
+class AnalysisError(ValueError):
+    """A request the log cannot answer (no such window, node or positions ...); says what to change."""
