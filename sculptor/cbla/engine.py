@@ -210,8 +210,9 @@ class CBLAEngine:
         """Score the pending prediction, store the exemplar, update the expert; (error, q)."""
         tree = self.tree_
         region = tree.regions[self.pending_region_]
-        diff = s - self.pending_pred_
-        error = math.sqrt(float(diff @ diff) / self.n_sensors)  # RMS over sensors (IAC step 6)
+        # RMS over sensors (IAC step 6); plain floats are cheaper than numpy for a few values
+        error = math.sqrt(sum([(a - b) ** 2 for a, b in zip(s.tolist(), self.pending_pred_.tolist())])
+                          / self.n_sensors)
         z = self.pending_z_
         z[self.d_ + 1:] = s
         region.add(z, self.tick_)
