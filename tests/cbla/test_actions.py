@@ -107,3 +107,13 @@ def test_regions_describe_bounds_models_and_exemplars_for_plots():
         # the region's linear model predicts its own exemplars well (noise-free plant)
         pred = i.sm @ i.coef.T + i.intercept
         assert np.sqrt(np.mean((pred - i.s_next) ** 2)) < 0.05
+
+
+def test_sigmoid_cap_on_a_discrete_list_keeps_only_actions_below_the_cap():
+    e = CBLAEngine(n_sensors=1, seed=0, actions=[0.0, 0.25, 0.5, 1.0], activation="sigmoid",
+                   sigmoid_b=0.3, sigmoid_c=20.0, sigmoid_d=0.9, sensitivity=1.0)
+    rs = [e.tick([0.5]) for _ in range(300)]
+    for r in rs[50:]:
+        assert r.m_max < 0.5
+        assert r.action[0] <= r.m_max  # 0.0 or 0.25 only, never above the cap
+    assert {float(r.action[0]) for r in rs[50:]} <= {0.0, 0.25}
