@@ -66,7 +66,8 @@ def plan(graph: Graph) -> Plan:
     ------
     PlanError
         When a node reads a channel that no device provides, or writes one
-        that is not an actuator, or two nodes write the same actuator.
+        that is not an actuator, two nodes write the same actuator, or a
+        node drives an SMA wire faster than the wire's ``min_period``.
     """
     inputs = [c for c in graph.channels if c.direction == "input"]
     outputs = [c for c in graph.channels if c.direction == "output"]
@@ -100,6 +101,7 @@ def plan(graph: Graph) -> Plan:
     ]
 
     writer: dict[str, str] = {}
+    channel_device = {c.name: c.device for c in graph.channels}
     nodes = []
     for i, node in enumerate(graph.nodes):
         missing = [s for s in node.sensors if s not in slot]
@@ -113,6 +115,12 @@ def plan(graph: Graph) -> Plan:
                 "a channel has one writer"
             )
         writer[node.output] = node.name
+        limits = device[channel_device[node.output]].sma
+        if limits is not None and node.period < limits.min_period:
+            raise PlanError(
+                f"node {node.name!r} ticks every {node.period:g} s but drives SMA wire {node.output!r}, "
+                f"whose shortest safe period is {limits.min_period:g} s; give the node a longer period"
+            )
         nodes.append(
             NodePlan(
                 node,

@@ -20,7 +20,7 @@ from sculptor.graph import (
 )
 
 IR_RANGE = (0.0, 4095.0)
-SMA = SmaLimits(max_on_time=2.0, cooldown=10.0, max_level=0.4, min_period=2.0)
+SMA = SmaLimits(max_on_time=2.0, cooldown=10.0, max_level=0.4, min_period=0.5)
 
 
 def _device(name, kind, board, channels, rng=IR_RANGE, units="counts", sma=None):

@@ -118,3 +118,25 @@ def test_sma_levels_never_exceed_the_wire_limit_under_full_demand():
     rt.run(100.0, VirtualClock())
     sma = [o["c1.f0.sma"] for b, t, o in backend.exchanges]
     assert max(sma) <= 0.4 + 1e-12 and max(sma) > 0.2
+
+
+def test_graphs_the_runtime_cannot_run_safely_are_refused_with_the_fix():
+    import dataclasses
+
+    from sculptor.runtime.plan import PlanError
+
+    g = small_graph(clusters=1)
+    fast = dataclasses.replace(g, nodes=tuple(
+        dataclasses.replace(n, period=0.25) if n.kind == "half_fin" else n for n in g.nodes))
+    with pytest.raises(PlanError, match="shortest safe period is 0.5 s; give the node a longer period"):
+        _runtime(fast)
+    light, fin = g.nodes
+    twice = dataclasses.replace(g, nodes=(light, dataclasses.replace(fin, output=light.output)))
+    with pytest.raises(PlanError, match="both write 'c1.l0.led'; a channel has one writer"):
+        _runtime(twice)
+    missing = dataclasses.replace(g, nodes=(dataclasses.replace(light, inputs=("c1.l0.nothing",)), fin))
+    with pytest.raises(PlanError, match="reads 'c1.l0.nothing', which no device or node provides"):
+        _runtime(missing)
+    bad_cbla = dataclasses.replace(g, nodes=(dataclasses.replace(light, cbla={**light.cbla, "split_threshold": 0}), fin))
+    with pytest.raises(PlanError, match="node 'c1.l0.light': CBLA parameter 'split_threshold'"):
+        _runtime(bad_cbla)
