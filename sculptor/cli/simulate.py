@@ -157,6 +157,8 @@ def _print_summary(s: RunSummary, recorder) -> None:
         ("engines at the end", ", ".join(f"{k} {v}" for k, v in s.engines.items())),
         ("I/O cycle", f"{s.io_period * 1000:.1f} ms ({s.io_cycles:,} cycles)"),
         ("events", f"{s.events:,}"),
+        ("overruns (missed deadlines)", f"{s.overruns:,}"),
+        ("max lateness", f"{s.max_lateness * 1000:.1f} ms"),
         ("SMA clamps", f"{s.sma_limit_hits:,}"),
         ("seed", f"{s.seed}"),
     ]
