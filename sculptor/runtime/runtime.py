@@ -146,11 +146,17 @@ class Runtime:
     def _runners(self, engine: str | None, learners: Mapping[str, Learner]) -> list[NodeRunner]:
         seeds = node_seeds(self.seed, len(self.plan.nodes))
         activity = {c.name: c.activity for c in self.graph.clusters}
+        slots = set(self.plan.values)
         runners = []
         for np_, seed in zip(self.plan.nodes, seeds):
             node = np_.node
             cbla = learners.get(node.name) or (cbla_engine(node, seed) if node.cbla is not None else None)
             rules = prescribed_engine(node, seed, activity.get(node.cluster)) if node.prescribed is not None else None
+            missing = [name for name in (rules.inputs if rules is not None else ()) if name not in slots]
+            if missing:
+                raise PlanError(
+                    f"the prescribed rules of node {node.name!r} read {missing[0]!r}, which no device or node provides"
+                )
             if cbla is None and rules is None:
                 raise ValueError(f"node {node.name!r} has neither a CBLA nor a prescribed engine")
             first = check_engine(engine) if engine else node.start_engine

@@ -137,6 +137,12 @@ def test_graphs_the_runtime_cannot_run_safely_are_refused_with_the_fix():
     missing = dataclasses.replace(g, nodes=(dataclasses.replace(light, inputs=("c1.l0.nothing",)), fin))
     with pytest.raises(PlanError, match="reads 'c1.l0.nothing', which no device or node provides"):
         _runtime(missing)
+    rule = light.prescribed.rules[0]
+    stray = dataclasses.replace(rule, trigger=dataclasses.replace(rule.trigger, on=(
+        dataclasses.replace(rule.trigger.on[0], input="c1.l0.gone"),)))
+    bad_rules = dataclasses.replace(light, prescribed=dataclasses.replace(light.prescribed, rules=(stray,)))
+    with pytest.raises(PlanError, match="prescribed rules of node 'c1.l0.light' read 'c1.l0.gone'"):
+        _runtime(dataclasses.replace(g, nodes=(bad_rules, fin)))
     bad_cbla = dataclasses.replace(g, nodes=(dataclasses.replace(light, cbla={**light.cbla, "split_threshold": 0}), fin))
     with pytest.raises(PlanError, match="node 'c1.l0.light': CBLA parameter 'split_threshold'"):
         _runtime(bad_cbla)
