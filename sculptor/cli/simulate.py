@@ -93,9 +93,12 @@ def simulate(file, scenario_name, duration, steps, seed, links, profile, engine,
     recorder, learners = _recorder(file, graph, scenario_name, seed, links, profile, log_path, no_log, resume_path)
     try:
         summary = _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learners)
-    except ValueError as exc:  # a bad duration, a scenario switch to a missing engine ...
+    except ValueError as exc:  # a graph the runtime refuses, a bad duration ...
         err.print(f"error: {exc}", markup=False)
         sys.exit(2)
+    except RuntimeError as exc:  # the recorder failed (disk full ...), a backend broke its contract
+        err.print(f"error: the run stopped: {exc}", markup=False)
+        sys.exit(1)
     _print_summary(summary, recorder)
     if summary.interrupted:
         sys.exit(EXIT_INTERRUPTED)
