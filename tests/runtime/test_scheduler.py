@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from sculptor.runtime.clock import NS, VirtualClock, WallClock
 from sculptor.runtime.scheduler import Scheduler
@@ -112,3 +113,26 @@ def test_scaled_wall_clock_runs_faster_than_real_time():
     assert 0.04 <= time.perf_counter() - t0 < 0.5
     with pytest.raises(ValueError, match="positive"):
         WallClock(speed=0)
+
+periods = st.lists(
+    st.tuples(st.integers(1, 5000).map(lambda ms: ms / 1000), st.integers(0, 3000).map(lambda ms: ms / 1000),
+              st.integers(0, 2)),
+    min_size=1, max_size=6,
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(tasks=periods, until=st.integers(1, 60))
+def test_any_mix_of_rates_runs_in_deadline_order_on_exact_grids(tasks, until):
+    sched, log = Scheduler(), []
+    for i, (period, phase, prio) in enumerate(tasks):
+        sched.add(f"t{i}", period, lambda t, i=i: log.append((t, i)), phase=phase, priority=prio)
+    sched.run(float(until), VirtualClock())
+    keys = [(round(t * NS), tasks[i][2]) for t, i in log]
+    assert keys == sorted(keys)  # by time, then priority
+    for i, (period, phase, _) in enumerate(tasks):
+        times = [t for t, j in log if j == i]
+        expected = [(round(phase * NS) + k * round(period * NS)) / NS for k in range(len(times))]
+        assert times == expected
+        # every deadline before `until` ran, none at or after it
+        assert len(times) == max(0, -(-(round(until * NS) - round(phase * NS)) // round(period * NS)))
