@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import os
 import queue
+import signal
 import sqlite3
 import sys
 import threading
@@ -143,6 +144,9 @@ def run(path: str, session: int, interval: float) -> None:
 FAILURE = "sculptor-writer-error: "
 
 if __name__ == "__main__":
+    # Ctrl-C reaches the whole process group: the run stops and closes its recorder,
+    # which ends this process's input; dying here first would lose the last rows.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         run(sys.argv[1], int(sys.argv[2]), float(sys.argv[3]))
     except Exception as exc:  # the recorder turns this line into a RecorderError

@@ -97,3 +97,23 @@ def test_kill_9_of_simulate_then_resume(tmp_path, seed):
     by_id = {r.id: r for r in saved}
     assert regions == len(saved) and region in by_id  # a fresh engine would have one region, id 0
     assert value == pytest.approx(by_id[region].action_value)
+
+
+def test_ctrl_c_ends_the_session_cleanly(tmp_path):
+    log = tmp_path / "run.sqlite"
+    proc = subprocess.Popen([str(SCULPTOR), "simulate", str(SCULPT), "--log", str(log), "--speed", "x20",
+                             "--duration", "100000s"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (log.exists() and _committed(log)):
+        time.sleep(0.05)
+    time.sleep(0.5)
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal sends to the foreground group
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert b"Traceback" not in stderr and b"recording failed" not in stderr
+    with LogReader(log) as reader:
+        s = reader.session(1)
+        assert s.ended is not None  # the recorder was closed: every row written, the session ended
+        assert reader.query("SELECT count(*) FROM ticks")[0][0] > 0
+        assert "light" in reader.latest_snapshots()  # the exit snapshot
