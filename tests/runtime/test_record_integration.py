@@ -6,7 +6,7 @@ import sqlite3
 
 import numpy as np
 
-from graphs import small_graph
+from .graphs import small_graph
 from sculptor.cbla import CBLAEngine
 from sculptor.graph import ClusterActivity
 from sculptor.prescribed import activation_probability

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from graphs import small_graph
-from loopback import Loopback
+from .graphs import small_graph
+from .loopback import Loopback
 from sculptor.runtime.clock import VirtualClock
 from sculptor.runtime.records import ListSink
 from sculptor.runtime.runtime import Runtime

@@ -13,7 +13,7 @@ from types import SimpleNamespace
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from graphs import small_graph
+from .graphs import small_graph
 from sculptor.backends.sim import Scenario, SimBackend
 from sculptor.backends.sim.scenario import PlacedObject
 from sculptor.runtime import Switch, simulate

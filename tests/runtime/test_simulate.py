@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from graphs import small_graph
+from .graphs import small_graph
 from sculptor.backends.sim import Scenario, SimBackend
 from sculptor.backends.sim.scenario import EngineSwitch, PlacedObject
 from sculptor.runtime import ListSink, TraceHash, simulate
