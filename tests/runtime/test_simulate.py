@@ -108,3 +108,29 @@ def test_realtime_speed_keeps_to_the_wall_clock():
     s = simulate(small_graph(), duration=1.0, seed=1, speed="x4")
     assert 0.2 <= time.perf_counter() - t0 < 1.0
     assert s.duration == 1.0 and s.overruns == 0
+
+
+def test_the_trace_does_not_depend_on_the_process(tmp_path):
+    """Two fresh interpreters with different hash seeds give the same trace digest."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    examples = Path(__file__).resolve().parents[2] / "examples"
+    script = (
+        "from sculptor.lang import compile_file\n"
+        "from sculptor.backends.sim import load_scenario\n"
+        "from sculptor.runtime import TraceHash, simulate\n"
+        f"g = compile_file({str(examples / 'testbed.sculpt')!r}).graph\n"
+        f"sc = load_scenario({str(examples / 'scenarios' / 'single_trigger.toml')!r})\n"
+        "h = TraceHash()\n"
+        "simulate(g, sc, duration=10.0, seed=4, sink=h)\n"
+        "print(h.hexdigest())\n"
+    )
+    digests = set()
+    for hash_seed in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": hash_seed}
+        digests.add(subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
+                                   check=True, timeout=120).stdout.strip())
+    assert len(digests) == 1 and len(next(iter(digests))) == 64
