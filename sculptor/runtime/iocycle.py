@@ -1,5 +1,9 @@
 """One I/O cycle: drivers step, safety clamps, one exchange per board, samples into the averages.
 
+Input channels an ``average`` driver reads are replaced by their sliding
+mean over the driver's ``window`` of I/O samples before anything reads
+them; nodes then average over their own period on top (docs/runtime.md).
+
 This is the thesis' Messenger: all of a board's outputs go out and all of
 its inputs come back in one exchange, once per cycle, at a rate faster than
 any node's period (see :func:`io_period_for`).
@@ -13,7 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from sculptor.drivers import LedDriverBank, SmaControllerBank
+from sculptor.drivers import AverageBank, LedDriverBank, SmaControllerBank
 from sculptor.graph import Graph
 from sculptor.runtime.backend import Backend, Event
 from sculptor.runtime.plan import Plan
@@ -65,6 +69,7 @@ class IoCycle:
         self.stale: set[str] = set()
         self.cycles = 0
         self._read = [_reader(b.inputs) for b in plan.boards]
+        self.averages = _averages(plan)
 
     def __call__(self, t: float) -> None:
         """One cycle at run time ``t``."""
@@ -92,6 +97,9 @@ class IoCycle:
             if reading.events and self.on_event is not None:
                 for event in reading.events:
                     self.on_event(event)
+        for bank, index in self.averages:
+            bank.add(values[index])
+            values[index] = bank.value()
         for sample in self.on_sample:
             sample()
 
@@ -116,6 +124,16 @@ def _banks(plan: Plan) -> tuple[list[_Bank], set[int]]:
         banks.append(_Bank(SmaControllerBank.from_params([d.params for d in sma], limits), _slots(sma, slot)))
     driven = {int(i) for b in banks for i in b.index}
     return banks, driven
+
+
+def _averages(plan: Plan) -> list[tuple[AverageBank, np.ndarray]]:
+    """One sliding-mean bank per window length over the input channels an ``average`` driver reads."""
+    slot = {name: i for i, name in enumerate(plan.values)}
+    by_window: dict[int, list[int]] = {}
+    for d in plan.graph.drivers:
+        if d.kind == "average":
+            by_window.setdefault(int(d.params["window"]), []).append(slot[d.channel])
+    return [(AverageBank(len(ix), w), np.array(ix, dtype=np.intp)) for w, ix in by_window.items()]
 
 
 def _reader(names: tuple[str, ...]) -> Callable[[dict], tuple]:

@@ -146,3 +146,21 @@ def test_graphs_the_runtime_cannot_run_safely_are_refused_with_the_fix():
     bad_cbla = dataclasses.replace(g, nodes=(dataclasses.replace(light, cbla={**light.cbla, "split_threshold": 0}), fin))
     with pytest.raises(PlanError, match="node 'c1.l0.light': CBLA parameter 'split_threshold'"):
         _runtime(bad_cbla)
+
+
+def test_an_average_driver_smooths_its_channel_over_its_window():
+    import dataclasses
+
+    from sculptor.graph import Driver
+
+    g = small_graph()
+    g = dataclasses.replace(g, drivers=g.drivers + (Driver("c1.l0.ir.avg", "average", "c1.l0.ir", {"window": 4}),))
+    backend = Loopback(objects=[("c1.l0.ir", 1.0, 100.0)])  # the IR jumps from 100 to 2500 counts at 1 s
+    rt = _runtime(g, backend, io_period=0.1)
+    clock, slot = VirtualClock(), rt.plan.value_slot("c1.l0.ir")
+    seen = []
+    for k in range(8, 16):  # cycles at 0.8 .. 1.5 s
+        rt.run(k / 10 + 0.05, clock)
+        seen.append(rt.values[slot])
+    # the mean of the last 4 samples: steps of 600 counts over 4 cycles from 1.0 s on
+    assert seen == pytest.approx([100, 100, 700, 1300, 1900, 2500, 2500, 2500])
