@@ -37,8 +37,8 @@ from sculptor.record.writer import FAILURE
 
 #: A batch waiting longer than this (s) is sent by the recorder's timer even if the loop stalls.
 _STALE = 0.2
-#: Pipe capacity asked for: the bound on what is in flight besides the writer's 8-frame queue.
-_PIPE_BYTES = 1 << 20
+#: Pipe capacity asked for: with the writer's 4-frame queue, it bounds what is in flight (and so lost by kill -9 of the whole group when the writer is behind) to a few thousand rows.
+_PIPE_BYTES = 1 << 18
 
 
 class RecorderError(RuntimeError):
@@ -263,7 +263,7 @@ class Recorder:
 
 
 def _widen(pipe: Any) -> None:
-    """Give the pipe to the writer 1 MiB (Linux), so batches rarely wait on a full pipe."""
+    """Give the pipe to the writer 256 KiB (Linux): batches rarely wait, yet little is in flight."""
     try:
         import fcntl
 

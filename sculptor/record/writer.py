@@ -109,7 +109,7 @@ def run(path: str, session: int, interval: float) -> None:
     conn.execute("PRAGMA busy_timeout = 5000")
     conn.execute("PRAGMA synchronous = NORMAL")
     writer = Writer(conn, session)
-    frames: queue.Queue = queue.Queue(maxsize=8)  # bounded: the pipe fills and the recorder waits
+    frames: queue.Queue = queue.Queue(maxsize=4)  # bounded: the pipe fills and the recorder waits
     threading.Thread(target=_reader, args=(sys.stdin.buffer, frames), daemon=True).start()
     conn.execute("BEGIN")
     last = time.monotonic()
