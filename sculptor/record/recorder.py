@@ -210,25 +210,15 @@ class Recorder:
         if not batch:
             return
         self._batch = []
-        rows = [wire.record_fields(r) for r in batch]
+        cols = wire.batch_columns(batch)
         new_nodes, new_engines = [], []
-        node_ids = [self._id(r[1], self._node_ids, new_nodes) for r in rows]
-        engine_ids = [self._id(r[2], self._engine_ids, new_engines) for r in rows]
+        node_ids = _ids(cols[1], self._node_ids, new_nodes, "node")
+        engine_ids = _ids(cols[2], self._engine_ids, new_engines, None)
         if new_nodes or new_engines:
             self._send(wire.NAMES, wire.encode_json({
                 "nodes": [[self._node_ids[n], n, self._clusters.get(n)] for n in new_nodes],
                 "engines": [[self._engine_ids[e], e] for e in new_engines]}))
-        self._send(wire.TICKS, wire.encode_ticks(rows, node_ids, engine_ids))
-
-    @staticmethod
-    def _id(name: Any, ids: dict, new: list) -> int:
-        nid = ids.get(name)
-        if nid is None:
-            if name is not None and not isinstance(name, str):
-                raise TypeError(f"tick record names must be strings, got {name!r}")
-            nid = ids[name] = max(ids.values(), default=0) + 1
-            new.append(name)
-        return nid
+        self._send(wire.TICKS, wire.encode_ticks(cols, node_ids, engine_ids))
 
     def _send(self, kind: bytes, payload: bytes) -> None:
         started = _time.monotonic()
@@ -260,6 +250,22 @@ class Recorder:
         reasons = [line[len(FAILURE):] for line in detail if line.startswith(FAILURE)]
         reason = reasons[-1] if reasons else f"the writer process stopped (exit status {self._proc.returncode})"
         return RecorderError(f"{self.path}: recording failed: {reason}")
+
+
+def _ids(names: tuple, ids: dict, new: list, required: str | None) -> list[int]:
+    """Small integer ids of ``names``, giving unseen names the next ids (appended to ``new``).
+
+    ``required`` names the field when None is not allowed for it.
+    """
+    out = list(map(ids.get, names))
+    if None in out:
+        for name in dict.fromkeys(n for n, i in zip(names, out) if i is None):
+            if not isinstance(name, str) and (required or name is not None):
+                raise TypeError(f"tick record field {required or 'engine'!r} must be a string, got {name!r}")
+            ids[name] = max(ids.values(), default=0) + 1
+            new.append(name)
+        out = list(map(ids.get, names))
+    return out
 
 
 def _widen(pipe: Any) -> None:

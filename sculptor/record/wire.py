@@ -60,14 +60,22 @@ def record_fields(record: Any) -> tuple:
         return tuple(get(name) for name in TICK_FIELDS)
 
 
-def encode_ticks(rows: Sequence[tuple], node_ids: Sequence[int], engine_ids: Sequence[int]) -> bytes:
-    """A batch of field tuples as three ``.npy`` arrays (None and NaN travel as NaN).
+def batch_columns(records: Sequence[Any]) -> list[tuple]:
+    """The 16 field columns of a batch of records (one C-level pass when all are dataclasses)."""
+    try:
+        rows = list(map(_get_fields, records))
+    except AttributeError:
+        rows = list(map(record_fields, records))
+    return list(zip(*rows))
+
+
+def encode_ticks(cols: Sequence[tuple], node_ids: Sequence[int], engine_ids: Sequence[int]) -> bytes:
+    """A batch's field columns as three ``.npy`` arrays (None and NaN travel as NaN).
 
     A (3 + 11, n) float matrix of time, node id, engine id and the scalar
     fields; a (2, n) int matrix of vector lengths (-1 for None); the vectors'
     values concatenated.
     """
-    cols = list(zip(*rows))
     scalars = [cols[_INDEX[name]] for name in _SCALARS]
     try:
         matrix = np.array([cols[0], node_ids, engine_ids, *scalars], dtype=float)

@@ -153,3 +153,10 @@ def test_a_record_without_time_is_refused(tmp_path):
         with pytest.raises(ValueError, match="no time"):
             rec.tick({"node": "c1.n", "output": 0.5})
             rec.flush()
+
+
+def test_a_record_without_node_is_refused(tmp_path):
+    with Recorder.create(tmp_path / "run.sqlite", SessionInfo()) as rec:
+        with pytest.raises(TypeError, match="'node' must be a string"):
+            rec.tick({"time": 0.0, "output": 0.5})
+            rec.flush()
