@@ -117,8 +117,8 @@ class Scheduler:
                     late.max_ns = lateness
                 if lateness > task.max_lateness_ns:
                     task.max_lateness_ns = lateness
-                if lateness >= task.period_ns:
-                    self._skip(task, deadline, lateness)
+                if lateness >= task.period_ns and deadline + task.period_ns < end_ns:
+                    self._skip(task, deadline, lateness, end_ns)
                     deadline = task.deadline()
             task.action(deadline / NS)
             task.count += 1
@@ -129,9 +129,13 @@ class Scheduler:
             return (reached if reached is not None else 0) / NS
         return until
 
-    def _skip(self, task: Task, deadline: int, lateness: int) -> None:
-        """Drop the deadlines a late task has already missed (counted as overruns)."""
-        missed = lateness // task.period_ns
+    def _skip(self, task: Task, deadline: int, lateness: int, end_ns: int) -> None:
+        """Drop the deadlines a late task has already missed (counted as overruns).
+
+        The task then runs once for the newest deadline that has passed, but
+        never for one at or after the end of this run.
+        """
+        missed = min(lateness // task.period_ns, (end_ns - 1 - deadline) // task.period_ns)
         task.count += missed
         task.overruns += missed
         self.lateness.overruns += missed

@@ -81,27 +81,27 @@ def test_bad_periods_are_refused_with_the_task_name():
 
 
 def test_wall_clock_keeps_its_grid_and_reports_overruns():
-    """A task that sleeps past its next deadline is counted as an overrun, and the
-    following ticks stay on the original grid (deadlines from the start)."""
+    """A task that sleeps past several deadlines is counted as overrunning, and the
+    following ticks stay on the original grid (deadlines from the start): the run
+    ends about 0.4 s after its start, not 0.4 s plus the 0.15 s it overslept."""
     sched, starts, missed = Scheduler(on_overrun=lambda task, t, n: missed.append(n)), [], []
     clock = WallClock(speed=1.0)
 
     def slow(t):
-        starts.append((t, time.perf_counter()))
+        starts.append(t)
         if len(starts) == 2:
-            time.sleep(0.035)  # wakes the next tick ~25 ms late: 0.02 and 0.03 are missed
+            time.sleep(0.15)  # wakes the next tick ~130 ms late: about 6 deadlines missed
 
-    sched.add("slow", 0.01, slow)
+    sched.add("slow", 0.02, slow)
     clock.start()
     t0 = time.perf_counter()
-    sched.run(0.1, clock)
-    scheduled = [t for t, _ in starts]
-    # every scheduled time is on the 10 ms grid
-    assert all(abs(t * 100 - round(t * 100)) < 1e-9 for t in scheduled)
-    assert sum(missed) >= 2 and sched.lateness.overruns == sum(missed)
-    # no drift: the run ends at about 0.1 s after start, not 0.1 s + the sleep
-    assert time.perf_counter() - t0 < 0.1 + 0.03
-    assert scheduled[-1] == pytest.approx(0.09)
+    sched.run(0.4, clock)
+    elapsed = time.perf_counter() - t0
+    assert all(abs(t * 50 - round(t * 50)) < 1e-9 for t in starts)  # every tick on the 20 ms grid
+    assert sum(missed) >= 5 and sched.lateness.overruns == sum(missed)
+    assert len(starts) + sum(missed) == 20  # each deadline either ran or was reported missed
+    assert starts[-1] == pytest.approx(0.38)
+    assert 0.38 <= elapsed < 0.5  # 0.55 if the schedule had shifted by the oversleep
 
 
 def test_scaled_wall_clock_runs_faster_than_real_time():
@@ -110,7 +110,7 @@ def test_scaled_wall_clock_runs_faster_than_real_time():
     clock.start()
     t0 = time.perf_counter()
     sched.run(1.0, clock)
-    assert 0.04 <= time.perf_counter() - t0 < 0.5
+    assert 0.04 <= time.perf_counter() - t0 < 0.9  # 1 s at x20 is 0.05 s; the bound only excludes real time
     with pytest.raises(ValueError, match="positive"):
         WallClock(speed=0)
 

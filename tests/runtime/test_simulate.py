@@ -106,7 +106,7 @@ def test_realtime_speed_keeps_to_the_wall_clock():
 
     t0 = time.perf_counter()
     s = simulate(small_graph(), duration=1.0, seed=1, speed="x4")
-    assert 0.2 <= time.perf_counter() - t0 < 1.0
+    assert 0.2 <= time.perf_counter() - t0 < 0.9  # 0.25 s at x4; a virtual clock would take ~0.01 s, real time 1 s
     assert s.duration == 1.0 and s.overruns == 0
 
 
