@@ -104,6 +104,22 @@ def test_wall_clock_keeps_its_grid_and_reports_overruns():
     assert 0.38 <= elapsed < 0.5  # 0.55 if the schedule had shifted by the oversleep
 
 
+def test_a_task_late_at_the_end_of_a_run_never_ticks_past_it():
+    sched, starts = Scheduler(), []
+    clock = WallClock()
+
+    def slow(t):
+        starts.append(t)
+        if t == 0.06:
+            time.sleep(0.1)  # wakes after the run's end at 0.1 s
+
+    sched.add("slow", 0.02, slow)
+    clock.start()
+    sched.run(0.1, clock)
+    assert starts == pytest.approx([0.0, 0.02, 0.04, 0.06, 0.08])
+    assert sched.tasks[0].count == 5
+
+
 def test_scaled_wall_clock_runs_faster_than_real_time():
     clock, sched = WallClock(speed=20.0), Scheduler()
     sched.add("a", 0.1, lambda t: None)
