@@ -165,12 +165,12 @@ class BoardLink:
         self.frames.close()
 
 
-IDENTIFY_TIMEOUT = 0.2  # a board just plugged in may still be enumerating
+SETUP_TIMEOUT = 0.2  # identify and configure: a board just plugged in, or a busy host, may be slow once
 
 
 def identify(link: FrameLink, attempts: int = 3) -> p.Identify:
     """Ask the board who it is, retrying a lost or corrupted reply a few times."""
-    wait = max(link.timeout, IDENTIFY_TIMEOUT / attempts)
+    wait = max(link.timeout, SETUP_TIMEOUT / attempts)
     for _ in range(attempts - 1):
         try:
             return link.request(p.IdentifyRequest(), p.Identify, wait)
@@ -193,7 +193,7 @@ def check_version(board: str, target: str, identity: p.Identify) -> None:
 def configure(link: FrameLink, wiring: Wiring) -> None:
     """Send the board its configuration; a refusal names the device concerned."""
     try:
-        ack = link.request(wiring.configure, p.ConfigureAck)
+        ack = link.request(wiring.configure, p.ConfigureAck, max(link.timeout, SETUP_TIMEOUT))
     except BoardRefused as exc:
         entry = exc.error.detail
         ports = wiring.configure.ports
