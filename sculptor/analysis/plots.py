@@ -1,15 +1,17 @@
 """The thesis' figures from a log (Fig. 5.1-5.4, 5.6-5.8), drawn with matplotlib's Agg canvas.
 
-Each function returns a :class:`matplotlib.figure.Figure` and never touches
-pyplot's global state; :func:`plot` picks one by kind and saves it.
+Each function draws one panel into the axes it is given; :func:`figure`
+builds the Figure on its own Agg canvas (never pyplot's global state), one
+panel per node for the per-node kinds, and :func:`plot` saves it.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -26,15 +28,7 @@ def region_colour(region: int) -> str:
     return _PALETTE[int(region) % len(_PALETTE)]
 
 
-def _figure(title: str) -> tuple[Figure, object]:
-    fig = Figure(figsize=(8, 4.5), dpi=100, layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    ax.set_title(title)
-    return fig, ax
-
-
-def exemplars(log: LogReader, session: int, node: str | None) -> Figure:
+def exemplars(ax: Axes, log: LogReader, session: int, node: str | None) -> None:
     """Fig. 5.1: the exemplars of the node's latest snapshot, coloured by region, with each region's model.
 
     x is the first action M(t), y the first sensor's S(t+1); a region's model
@@ -51,7 +45,7 @@ def exemplars(log: LogReader, session: int, node: str | None) -> Figure:
     except (ValueError, KeyError) as exc:
         raise AnalysisError(f"the snapshot of node {node} cannot be loaded by this sculptor ({exc})") from None
     ns = engine.n_sensors
-    fig, ax = _figure(f"{node}: exemplars and prediction models by region (snapshot at t = {snap.time:g} s)")
+    ax.set_title(f"{node}: exemplars and prediction models by region (snapshot at t = {snap.time:g} s)")
     for r in engine.regions():
         if not len(r.sm):
             continue
@@ -69,42 +63,39 @@ def exemplars(log: LogReader, session: int, node: str | None) -> Figure:
         ax.plot(grid, line, color="black", linewidth=1.5)
     ax.set_xlabel("action M(t)" if engine.n_actions == 1 else "first action M(t)")
     ax.set_ylabel("sensor S(t+1)" if ns == 1 else "first sensor S(t+1)")
-    ax.legend(loc="best", fontsize=8)
-    return fig
+    _legend(ax, "best")
 
 
-def actions(log: LogReader, session: int, node: str | None) -> Figure:
+def actions(ax: Axes, log: LogReader, session: int, node: str | None) -> None:
     """Fig. 5.2: the action taken and the best action vs time."""
     node = learning_node(log, session, node)
     d = node_series(log, session, node, ("time", "output", "best_action"))
-    fig, ax = _figure(f"{node}: action and best action vs time")
+    ax.set_title(f"{node}: action and best action vs time")
     ax.scatter(d["time"], d["best_action"], s=6, color="#1f77b4", label="best action")
     ax.scatter(d["time"], d["output"], s=6, color="#ff7f0e", label="action taken")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("output M(t)")
-    ax.legend(loc="upper right", fontsize=8)
-    return fig
+    _legend(ax, "upper right")
 
 
-def errors(log: LogReader, session: int, node: str | None, window: int = 10) -> Figure:
+def errors(ax: Axes, log: LogReader, session: int, node: str | None, window: int = 10) -> None:
     """Fig. 5.3: mean prediction error per region vs time (running mean of ``window`` ticks in the region)."""
     node = learning_node(log, session, node)
     d = node_series(log, session, node, ("time", "error", "region"))
-    fig, ax = _figure(f"{node}: mean prediction error per region (running mean of {window} ticks)")
+    ax.set_title(f"{node}: mean prediction error per region (running mean of {window} ticks)")
     for region, t, v in _by_region(d, "error"):
         ax.plot(t, _trailing_mean(v, window), color=region_colour(region), marker=".", markersize=3,
                 label=f"region {region}")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("mean error")
-    ax.legend(loc="upper right", fontsize=8)
-    return fig
+    _legend(ax, "upper right")
 
 
-def action_values(log: LogReader, session: int, node: str | None) -> Figure:
+def action_values(ax: Axes, log: LogReader, session: int, node: str | None) -> None:
     """Fig. 5.4 / 5.6: action value per region vs time, idle ticks marked below."""
     node = learning_node(log, session, node)
     d = node_series(log, session, node, ("time", "action_value", "region", "idle"))
-    fig, ax = _figure(f"{node}: action value per region vs time (dots below: idle)")
+    ax.set_title(f"{node}: action value per region vs time (dots below: idle)")
     for region, t, v in _by_region(d, "action_value"):
         ax.plot(t, v, color=region_colour(region), linewidth=1, label=f"region {region}")
     idle = d["idle"] == 1
@@ -116,14 +107,13 @@ def action_values(log: LogReader, session: int, node: str | None) -> Figure:
                    label="idle")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("action value")
-    ax.legend(loc="upper right", fontsize=8)
-    return fig
+    _legend(ax, "upper right")
 
 
-def activation(log: LogReader, session: int, node: str | None, width: float = 1.0) -> Figure:
+def activation(ax: Axes, log: LogReader, session: int, node: str | None, width: float = 1.0) -> None:
     """Fig. 5.7 / 5.8: total and per-cluster activation (eq. 5.1, 5.3) vs time, triggers marked."""
     report = analyze(log.path, session=session, width=width)
-    fig, ax = _figure(f"session {session}: total and cluster activation ({width:g} s bins)")
+    ax.set_title(f"session {session}: total and cluster activation ({width:g} s bins)")
     for name, series in report.series.items():
         if name == "total":
             continue
@@ -134,8 +124,15 @@ def activation(log: LogReader, session: int, node: str | None, width: float = 1.
     ax.set_xlabel("time (s)")
     ax.set_ylabel("activation (mean output level)")
     ax.set_ylim(bottom=0)
-    ax.legend(loc="upper right", fontsize=8)
-    return fig
+    _legend(ax, "upper right")
+
+
+def _legend(ax: Axes, loc: str) -> None:
+    """A legend, or a note that the panel has nothing to show (a prescribed node has no learner data)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc=loc, fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no data for this panel", transform=ax.transAxes, ha="center", va="center", color="gray")
 
 
 def _trailing_mean(v: np.ndarray, window: int) -> np.ndarray:
@@ -153,19 +150,33 @@ def _by_region(d: dict[str, np.ndarray], field: str):
         yield region, d["time"][sel], d[field][sel]
 
 
-#: Plot kinds for ``sculptor plot --kind``.
-KINDS: dict[str, Callable[..., Figure]] = {
+#: Plot kinds for ``sculptor plot --kind``; all but ``activation`` draw one panel per node.
+KINDS: dict[str, Callable[..., None]] = {
     "exemplars": exemplars, "action": actions, "error": errors, "action-value": action_values,
     "activation": activation,
 }
 
 
-def plot(path: str | os.PathLike, kind: str, out: str | os.PathLike, *, session: int | None = None,
-         node: str | None = None) -> Figure:
-    """Draw figure ``kind`` of a session and save it as a PNG at ``out``."""
+def figure(log: LogReader, kind: str, session: int, nodes: Sequence[str] = ()) -> Figure:
+    """Figure ``kind`` of a session: one panel, or one per node stacked (as the thesis' Fig. 5.6 a-d)."""
     if kind not in KINDS:
         raise AnalysisError(f"unknown plot kind {kind!r}; choose one of {', '.join(KINDS)}")
+    panels = [None] if kind == "activation" or not nodes else list(nodes)
+    fig = Figure(figsize=(8, 1.2 + 3.3 * len(panels)), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(len(panels), 1, squeeze=False, sharex=kind != "exemplars")[:, 0]
+    for ax, node in zip(axes, panels):
+        KINDS[kind](ax, log, session, node)
+    if kind != "exemplars":
+        for ax in axes[:-1]:
+            ax.set_xlabel("")  # the panels share the time axis, labelled once at the bottom
+    return fig
+
+
+def plot(path: str | os.PathLike, kind: str, out: str | os.PathLike, *, session: int | None = None,
+         nodes: Sequence[str] = ()) -> Figure:
+    """Draw figure ``kind`` of a session (the newest by default) and save it as a PNG at ``out``."""
     with LogReader(path, integrity=False) as log:
-        fig = KINDS[kind](log, log.session(session).id, node)
+        fig = figure(log, kind, log.session(session).id, nodes)
     fig.savefig(out, format="png")
     return fig

@@ -138,11 +138,12 @@ def _fmt(v) -> str:
               help="exemplars (Fig. 5.1), action (5.2), error (5.3), action-value (5.4, 5.6), activation (5.7, 5.8).")
 @click.option("-o", "--output", "target", type=click.Path(dir_okay=False), required=True, help="PNG file to write.")
 @click.option("--session", type=int, help="Session id (default: the newest).")
-@click.option("--node", help="Node for the per-node figures (default: the first CBLA node).")
-def plot(file, kind, target, session, node):
+@click.option("--node", "nodes", multiple=True,
+              help="Node for the per-node figures, repeat for stacked panels (default: the first CBLA node).")
+def plot(file, kind, target, session, nodes):
     """Draw one of the thesis' figures from a logged run as a PNG."""
     try:
-        plot_log(file, kind, target, session=session, node=node)
+        plot_log(file, kind, target, session=session, nodes=nodes)
     except (LogFileError, AnalysisError) as exc:
         _fail(exc)
     except OSError as exc:

@@ -69,7 +69,7 @@ def test_exemplars_by_region_with_models(engine_log, tmp_path):
 def test_action_and_best_action(engine_log, tmp_path):
     path, _ = engine_log
     out = tmp_path / "a.png"
-    fig = plot(path, "action", out, node="c1.light0")
+    fig = plot(path, "action", out, nodes=["c1.light0"])
     offsets = [c.get_offsets() for c in fig.axes[0].collections]
     assert [len(o) for o in offsets] == [600, 600]
     assert _ink(out, "#ff7f0e") > 0.002 and _ink(out, "#1f77b4") > 0.002
@@ -114,3 +114,12 @@ def test_exemplars_need_a_snapshot(tmp_path):
         rec.tick({"time": 0.0, "node": "c1.n", "engine": "cbla", "output": 0.1, "region": 0})
     with pytest.raises(AnalysisError, match="no snapshot"):
         plot(path, "exemplars", tmp_path / "x.png")
+
+
+def test_one_panel_per_node(engine_log, tmp_path):
+    path, _ = engine_log
+    out = tmp_path / "two.png"
+    fig = plot(path, "action-value", out, nodes=["c1.light0", "c2.led"])
+    assert [ax.get_title().split(":")[0] for ax in fig.axes] == ["c1.light0", "c2.led"]
+    assert len(fig.axes[0].lines) >= 2 and not fig.axes[1].lines  # the prescribed node has no action values
+    assert imread(out).shape[0] > 700  # two stacked panels
