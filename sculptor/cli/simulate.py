@@ -116,7 +116,12 @@ def _recorder(file, graph, scenario_name, seed, links, profile, log_path, no_log
     try:
         if resume_path is not None:
             rec = Recorder.resume(resume_path, info)
-            learners = {name: CBLAEngine.from_state(s.meta, s.arrays) for name, s in rec.snapshots.items()}
+            names = {n.name for n in graph.nodes}
+            stray = sorted(set(rec.snapshots) - names)
+            if stray:
+                err.print(f"warning: {resume_path} holds engines of nodes this sculpture lacks: {', '.join(stray)}",
+                          markup=False)
+            learners = {n: CBLAEngine.from_state(s.meta, s.arrays) for n, s in rec.snapshots.items() if n in names}
             return rec, learners
         path = log_path or default_log(file)
         path.parent.mkdir(parents=True, exist_ok=True)

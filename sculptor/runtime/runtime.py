@@ -151,6 +151,12 @@ class Runtime:
         for np_, seed in zip(self.plan.nodes, seeds):
             node = np_.node
             cbla = learners.get(node.name) or (cbla_engine(node, seed) if node.cbla is not None else None)
+            saved = getattr(learners.get(node.name), "n_sensors", len(node.sensors))
+            if saved != len(node.sensors):
+                raise PlanError(
+                    f"the saved engine of node {node.name!r} learnt from {saved} sensors but the node now reads "
+                    f"{len(node.sensors)}; resume with the links and profile of the saved run, or start afresh"
+                )
             rules = prescribed_engine(node, seed, activity.get(node.cluster)) if node.prescribed is not None else None
             missing = [name for name in (rules.inputs if rules is not None else ()) if name not in slots]
             if missing:

@@ -88,3 +88,27 @@ def test_ctrl_c_ends_a_run_cleanly(tmp_path):
     assert "interrupted" in stdout and "Traceback" not in stderr
     with sqlite3.connect(log) as db:
         assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+
+
+def test_resume_continues_a_logged_run_as_a_new_session(tmp_path):
+    light = str(EXAMPLES / "single_light.sculpt")
+    log = tmp_path / "run.sqlite"
+    first = _run(light, "--steps", "200", "--log", str(log))
+    assert first.exit_code == 0, first.stderr
+    again = _run(light, "--steps", "50", "--resume", str(log))
+    assert again.exit_code == 0, again.stderr
+    assert f"log: {log} (session 2)" in again.stdout
+
+
+def test_resume_with_a_different_sensor_vector_is_refused(tmp_path):
+    light = str(EXAMPLES / "single_light.sculpt")
+    log = tmp_path / "run.sqlite"
+    assert _run(light, "--steps", "50", "--log", str(log)).exit_code == 0
+    # the same node with one more input: its saved engine cannot continue
+    text = Path(light).read_text()
+    other = tmp_path / "other.sculpt"
+    other.write_text(text.replace("ambient_light als", "ir_proximity ir { pin = \"A5\" }\nambient_light als", 1)
+                     .replace("inputs = [als]", "inputs = [als, ir]", 1))
+    r = _run(str(other), "--steps", "5", "--resume", str(log))
+    assert r.exit_code == 2, (r.stdout, r.stderr)
+    assert "learnt from 1 sensors but the node now reads 2" in r.stderr and "Traceback" not in r.stderr
