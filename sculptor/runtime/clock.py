@@ -2,8 +2,8 @@
 
 Time is kept in integer nanoseconds from the start of the run, so deadlines
 computed as ``phase + k * period`` are exact, ties between rates are exact
-(a 0.1 s I/O cycle and a 0.5 s node meet at 1.5 s, not at 1.5000000000000002)
-and a simulated day never drifts.
+(a 0.1 s I/O cycle and a 0.5 s node meet at 1.5 s; 0.1 added up 15 times is
+1.5000000000000002) and a simulated day never drifts.
 """
 
 from __future__ import annotations
