@@ -72,6 +72,8 @@ def simulate(file, scenario_name, duration, steps, seed, links, profile, engine,
 
     if duration is not None and steps is not None:
         raise click.UsageError("give --duration or --steps, not both")
+    if duration is not None and not duration > 0:
+        raise click.BadParameter("the simulated time must be longer than zero, e.g. 900s", param_hint="'--duration'")
     try:
         parse_speed(speed)
     except SpeedError as exc:

@@ -42,6 +42,8 @@ def test_bad_options_give_clear_messages_not_tracebacks(tmp_path):
         ((PRESCRIBED, "--scenario", "nowhere", "--no-log"), "shipped scenarios: "),
         ((PRESCRIBED, "--duration", "10s", "--steps", "3"), "not both"),
         ((PRESCRIBED, "--duration", "ten"), "not a duration"),
+        ((PRESCRIBED, "--duration", "0s"), "longer than zero"),
+        ((PRESCRIBED, "--steps", "0"), "--steps"),
     ]
     for args, message in cases:
         r = _run(*args)
