@@ -108,7 +108,7 @@ def test_silent_link_is_detected_and_recovers(rig):
 
 def test_late_replies_are_never_matched_to_later_requests(rig):
     board, proxy, backend = rig
-    proxy.set_faults("to_host", delay=0.03, reorder=0.3, reorder_delay=0.04)
+    proxy.set_faults("to_host", delay=0.02, reorder=0.3, reorder_delay=0.06)  # 20 ms: in time; 80 ms: late
     readings = drive(backend, 1.0, rate=100.0)
     assert_clean(readings, board)
     assert any(r.stale for _, _, r in readings)  # some replies came too late ...
