@@ -28,8 +28,7 @@ from sculptor.backends.teensy.tools import port_ranges, sample as sample_board
 from sculptor.backends.teensy.udev import udev_rules
 from sculptor.cli import main
 from sculptor.cli.console import err, out
-from sculptor.cli.options import links_option, profile_option, seed_option
-from sculptor.cli.record import DURATION
+from sculptor.cli.options import DURATION, links_option, profile_option, seed_option
 from sculptor.graph import Graph
 
 EXIT_INTERRUPTED = 130

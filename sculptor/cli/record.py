@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import re
 import sys
 
 import click
@@ -18,26 +17,8 @@ from sculptor.analysis.plots import KINDS, plot as plot_log
 from sculptor.analysis.ratings import RatingsError, Sample, read_ratings
 from sculptor.cli import main
 from sculptor.cli.console import err, out
+from sculptor.cli.options import DURATION
 from sculptor.record.errors import LogFileError
-
-_UNITS = {"ms": 0.001, "s": 1.0, "m": 60.0, "min": 60.0, "h": 3600.0}
-_PART = re.compile(r"(\d+(?:\.\d*)?|\.\d+)\s*(ms|min|s|m|h)?")
-
-
-class Duration(click.ParamType):
-    """Seconds written as ``30``, ``30s``, ``500ms``, ``2m``, ``1h30m``, ``7m30s``."""
-
-    name = "duration"
-
-    def convert(self, value, param, ctx):
-        if isinstance(value, (int, float)):
-            return float(value)
-        text = value.strip().lower()
-        parts = list(_PART.finditer(text))
-        if not text or "".join(p.group(0) for p in parts).replace(" ", "") != text.replace(" ", ""):
-            self.fail(f"{value!r} is not a duration; write e.g. 30, 30s, 500ms, 2m or 1h30m", param, ctx)
-        return sum(float(p.group(1)) * _UNITS[p.group(2) or "s"] for p in parts)
-
 
 class Point(click.ParamType):
     """A position ``x,y`` or ``x,y,z``."""
@@ -52,9 +33,6 @@ class Point(click.ParamType):
         if len(point) not in (2, 3):
             self.fail(f"{value!r} is not a position; write x,y or x,y,z (e.g. 1.5,2)", param, ctx)
         return point
-
-
-DURATION = Duration()
 
 
 def _fail(exc: Exception) -> None:

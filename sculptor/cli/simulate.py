@@ -19,7 +19,7 @@ from rich.table import Table
 from sculptor.cli import main
 from sculptor.cli.console import err, out
 from sculptor.cli.options import links_option, profile_option, seed_option
-from sculptor.cli.record import DURATION
+from sculptor.cli.options import DURATION
 from sculptor.runtime.simulate import Progress, RunSummary, SpeedError, parse_speed, simulate as run_simulation
 
 EXIT_INTERRUPTED = 130
