@@ -11,7 +11,6 @@ any node's period (see :func:`io_period_for`).
 
 from __future__ import annotations
 
-import math
 import operator
 from collections.abc import Callable
 
@@ -27,16 +26,25 @@ MAX_IO_RATE = 100.0
 """Hz; the Teensy link measured 30-55 exchanges per board per second, the new protocol aims at 1,000."""
 
 
-def io_period_for(graph: Graph) -> float:
-    """The I/O period: every node gets at least its declared ``samples`` per period.
+IO_RATES = tuple(r for r in range(1, int(MAX_IO_RATE) + 1) if 10**9 % r == 0)
+"""Hz whose cycle is a whole number of nanoseconds, so cycles land exactly on whole seconds."""
 
-    ``1 / ceil(max(samples / period))`` seconds, so the cycle divides one
-    second and meets the node deadlines on whole seconds (test bed: Light
-    needs 15 samples per 1 s, so 15 Hz; Reflex then sees 7-8 samples per
-    0.5 s, Half-Fin 75 per 5 s).
+
+def io_period_for(graph: Graph) -> float:
+    """The I/O period: every node gets its declared ``samples`` per period, all after its action applied.
+
+    The slowest rate of :data:`IO_RATES` at or above ``max((samples + 1) /
+    period)``. A reading lags one exchange (inputs are sampled before that
+    exchange's outputs apply, on the boards and in the sim), so the exchange
+    that carries a node's new action cannot show its effect; the node skips
+    that sample (:meth:`RateGroup.sample`) and needs ``samples`` more, i.e.
+    at least two exchanges per tick. A cycle of whole nanoseconds that
+    divides one second meets the node deadlines exactly, so I/O goes first
+    at a node's tick (test bed: Light 15 + 1 samples per 1 s, so 16 Hz;
+    docs/runtime.md "I/O cycle").
     """
-    need = max((n.samples / n.period for n in graph.nodes), default=1.0)
-    return 1.0 / min(math.ceil(need - 1e-9), MAX_IO_RATE)
+    need = max(((n.samples + 1) / n.period for n in graph.nodes), default=1.0)
+    return 1.0 / next((r for r in IO_RATES if r >= need - 1e-9), IO_RATES[-1])
 
 
 class _Bank:

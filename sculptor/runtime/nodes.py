@@ -172,7 +172,9 @@ class RateGroup:
     the group's sensors to a running sum; a group tick averages them over
     the period since the last tick (the thesis' averaging of samples over a
     node's loop), normalises them to 0..1 with the channel ranges, and ticks
-    every node in graph order.
+    every node in graph order. The first sample after a tick is left out:
+    it was read by the exchange that carried the tick's actions, before they
+    applied, so every sensor vector reflects the node's previous action.
     """
 
     def __init__(
@@ -199,11 +201,15 @@ class RateGroup:
         self._tmp = np.zeros(len(index))
         self._norm = np.zeros(len(index))
         self._n = 0
+        self._skip = False
         bounds = np.cumsum([0] + [len(r.plan.sensor_index) for r in runners])
         self._views = [self._norm[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
 
     def sample(self) -> None:
-        """Add the current value vector to the group's running sums."""
+        """Add the current value vector to the group's running sums (not the one read before the actions applied)."""
+        if self._skip:
+            self._skip = False
+            return
         np.take(self.values, self.index, out=self._tmp)
         self._sum += self._tmp
         self._n += 1
@@ -225,6 +231,7 @@ class RateGroup:
             level = runner.tick(t, sensors, raw, sink)
             targets[runner.output_index] = level
             values[runner.virtual_index] = level
+        self._skip = True
 
 
 def switch_event(t: float, runner: NodeRunner, engine: EngineName, scope: str | None) -> Event:

@@ -33,14 +33,15 @@ def test_nodes_tick_at_their_own_periods_and_boards_exchange_once_per_cycle():
 
 def test_sensors_are_averaged_over_the_period_and_normalised():
     g = small_graph(clusters=1, light_period=1.0)
-    backend = Loopback(objects=[("c1.l0.ir", 2.05, 2.55)])  # samples 2.1 .. 2.5 s: half of (2, 3]
+    backend = Loopback(objects=[("c1.l0.ir", 2.05, 2.55)])  # samples 2.1 .. 2.5 s
     sink = ListSink()
     rt = _runtime(g, backend, sink=sink, io_period=0.1)
     rt.run(4.0, VirtualClock())
     seen = [r.sensors for r in sink.records if r.node == "c1.l0.light"]
-    ir = [s[1] for s in seen]  # tick k sees the samples of (k-1, k]
-    # the tick at 3 s averages 10 samples after 2 s: 5 at 2500 counts, 5 at 100
-    assert ir[3] == pytest.approx((5 * 2500 + 5 * 100) / 10 / 4095)
+    ir = [s[1] for s in seen]  # tick k sees the samples of (k-1 + 0.1, k]
+    # the tick at 3 s averages the 9 samples after the one (2.1 s) read before its action applied:
+    # 4 at 2500 counts (2.2 .. 2.5 s), 5 at 100
+    assert ir[3] == pytest.approx((4 * 2500 + 5 * 100) / 9 / 4095)
     assert ir[2] == pytest.approx(100 / 4095)
     assert all(0.0 <= x <= 1.0 for s in seen for x in s)
 
@@ -52,9 +53,10 @@ def test_virtual_inputs_carry_the_source_nodes_output():
     rt.run(11.0, VirtualClock())
     light = {r.time: r.output for r in sink.records if r.node == "c1.l0.light"}
     fin = [r.sensors for r in sink.records if r.node == "c1.f0.half_fin"]
-    # the fin's tick at 10 s averages samples 5.1 .. 10.0 s of node:c1.l0.light; the
-    # sample at 6.0 s is taken before the light's tick at 6.0 s, so it still holds tick 5's output
-    expected = np.mean([light[k] for k in (5.0, 6.0, 7.0, 8.0, 9.0)])
+    # the fin's tick at 10 s averages samples 5.2 .. 10.0 s of node:c1.l0.light (5.1 s was read
+    # before the fin's action applied); the sample at 6.0 s is taken before the light's tick at
+    # 6.0 s, so it still holds tick 5's output: 9 samples of tick 5, then 10 of each later tick
+    expected = (9 * light[5.0] + 10 * sum(light[k] for k in (6.0, 7.0, 8.0, 9.0))) / 49
     assert fin[2][-1] == pytest.approx(expected)
     assert len(set(light.values())) > 5  # the light really varied
 
