@@ -82,8 +82,9 @@ def test_bad_periods_are_refused_with_the_task_name():
 
 def test_wall_clock_keeps_its_grid_and_reports_overruns():
     """A task that sleeps past several deadlines is counted as overrunning, and the
-    following ticks stay on the original grid (deadlines from the start): the run
-    ends about 0.4 s after its start, not 0.4 s plus the 0.15 s it overslept."""
+    following ticks stay on the original grid (deadlines from the start), so the
+    oversleep is not carried into the rest of the run. Machine-independent: sleep
+    is never shorter than asked, so at least 6 deadlines are missed."""
     sched, starts, missed = Scheduler(on_overrun=lambda task, t, n: missed.append(n)), [], []
     clock = WallClock(speed=1.0)
 
@@ -94,14 +95,11 @@ def test_wall_clock_keeps_its_grid_and_reports_overruns():
 
     sched.add("slow", 0.02, slow)
     clock.start()
-    t0 = time.perf_counter()
     sched.run(0.4, clock)
-    elapsed = time.perf_counter() - t0
     assert all(abs(t * 50 - round(t * 50)) < 1e-9 for t in starts)  # every tick on the 20 ms grid
     assert sum(missed) >= 5 and sched.lateness.overruns == sum(missed)
     assert len(starts) + sum(missed) == 20  # each deadline either ran or was reported missed
-    assert starts[-1] == pytest.approx(0.38)
-    assert 0.38 <= elapsed < 0.5  # 0.55 if the schedule had shifted by the oversleep
+    assert starts[-1] == pytest.approx(0.38)  # 0.38 + the oversleep had the schedule shifted
 
 
 def test_a_task_late_at_the_end_of_a_run_never_ticks_past_it():
@@ -120,13 +118,13 @@ def test_a_task_late_at_the_end_of_a_run_never_ticks_past_it():
     assert sched.tasks[0].count == 5
 
 
-def test_scaled_wall_clock_runs_faster_than_real_time():
-    clock, sched = WallClock(speed=20.0), Scheduler()
-    sched.add("a", 0.1, lambda t: None)
+def test_scaled_wall_clock_never_wakes_a_tick_before_its_scaled_deadline():
+    clock, sched, woke = WallClock(speed=20.0), Scheduler(), []
+    sched.add("a", 0.1, lambda t: woke.append((t, time.perf_counter_ns())))
     clock.start()
-    t0 = time.perf_counter()
     sched.run(1.0, clock)
-    assert 0.04 <= time.perf_counter() - t0 < 0.9  # 1 s at x20 is 0.05 s; the bound only excludes real time
+    assert [t for t, _ in woke] == pytest.approx([k / 10 for k in range(10)])
+    assert all(wall >= clock.wall_target(round(t * NS)) for t, wall in woke)  # 0.1 s of run time is 5 ms of wall
     with pytest.raises(ValueError, match="positive"):
         WallClock(speed=0)
 

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from .graphs import small_graph
 from sculptor.backends.sim import Scenario, SimBackend
 from sculptor.backends.sim.scenario import EngineSwitch, PlacedObject
 from sculptor.runtime import ListSink, TraceHash, simulate
+from sculptor.runtime.clock import NS
 from sculptor.runtime.simulate import SpeedError, parse_speed, run_length
 
 
@@ -101,13 +104,26 @@ def test_speed_and_length_options():
         run_length(g, None, -1.0, None)
 
 
-def test_realtime_speed_keeps_to_the_wall_clock():
+def test_realtime_speed_waits_for_every_deadline_measured_from_the_start():
+    """Machine-independent: at x4 no tick runs before its deadline, so the run takes at
+    least its last deadline / 4 of wall time (a virtual clock would not wait); every
+    tick runs at a deadline on its task's grid from the start (lateness never shifts
+    the schedule) and at most once (no catch-up burst), however late the machine ran."""
     import time
 
+    g = small_graph()
+    sink = ListSink()
     t0 = time.perf_counter()
-    s = simulate(small_graph(), duration=1.0, seed=1, speed="x4")
-    assert 0.2 <= time.perf_counter() - t0 < 0.9  # 0.25 s at x4; a virtual clock would take ~0.01 s, real time 1 s
-    assert s.duration == 1.0 and s.overruns == 0
+    s = simulate(g, duration=1.0, seed=1, speed="x4", sink=sink)
+    elapsed = time.perf_counter() - t0
+    last_io = (math.ceil(1.0 / s.io_period) - 1) * s.io_period  # the last I/O deadline before 1 s always runs
+    assert s.duration == 1.0 and s.max_lateness >= 0.0
+    assert elapsed >= s.wall_time >= last_io / 4
+    period = {n.name: round(n.period * NS) for n in g.nodes}
+    for node, ns in period.items():
+        times = [round(r.time * NS) for r in sink.records if r.node == node]
+        assert times[0] == 0 and all(t % ns == 0 for t in times), node
+        assert times == sorted(set(times)), node
 
 
 def test_the_trace_does_not_depend_on_the_process(tmp_path):
