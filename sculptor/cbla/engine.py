@@ -22,7 +22,7 @@ from sculptor.cbla.tree import RegionTree
 
 #: Learning ticks between scans for sibling regions whose models became equivalent.
 MERGE_INTERVAL = 100
-STATE_VERSION = 1
+STATE_VERSION = 2  # 2: the pending exemplar is saved as pending_x ([S, M, 1])
 
 
 @dataclass(slots=True)
@@ -108,20 +108,20 @@ class CBLAEngine:
         exemplar [SM(t), S(t+1)] to its region, updates the region's model,
         KGA and action value, maybe splits, then selects the next action.
         """
-        s = self._sensors(sensors)
+        s, s_list = self._sensors(sensors)
         if self.pending_region_ is None:
-            return self._act(s, None, None)
-        error, q = self._learn(s)
-        return self._act(s, error, q)
+            return self._act(s, s_list, None, None)
+        error, q = self._learn(s, s_list)
+        return self._act(s, s_list, error, q)
 
     def resume(self, sensors) -> TickResult:
         """Choose an action for `sensors` without learning: the previous transition was not ours.
 
         Used when the runtime switches back from the prescribed engine.
         """
-        s = self._sensors(sensors)
+        s, s_list = self._sensors(sensors)
         self.pending_region_ = None
-        return self._act(s, None, None)
+        return self._act(s, s_list, None, None)
 
     def regions(self) -> list[RegionInfo]:
         """The leaf regions, in order of creation."""
@@ -172,6 +172,7 @@ class CBLAEngine:
             self.action_lo_ = np.full(na, float(p["action_range"][0]))
             self.action_hi_ = np.full(na, float(p["action_range"][1]))
         self.action_span_ = float(self.action_hi_[0] - self.action_lo_[0])
+        self.action_lo0_ = float(self.action_lo_[0])
         self.action_offset_ = bool(np.any(self.action_lo_ != 0.0))
         self._cand = np.empty((p["n_candidates"], na))  # reused each tick; results copy out of it
         if p["idle_action"] is not None:
@@ -187,13 +188,13 @@ class CBLAEngine:
         self.tick_ = 0
         self.learned_ = 0
         self.tree_ = RegionTree(p, self.model_, ns, na)
-        self.pending_z_ = np.ones(self.d_ + 1 + ns)  # [S(t), M(t), 1, S(t+1) once known]
-        self.pending_x_ = self.pending_z_[:self.d_ + 1]
-        self.pending_pred_ = np.zeros(ns)
+        self.pending_x_ = [0.0] * self.d_ + [1.0]  # [S(t), M(t), 1] of the pending prediction
+        self.pending_pred_ = [0.0] * ns  # S'(t+1) as floats, for the next tick's error
         self.pending_region_ = None
         self.started_ = True
 
-    def _sensors(self, sensors) -> np.ndarray:
+    def _sensors(self, sensors) -> tuple[np.ndarray, list[float]]:
+        """S(t+1) checked, as an array and as a list of floats (cheaper for scalar work)."""
         if not self.started_:
             self._start()
         s = np.asarray(sensors, dtype=float)
@@ -201,22 +202,21 @@ class CBLAEngine:
             s = s.reshape(-1)
             if s.shape != (self.n_sensors,):
                 raise ValueError(f"CBLA tick: expected {self.n_sensors} sensor value(s), got {s.size}")
-        if not all(map(math.isfinite, s.tolist())):  # cheaper than numpy for a few values
-            raise ValueError(f"CBLA tick: sensor values must be finite numbers, got {s.tolist()}")
-        return s
+        s_list = s.tolist()
+        if not all(map(math.isfinite, s_list)):  # cheaper than numpy for a few values
+            raise ValueError(f"CBLA tick: sensor values must be finite numbers, got {s_list}")
+        return s, s_list
 
     # -- learning (Algorithm 1, lines 8-11) ---------------------------------------------
-    def _learn(self, s: np.ndarray) -> tuple[float, float]:
+    def _learn(self, s: np.ndarray, s_list: list[float]) -> tuple[float, float]:
         """Score the pending prediction, store the exemplar, update the expert; (error, q)."""
         tree = self.tree_
         region = tree.regions[self.pending_region_]
         # RMS over sensors (IAC step 6); plain floats are cheaper than numpy for a few values
-        error = math.sqrt(sum([(a - b) ** 2 for a, b in zip(s.tolist(), self.pending_pred_.tolist())])
+        error = math.sqrt(sum([(a - b) ** 2 for a, b in zip(s_list, self.pending_pred_)])
                           / self.n_sensors)
-        z = self.pending_z_
-        z[self.d_ + 1:] = s
-        region.add(z, self.tick_)
-        tree.fit(region)
+        region.add(np.array(self.pending_x_ + s_list), self.tick_)  # [SM(t), 1, S(t+1)]
+        tree.fit(region, track=True)
         region.kga.add(error)
         q = region.kga.action_value
         tree.set_value(region, q)
@@ -227,7 +227,7 @@ class CBLAEngine:
         return error, q
 
     # -- acting (Algorithm 1, lines 4-7 and 9) ------------------------------------------
-    def _act(self, s: np.ndarray, error: float | None, q: float | None) -> TickResult:
+    def _act(self, s: np.ndarray, s_list: list[float], error: float | None, q: float | None) -> TickResult:
         """Activation, candidate scoring, epsilon-greedy choice and the next prediction."""
         p = self.p_
         rng = self.rng_
@@ -239,20 +239,31 @@ class CBLAEngine:
         rel = self.last_rel_
         m_max = output_cap(rel, p["sigmoid_b"], self.k_) if activation == "sigmoid" else 1.0
         idle = activation == "idle" and self.idle_mode_.idle
-        C = self._candidates(m_max)
         tree = self.tree_
-        where = tree.lookup(s, C)
-        if isinstance(where, int):  # one region holds every candidate: all values tie
-            best = int(rng.integers(len(C))) if self.actions_ is not None and len(C) > 1 else 0
+        near = tree.near(s_list)
+        if len(near) == 1 and self.actions_ is None:
+            # One region holds every sampled candidate, so all values tie and the best is
+            # simply the first sample: draw that one (and, on exploring, one more) instead
+            # of 100 (the same distribution of actions).
+            C = None
+            where = tree.leaf_pos[near[0].id]
+            best_action = self._draw(m_max)
             q_best = float(tree.leaf_q[where])
         else:
-            values = tree.leaf_q[where]
-            if self.actions_ is not None:  # a fixed list: break ties at random
-                ties = np.flatnonzero(values == values.max())
-                best = int(ties[rng.integers(len(ties))]) if len(ties) > 1 else int(ties[0])
-            else:  # sampled candidates are already in random order
-                best = int(values.argmax())
-            q_best = float(values[best])
+            C = self._candidates(m_max)
+            where = tree.place(near, C)
+            if isinstance(where, int):  # one region holds every candidate: all values tie
+                best = int(rng.integers(len(C))) if self.actions_ is not None and len(C) > 1 else 0
+                q_best = float(tree.leaf_q[where])
+            else:
+                values = tree.leaf_q[where]
+                if self.actions_ is not None:  # a fixed list: break ties at random
+                    ties = np.flatnonzero(values == values.max())
+                    best = int(ties[rng.integers(len(ties))]) if len(ties) > 1 else int(ties[0])
+                else:  # sampled candidates are already in random order
+                    best = int(values.argmax())
+                q_best = float(values[best])
+            best_action = C[best].copy()
         if p["exploration"] == "adaptive":
             eps = adaptive_epsilon(q_best, p["eps_min"], p["eps_max"], p["q_min"], p["q_max"])
         else:
@@ -260,27 +271,43 @@ class CBLAEngine:
         explored = False
         if idle and rng.random() < p["idle_probability"]:
             action = self.idle_action_.copy()
-            region_pos = tree.lookup(s, action[None, :])
+            region_pos = tree.lookup(s_list, action[None, :])
             region_pos = region_pos if isinstance(region_pos, int) else int(region_pos[0])
         else:
             explored = bool(rng.random() < eps)
-            chosen = int(rng.integers(len(C))) if explored else best
-            action = C[chosen].copy()
-            region_pos = where if isinstance(where, int) else int(where[chosen])
+            if C is None:
+                action = self._draw(m_max) if explored else best_action.copy()
+                region_pos = where
+            else:
+                chosen = int(rng.integers(len(C))) if explored else best
+                action = C[chosen].copy()
+                region_pos = where if isinstance(where, int) else int(where[chosen])
         region = tree.regions[tree.leaf_ids[region_pos]]
-        x1 = self.pending_x_
-        x1[:self.n_sensors] = s
-        x1[self.n_sensors:self.d_] = action
-        prediction = tree.predict(region, x1)
-        self.pending_pred_[...] = prediction
+        x1 = s_list + action.tolist()
+        x1.append(1.0)
+        self.pending_x_ = x1
+        self.pending_pred_ = tree.predict(region, x1)
+        prediction = np.array(self.pending_pred_)
         self.pending_region_ = region.id
         self.tick_ += 1
         return TickResult(action, prediction, error, region.id, len(tree.leaf_ids),
-                          float(tree.leaf_q[region_pos]), C[best].copy(), eps, explored,
+                          float(tree.leaf_q[region_pos]), best_action, eps, explored,
                           rel, m_max, idle)
 
+    def _draw(self, m_max: float) -> np.ndarray:
+        """One uniform sample of the action range under the output cap m_max (a new array)."""
+        scale = m_max * self.action_span_
+        if self.n_actions == 1:  # a scalar draw: cheaper than a one-element array's arithmetic
+            return np.array([self.action_lo0_ + self.rng_.random() * scale])
+        return self.action_lo_ + self.rng_.random(self.n_actions) * scale
+
     def _candidates(self, m_max: float) -> np.ndarray:
-        """Possible actions M'(t+1), limited to the output cap m_max of the action range."""
+        """Possible actions M'(t+1), limited to the output cap m_max of the action range.
+
+        A discrete list as given (those under the cap); otherwise `n_candidates`
+        uniform samples of the capped range (a reused buffer: callers copy
+        what they keep).
+        """
         lo, hi = self.action_lo_, self.action_hi_
         if self.actions_ is not None:
             if m_max >= 1.0:
@@ -300,8 +327,8 @@ class CBLAEngine:
         """The whole engine as plain data: a JSON-able dict and named numpy arrays."""
         self._ensure_started()
         tree_meta, arrays = self.tree_.to_state()
-        arrays["pending_z"] = self.pending_z_.copy()
-        arrays["pending_pred"] = self.pending_pred_.copy()
+        arrays["pending_x"] = np.array(self.pending_x_)
+        arrays["pending_pred"] = np.array(self.pending_pred_)
         meta = {
             "version": STATE_VERSION,
             "n_sensors": self.n_sensors, "n_actions": self.n_actions, "seed": self.seed,
@@ -330,8 +357,8 @@ class CBLAEngine:
         engine.rel_.load(meta["rel"])
         engine.idle_rel_.load(meta["idle_rel"])
         engine.idle_mode_.load(meta["idle_mode"])
-        engine.pending_z_[...] = arrays["pending_z"]
-        engine.pending_pred_[...] = arrays["pending_pred"]
+        engine.pending_x_ = np.asarray(arrays["pending_x"], dtype=float).tolist()
+        engine.pending_pred_ = np.asarray(arrays["pending_pred"], dtype=float).tolist()
         engine.tree_.load(meta["tree"], arrays)
         return engine
 

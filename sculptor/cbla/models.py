@@ -13,6 +13,7 @@ region's exemplars after every new one (slow, for comparison).
 from __future__ import annotations
 
 import difflib
+from operator import mul
 
 import numpy as np
 
@@ -22,8 +23,11 @@ from sculptor.cbla.params import ParameterError
 LASSO_TOL = 1e-9
 #: Coordinate-descent sweeps allowed per update before the exact support step.
 LASSO_SWEEPS = 4
-#: Sweeps allowed per update in all; the next update continues warm-started.
+#: Sweeps allowed per converged fit in all.
 LASSO_MAX_SWEEPS = 50
+#: Every this many appends a region's Lasso is converged (`fit`); between them
+#: `update` makes one sweep over each output's support only (see `LassoModel`).
+LASSO_FULL_EVERY = 4
 #: Relative ridge added to G before the OLS solve so an under-determined
 #: region (fewer exemplars than coefficients) still gets a finite, near
 #: minimum-norm solution, as least squares by SVD would give.
@@ -37,7 +41,10 @@ class LinearModel:
     uses_stats = True
 
     def fit(self, M: np.ndarray, n: int, W: np.ndarray) -> None:
-        """Write the OLS coefficients for the statistics M of n exemplars into W."""
+        """Write the OLS coefficients for the statistics M of n exemplars into W.
+
+        One solve is exact, so the per-tick `update` is the same call.
+        """
         if n == 0:
             W.fill(0.0)
             return
@@ -45,6 +52,11 @@ class LinearModel:
         A = M[:p, :p].copy()
         A.flat[::p + 1] += OLS_RIDGE * (np.trace(A) + 1.0)
         W[...] = np.linalg.solve(A, M[:p, p:])
+
+    def update(self, M: np.ndarray, n: int, W: np.ndarray, WT: list) -> None:
+        """The per-tick update: the same exact solve, W's lists WT refreshed."""
+        self.fit(M, n, W)
+        WT[:] = W.T.tolist()
 
 
 def _soft(rho: float, alpha: float) -> float:
@@ -66,8 +78,20 @@ class LassoModel:
     with an unpenalised intercept b. With C = cov(X) and c = cov(X, y)
     (both 1/n) the objective is 1/2 w^T C w - c^T w + alpha ||w||_1 + const,
     whose coordinate update is w_j = S(c_j - sum_{k != j} C_jk w_k, alpha) / C_jj.
-    After a few sweeps the exact solution on the current support and signs is
-    tried (one small solve) and kept when it meets the optimality conditions.
+
+    `fit` converges (no coefficient moves more than :data:`LASSO_TOL`; after
+    :data:`LASSO_SWEEPS` sweeps the exact solution on the current support and
+    signs is tried and kept when it meets the optimality conditions); it checks
+    every coefficient, so a zero one that should become active does. `update`,
+    for the ticks between (one exemplar came or went, moving the optimum by
+    O(1/n)), tracks it cheaply: one coordinate sweep over each output's
+    support only, the zero coefficients left at zero, the intercept exact for
+    those coefficients. The engine converges a region every
+    :data:`LASSO_FULL_EVERY` appends. Tolerance (tests/cbla/test_models.py):
+    between those, the tracked model's predictions stay within 5e-3 RMS of
+    the converged model's over the region's exemplars once it holds 50 of
+    them (measured 2.2e-3 at most; 4e-4 from 200 exemplars on), well below
+    the sensor noise the errors measure.
     """
 
     name = "lasso"
@@ -76,10 +100,50 @@ class LassoModel:
     def __init__(self, alpha: float) -> None:
         self.alpha = float(alpha)
 
-    def fit(self, M: np.ndarray, n: int, W: np.ndarray) -> None:
-        """Update the coefficients W (warm start) for the statistics M of n exemplars.
+    def update(self, M: np.ndarray, n: int, W: np.ndarray, WT: list) -> None:
+        """Track the optimum after a small change of M: one sweep over each output's support.
 
-        Outputs whose coefficients are zero and stay optimal at zero
+        WT is W transposed as lists (the region keeps it equal to W); both are
+        updated in place.
+        """
+        if n == 0:
+            W.fill(0.0)
+            WT[:] = W.T.tolist()
+            return
+        p, ns = W.shape
+        d = p - 1
+        inv = 1.0 / n
+        alpha = self.alpha
+        sums = M[d].tolist()  # sums of SM, n, sums of S(t+1)
+        mu = [v * inv for v in sums[:d]]
+        rows = None
+        for o, w in enumerate(WT):
+            col = p + o
+            yo = sums[col] * inv
+            support = [j for j in range(d) if w[j] != 0.0]
+            if support:
+                if rows is None:
+                    rows = M[:d].tolist()
+                for j in support:
+                    row, mj = rows[j], mu[j]
+                    cjj = row[j] * inv - mj * mj
+                    if cjj <= 0.0:
+                        w[j] = 0.0
+                        continue
+                    rho = row[col] * inv - mj * yo - sum([(row[k] * inv - mj * mu[k]) * w[k]
+                                                           for k in support if k != j])
+                    w[j] = _soft(rho, alpha) / cjj
+                yo -= sum([mu[k] * w[k] for k in support])
+            w[d] = yo
+        if rows is None:  # every coefficient is zero: only the intercepts changed
+            W[d] = [w[d] for w in WT]
+        else:
+            W.T[...] = WT
+
+    def fit(self, M: np.ndarray, n: int, W: np.ndarray) -> None:
+        """The converged coefficients W (warm start) for the statistics M of n exemplars.
+
+        Coordinate descent on every output of W, in place. Outputs whose coefficients are zero and stay optimal at zero
         (|c_j| <= alpha for every input, the KKT condition) only get their
         intercept; the others run coordinate descent. Plain Python on lists:
         for a node's handful of coefficients it beats numpy's per-call overhead.
@@ -91,47 +155,48 @@ class LassoModel:
         d = p - 1
         inv = 1.0 / n
         alpha = self.alpha
-        B = M[:p, p:].tolist()  # X1^T Y: rows of the inputs, then the sums of Y
-        mu = [v * inv for v in M[d, :d].tolist()]
-        ybar = [v * inv for v in B[d]]
+        rows = M[:p].tolist()  # rows of G = X1^T X1 (first p columns) then of B = X1^T Y
+        sums = rows[d]
+        mu = [v * inv for v in sums[:d]]
         WT = W.T.tolist()  # per output: its coefficients, then its intercept
         C = None
+        sparse = True  # every output's coefficients are zero: only the intercept row changes
         for o in range(ns):
-            yo = ybar[o]
-            c = [B[j][o] * inv - mu[j] * yo for j in range(d)]
+            col = p + o
+            yo = sums[col] * inv
             w = WT[o]
-            if not any(w[:d]) and max(map(abs, c)) <= alpha:
-                w[d] = yo  # zero stays optimal: what a sweep from zero would return
-                continue
+            w[d] = yo
+            if not any(w[:d]):
+                if max([abs(row[col] * inv - m * yo) for row, m in zip(rows, mu)]) <= alpha:
+                    continue  # zero stays optimal: what a sweep from zero would return
+            sparse = False
+            c = [row[col] * inv - m * yo for row, m in zip(rows, mu)]
             if C is None:
-                G = M[:d, :d].tolist()
-                C = [[G[i][k] * inv - mu[i] * mu[k] for k in range(d)] for i in range(d)]
+                C = [[g - mi * mk for g, mk in zip([v * inv for v in row[:d]], mu)]
+                     for row, mi in zip(rows, mu)]
             coef = self._solve_one(C, c, w[:d])
             w[:d] = coef
-            w[d] = yo - sum([a * b for a, b in zip(mu, coef)])
-        W.T[...] = WT
+            w[d] = yo - sum(map(mul, mu, coef))
+        if sparse:
+            W[d] = [w[d] for w in WT]
+        else:
+            W.T[...] = WT
 
     def _solve_one(self, C: list, c: list, w: list) -> list:
         """Coordinate descent for one output from warm start w; returns the new w."""
         alpha = self.alpha
-        d = len(w)
+        diag = [C[j][j] for j in range(len(w))]
         sweeps = 0
         while sweeps < LASSO_MAX_SWEEPS:
             sweeps += 1
             moved = 0.0
-            nonzero = [k for k in range(d) if w[k] != 0.0]
-            for j in range(d):
-                Cj = C[j]
-                cjj = Cj[j]
+            for j, (Cj, cjj, cj) in enumerate(zip(C, diag, c)):
                 old = w[j]
                 if cjj <= 0.0:
                     new = 0.0
-                else:
-                    rho = c[j] - sum([Cj[k] * w[k] for k in nonzero if k != j])  # only the support
-                    new = _soft(rho, alpha) / cjj
+                else:  # c_j - sum_{k != j} C_jk w_k, with the dot product at C speed
+                    new = _soft(cj - sum(map(mul, Cj, w)) + cjj * old, alpha) / cjj
                 w[j] = new
-                if (new == 0.0) != (old == 0.0):  # the support changed
-                    nonzero = [k for k in range(d) if w[k] != 0.0]
                 if abs(new - old) > moved:
                     moved = abs(new - old)
             if moved < LASSO_TOL:

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg.blas import dger
 
 from sculptor.cbla.kga import KGA
 
@@ -41,6 +42,7 @@ class Region:
     T: np.ndarray = field(default=None, repr=False)   # tick of each exemplar
     M: np.ndarray = field(default=None, repr=False)   # Z^T Z: holds G = X1^T X1 and B = X1^T Y
     W: np.ndarray = field(default=None, repr=False)   # coefficients, intercept last row
+    WT: list = field(default=None, repr=False)        # W transposed as lists, kept equal to W
     estimator: object = field(default=None, repr=False)  # a refit-based scikit-learn model
     appends: int = 0              # exemplars added since the statistics were last rebuilt
 
@@ -52,6 +54,7 @@ class Region:
             self.T = np.zeros(self.capacity, dtype=np.int64)
             self.M = np.zeros((q, q))
             self.W = np.zeros((d + 1, self.n_sensors))
+        self.WT = self.W.T.tolist()  # per output: coefficients then intercept, for scalar work
 
     @property
     def is_leaf(self) -> bool:
@@ -74,21 +77,24 @@ class Region:
 
         The statistics are rebuilt from the ring every `capacity` appends, so
         rounding from the add/remove updates cannot accumulate over months.
+        The rank-1 updates are BLAS ``dger`` calls on the transposed (Fortran-
+        ordered) view of the symmetric M, in place: less than half the cost of
+        forming an outer product and adding it.
         """
         h = self.head
+        MT = self.M.T
         if self.count == self.capacity:
-            old = self.Z[h]
-            self.M -= np.multiply.outer(old, old)
+            dger(-1.0, self.Z[h], self.Z[h], a=MT, overwrite_a=1)
         else:
             self.count += 1
         self.Z[h] = z
         self.T[h] = tick
-        self.head = (h + 1) % self.capacity
+        self.head = h + 1 if h + 1 < self.capacity else 0
         self.appends += 1
         if self.appends >= self.capacity:
             self.rebuild_stats()
         else:
-            self.M += np.multiply.outer(z, z)
+            dger(1.0, z, z, a=MT, overwrite_a=1)
 
     def exemplars(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(SM, S(t+1), tick) of the exemplars, oldest first (copies)."""
@@ -122,6 +128,7 @@ class Region:
     def release(self) -> None:
         """Drop the exemplar storage of a region that became internal."""
         self.Z = self.T = self.M = self.W = np.zeros((0, 0))
+        self.WT = []
         self.estimator = None
         self.count = self.head = self.appends = 0
 

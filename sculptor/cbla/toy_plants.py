@@ -70,3 +70,36 @@ class ChangingFinPlant:
         noise = self.rng.normal(size=3) * 0.01
         self.state = np.clip(0.5 * self.state + 0.5 * target + noise, 0.0, 1.0)
         return self.state.copy()
+
+
+@dataclass
+class ReflexPlant:
+    """A test-bed Reflex node's view (4 sensors, one action): a scout IR reading and three linked levels.
+
+    The IR reading follows a visitor who wanders in and out (a clipped random
+    walk, independent of the action); the three linked nodes' output levels
+    (virtual inputs) move a quarter of the way toward 0.2 + 0.6 m, 0.5 m and
+    0.8 - 0.5 m each step, with noise of standard deviation 0.02.
+    """
+
+    seed: int
+    state: np.ndarray = field(default_factory=lambda: np.array([0.2, 0.2, 0.0, 0.8]))
+    rng: np.random.Generator = field(init=False, repr=False)
+    n_sensors = 4
+
+    def __post_init__(self) -> None:
+        self.rng = np.random.default_rng(self.seed)
+
+    def initial(self) -> np.ndarray:
+        """The readings before the first action."""
+        return self.state.copy()
+
+    def step(self, action: np.ndarray) -> np.ndarray:
+        """The readings after `action`."""
+        m = float(action[0])
+        noise = self.rng.normal(size=4) * 0.02
+        target = np.array([self.state[0], 0.2 + 0.6 * m, 0.5 * m, 0.8 - 0.5 * m])
+        self.state = 0.75 * self.state + 0.25 * target + noise
+        self.state[0] += 3.0 * noise[0]  # the visitor's random walk
+        self.state = np.clip(self.state, 0.0, 1.0)
+        return self.state.copy()

@@ -9,10 +9,12 @@ stay under the region cap (sculptor's answer to thesis 6.1).
 from __future__ import annotations
 
 import math
+from operator import mul
 
 import numpy as np
 
 from sculptor.cbla.kga import KGA
+from sculptor.cbla.models import LASSO_FULL_EVERY
 from sculptor.cbla.region import Region
 from sculptor.cbla.split import find_cut
 
@@ -56,19 +58,31 @@ class RegionTree:
               and region.kga.mean_error > self.p["mean_error_threshold"]):  # eq. 3.4
             self._try_split(region)
 
-    def fit(self, region: Region) -> None:
-        """Update the region's own model after its exemplars changed."""
+    def fit(self, region: Region, track: bool = False) -> None:
+        """Update the region's own model after its exemplars changed.
+
+        `track` (the per-tick update after one new exemplar) lets the model
+        follow its optimum cheaply, converging every `LASSO_FULL_EVERY` appends;
+        otherwise (new and merged regions) it converges.
+        """
         if self.model.uses_stats:
-            self.model.fit(region.M, region.count, region.W)
+            if track and region.appends % LASSO_FULL_EVERY:
+                self.model.update(region.M, region.count, region.W, region.WT)
+            else:
+                self.model.fit(region.M, region.count, region.W)
+                region.WT = region.W.T.tolist()
         else:
             X, Y, _ = region.exemplars()
             region.estimator = self.model.refit(X, Y)
 
-    def predict(self, region: Region, x1: np.ndarray) -> np.ndarray:
-        """S' predicted by the region's expert for x1 = [S, M, 1] (eq. 3.2)."""
+    def predict(self, region: Region, x1: list[float]) -> list[float]:
+        """S' predicted by the region's expert for x1 = [S, M, 1] (eq. 3.2).
+
+        A handful of dot products in plain Python: cheaper than numpy here.
+        """
         if self.model.uses_stats:
-            return x1 @ region.W
-        return self.model.predict(region.estimator, x1[:-1], self.n_sensors)
+            return [sum(map(mul, x1, w)) for w in region.WT]
+        return self.model.predict(region.estimator, np.array(x1[:-1]), self.n_sensors).tolist()
 
     def _try_split(self, region: Region) -> None:
         """Cut the region in two (Figure 3.4), or retract and lock when the cut is not good
@@ -113,7 +127,8 @@ class RegionTree:
         if self.model.uses_stats:
             gap = X1 @ (a.W - b.W)
         else:
-            gap = np.array([self.predict(a, x) - self.predict(b, x) for x in X1])
+            rows = X1.tolist()
+            gap = np.array([self.predict(a, x) for x in rows]) - np.array([self.predict(b, x) for x in rows])
         return max(math.sqrt(float(np.mean(gap * gap))), abs(a.kga.mean_error - b.kga.mean_error))
 
     def _sibling_pairs(self) -> list[Region]:
@@ -178,15 +193,16 @@ class RegionTree:
         self.leaf_q = np.array([r.kga.action_value for r in leaves])
         self._tilings: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
 
-    def lookup(self, s: np.ndarray, C: np.ndarray) -> np.ndarray | int:
-        """Leaf positions of the candidates SM = [s, C[i]], all at once.
+    def lookup(self, s: list[float], C: np.ndarray) -> np.ndarray | int:
+        """Leaf positions of the candidates SM = [s, C[i]], all at once (see :meth:`place`)."""
+        return self.place(self.near(s), C)
+
+    def place(self, near: list[Region], C: np.ndarray) -> np.ndarray | int:
+        """Leaf positions of the candidates C among the leaves `near` whose sensor bounds hold S.
 
         Returns a single int when every candidate falls in the same leaf
         (the common case early on), which spares the per-candidate work.
         """
-        if len(self.leaf_ids) == 1:
-            return 0
-        near = self._near(s.tolist())
         if len(near) == 1:
             return self.leaf_pos[near[0].id]
         ns = self.n_sensors
@@ -211,10 +227,12 @@ class RegionTree:
             self._tilings[key] = tiling
         return tiling
 
-    def _near(self, s: list[float]) -> list[Region]:
+    def near(self, s: list[float]) -> list[Region]:
         """Leaves whose sensor bounds contain s: walk the tree, taking both sides of action cuts."""
         ns = self.n_sensors
         regions = self.regions
+        if len(self.leaf_ids) == 1:
+            return [regions[self.leaf_ids[0]]]
         stack, out = [regions[0]], []
         while stack:
             r = stack.pop()

@@ -75,7 +75,7 @@ def test_no_global_random_state_is_used():
 def test_region_lookup_finds_the_leaf_holding_each_chosen_action():
     """With several regions, the reported region's bounds contain [S, M] (1 and 2 actions)."""
     for n_actions in (1, 2):
-        e = CBLAEngine(n_sensors=2, n_actions=n_actions, seed=1, split_threshold=20,
+        e = CBLAEngine(n_sensors=2, n_actions=n_actions, seed=2, split_threshold=20,
                        exploration="fixed", epsilon=0.5)
         rng = np.random.default_rng(0)
         s = np.array([0.2, 0.4])

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from sklearn.linear_model import Lasso, LinearRegression
 
 from sculptor.cbla.kga import KGA
-from sculptor.cbla.models import LassoModel, LinearModel, SklearnModel
+from sculptor.cbla.models import LASSO_FULL_EVERY, LassoModel, LinearModel, SklearnModel
 from sculptor.cbla.params import ParameterError
 from sculptor.cbla.region import Region
 
@@ -119,3 +119,33 @@ def test_lasso_meets_its_optimality_conditions(seed, n, alpha):
     zero = W == 0.0
     assert np.all(np.abs(grad[zero]) <= alpha + 1e-7)
     np.testing.assert_allclose(grad[~zero], alpha * np.sign(W[~zero]), atol=1e-6)
+
+
+@pytest.mark.parametrize("d,ns,alpha", [(5, 4, 0.02), (4, 3, 0.002)])
+def test_tracked_lasso_stays_close_to_the_converged_one(d, ns, alpha):
+    """The engine's cadence (`RegionTree.fit(track=True)`): `update` each append, `fit`
+    every LASSO_FULL_EVERY (4). After each append the tracked model's predictions differ
+    from the converged model's by at most 5e-3 RMS over the region's exemplars once
+    it holds 50 (measured when set: 2.2e-3 and 3.3e-4; from 200 exemplars on 3.7e-4
+    and 6.5e-5), well below the 0.02 noise of the stream."""
+    X, Y = _stream(4, 1500, d, ns)
+    region = _region(d, ns, capacity=400)
+    model = LassoModel(alpha)
+    exact = np.zeros_like(region.W)
+    z = np.ones(d + 1 + ns)
+    worst = 0.0
+    for t, (x, y) in enumerate(zip(X, Y)):
+        z[:d], z[d + 1:] = x, y
+        region.add(z, t)
+        if region.appends % LASSO_FULL_EVERY:
+            model.update(region.M, region.count, region.W, region.WT)
+        else:
+            model.fit(region.M, region.count, region.W)
+            region.WT = region.W.T.tolist()
+        np.testing.assert_array_equal(region.W.T, np.array(region.WT))  # lists and array agree
+        if region.count >= 50:
+            exact[...] = region.W
+            model.fit(region.M, region.count, exact)
+            X1 = np.column_stack([region.Z[:region.count, :d], np.ones(region.count)])
+            worst = max(worst, float(np.sqrt(np.mean((X1 @ (region.W - exact)) ** 2))))
+    assert worst <= 5e-3
