@@ -35,6 +35,8 @@ CONFIG = p.Configure(ports=tuple(p.PortConfig(port, kind) for port, kind in OUTP
 def start_board(binary: Path, name: str) -> tuple[subprocess.Popen, serial.Serial]:
     proc = subprocess.Popen([str(binary), "--id", name, "--quiet"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     pty = proc.stdout.readline().split("pty=", 1)[1].strip()
+    # Keep reading its event lines (stalls...): a full pipe would block the firmware.
+    threading.Thread(target=proc.stdout.read, daemon=True).start()
     return proc, serial.Serial(pty, timeout=0.5, exclusive=True)
 
 
