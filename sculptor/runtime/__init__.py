@@ -3,7 +3,7 @@
     from sculptor.runtime import simulate, Runtime, VirtualClock, WallClock
 """
 
-from sculptor.runtime.backend import Backend, BoardReading, Event
+from sculptor.runtime.backend import Backend, BatchBackend, BatchReading, BoardReading, Event
 from sculptor.runtime.clock import VirtualClock, WallClock
 from sculptor.runtime.plan import PlanError
 from sculptor.runtime.records import ListSink, Sink, TickRecord, TraceHash
@@ -12,7 +12,7 @@ from sculptor.runtime.simulate import Progress, RunSummary, SpeedError, parse_sp
 from sculptor.runtime.switching import Switch, SwitchError
 
 __all__ = [
-    "Backend", "BoardReading", "Event", "ListSink", "PlanError", "Progress", "RunSummary", "Runtime",
+    "Backend", "BatchBackend", "BatchReading", "BoardReading", "Event", "ListSink", "PlanError", "Progress", "RunSummary", "Runtime",
     "Sink", "SpeedError", "Switch", "SwitchError", "TickRecord", "TraceHash", "VirtualClock", "WallClock",
     "parse_speed", "simulate",
 ]

@@ -18,7 +18,7 @@ import numpy as np
 
 from sculptor.drivers import AverageBank, LedDriverBank, SmaControllerBank
 from sculptor.graph import Graph
-from sculptor.runtime.backend import Backend, Event
+from sculptor.runtime.backend import Backend, BatchExchange, Event
 from sculptor.runtime.plan import Plan
 from sculptor.runtime.safety import SmaGuard
 
@@ -77,6 +77,7 @@ class IoCycle:
         self.stale: set[str] = set()
         self.cycles = 0
         self._read = [_reader(b.inputs) for b in plan.boards]
+        self._batch: BatchExchange | None = None
         self.averages = _averages(plan)
 
     def __call__(self, t: float) -> None:
@@ -86,11 +87,41 @@ class IoCycle:
             dt = self.period
             for bank in self.banks:
                 bank.step(targets, levels, dt)
-            if len(self.direct):
-                levels[self.direct] = np.clip(targets[self.direct], 0.0, 1.0)
+            if self.direct.size:
+                levels[self.direct] = np.minimum(np.maximum(targets[self.direct], 0.0), 1.0)
             self.guard.apply(levels)
         self.cycles += 1
-        values, exchange = self.values, self.backend.exchange
+        if self._batch is not None:
+            self._exchange_all(t)
+        else:
+            self._exchange_each(t)
+        values = self.values
+        for bank, index in self.averages:
+            bank.add(values[index])
+            values[index] = bank.value()
+        for sample in self.on_sample:
+            sample()
+
+    def bind(self) -> None:
+        """Exchange every board in one call when the backend offers it (after ``backend.start``)."""
+        batch = getattr(self.backend, "batch_exchange", None)
+        if batch is None:
+            return
+        boards = self.plan.boards
+        none = np.zeros(0, dtype=np.intp)
+        self._out_index = np.concatenate([none, *(b.output_index for b in boards)])
+        self._in_index = np.concatenate([none, *(b.input_index for b in boards)])
+        self._batch = batch([c for b in boards for c in b.outputs], [c for b in boards for c in b.inputs])
+
+    def _exchange_all(self, t: float) -> None:
+        reading = self._batch(self.levels[self._out_index], t)
+        self.values[self._in_index] = reading.values
+        if reading.stale != self.stale:
+            self.stale = set(reading.stale)
+        self._report(reading.events)
+
+    def _exchange_each(self, t: float) -> None:
+        levels, values, exchange = self.levels, self.values, self.backend.exchange
         for board, read in zip(self.plan.boards, self._read):
             reading = exchange(board.name, dict(zip(board.outputs, levels[board.output_index].tolist())), t)
             try:
@@ -102,14 +133,12 @@ class IoCycle:
                 ) from None
             if reading.stale != (board.name in self.stale):
                 (self.stale.add if reading.stale else self.stale.discard)(board.name)
-            if reading.events and self.on_event is not None:
-                for event in reading.events:
-                    self.on_event(event)
-        for bank, index in self.averages:
-            bank.add(values[index])
-            values[index] = bank.value()
-        for sample in self.on_sample:
-            sample()
+            self._report(reading.events)
+
+    def _report(self, events: list[Event]) -> None:
+        if events and self.on_event is not None:
+            for event in events:
+                self.on_event(event)
 
     def outputs(self) -> dict[str, float]:
         """Current output level of every actuator channel."""

@@ -210,8 +210,8 @@ class RateGroup:
         if self._skip:
             self._skip = False
             return
-        np.take(self.values, self.index, out=self._tmp)
-        self._sum += self._tmp
+        self.values.take(self.index, out=self._tmp)
+        np.add(self._sum, self._tmp, out=self._sum)
         self._n += 1
 
     def tick(self, t: float) -> None:

@@ -196,6 +196,7 @@ class Runtime:
         if self.started:
             return
         self.backend.start(self.graph, self.seed)
+        self.io.bind()
         self.scheduler.add("io", self.io_period, self._io, priority=IO_PRIORITY)
         if self.activities.nodes:
             self.scheduler.add("activity", self.activities.period(), lambda t: self.activities.update(),

@@ -29,6 +29,21 @@ def test_same_file_scenario_and_seed_give_an_identical_trace():
     assert c[0] != a[0]  # the seed matters
 
 
+class PerBoard(SimBackend):
+    """The simulated sculpture without its optional batched exchange: the runtime's per-board path."""
+
+    batch_exchange = None
+
+
+def test_the_batched_exchange_gives_the_trace_of_one_exchange_per_board():
+    g = small_graph(clusters=2, lights=2, fins=2)
+    sc = Scenario(objects=(PlacedObject("c1.f0.ir_f", 20.0, 30.0),))
+    each, batched = TraceHash(), TraceHash()
+    simulate(g, sc, duration=60.0, seed=5, sink=each, backend=PerBoard(sc))
+    simulate(g, sc, duration=60.0, seed=5, sink=batched)
+    assert each.hexdigest() == batched.hexdigest() and each.ticks == batched.ticks > 0
+
+
 def test_the_test_bed_file_with_a_scenario_and_seed_replays_bit_for_bit():
     from pathlib import Path
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 import hashlib
 import json
 
+import numpy as np
 import pytest
 
 from sculptor.backends.sim import SimBackend, SimDevice, SimSculpture, parse_scenario
-from sculptor.runtime.backend import Backend, BoardReading
+from sculptor.runtime.backend import Backend, BatchBackend, BatchReading, BoardReading
 
 from .conftest import make_backend, run
 
@@ -93,6 +94,36 @@ def test_bad_calls_name_the_problem(backend):
     backend.exchange("c1", {}, 1.0)
     with pytest.raises(ValueError, match="is at t=1.0 s; it cannot go back to t=0.5 s"):
         backend.exchange("c1", {}, 0.5)
+
+
+def test_a_batched_exchange_reads_and_writes_exactly_what_one_exchange_per_board_does():
+    each, batched = make_backend(SCENARIO, seed=3, clusters=2), make_backend(SCENARIO, seed=3, clusters=2)
+    assert isinstance(batched, BatchBackend)
+    boards = ("c1", "c2")
+    outputs = [f"{b}.{c}" for b in boards for c in ("f0.sma_l", "l0.led", "f1.motor")]
+    inputs = [n for b in boards for n in each.sculpture.boards[b].names][::-1]  # any order
+    exchange = batched.batch_exchange(outputs, inputs)
+    for k in range(1, 301):
+        level = (k % 17) / 16
+        levels = np.array([level, 1 - level, level] * 2)
+        values = {}
+        for i, b in enumerate(boards):
+            values.update(each.exchange(b, dict(zip(outputs[3 * i:3 * i + 3], levels[3 * i:3 * i + 3])), k * 0.1).values)
+        reading = exchange(levels, k * 0.1)
+        assert isinstance(reading, BatchReading) and not reading.stale and reading.events == []
+        assert reading.values.tolist() == [values[n] for n in inputs]
+
+
+def test_a_batched_exchange_clamps_reports_and_names_unknown_channels(backend):
+    exchange = backend.batch_exchange(["c1.l0.led", "c1.l1.led"], ["c1.l0.als", "c1.l1.als"])
+    reading = exchange(np.array([1.7, float("nan")]), 0.1)
+    assert [(e.kind, e.source) for e in reading.events] == [("fault", "c1.l0.led"), ("fault", "c1.l1.led")]
+    after = exchange(np.array([1.0, 0.0]), 0.2).values
+    assert 3000 < after[0] < 4000 and after[1] < 1500
+    with pytest.raises(ValueError, match="no channel 'c1.l9.led'"):
+        backend.batch_exchange(["c1.l9.led"], [])
+    with pytest.raises(ValueError, match="call start first"):
+        SimBackend().batch_exchange([], [])
 
 
 def test_a_lone_light_unit_without_a_dot_in_its_name():

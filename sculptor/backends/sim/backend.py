@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
+
+import numpy as np
 
 from sculptor.backends.sim.constants import Physics
 from sculptor.backends.sim.from_graph import sculpture_from_graph
@@ -11,7 +13,7 @@ from sculptor.backends.sim.physics import SculpturePhysics
 from sculptor.backends.sim.scenario import Scenario
 from sculptor.backends.sim.sculpture import SimSculpture
 from sculptor.backends.sim.world import World
-from sculptor.runtime.backend import BoardReading, Event
+from sculptor.runtime.backend import BatchExchange, BatchReading, BoardReading, Event
 
 
 class SimBackend:
@@ -68,11 +70,20 @@ class SimBackend:
                 array, i = setters[channel]
             except KeyError:
                 raise ValueError(f"board '{board}' has no output channel '{channel}'") from None
-            if not 0.0 <= level <= 1.0:
-                events.append(Event(t, "fault", channel, {"reason": "level outside 0..1", "level": repr(level)}))
-                level = min(max(level, 0.0), 1.0) if level == level else 0.0
-            array[i] = level
+            array[i] = _checked(channel, level, t, events)
         return BoardReading(values, False, events)
+
+    def batch_exchange(self, outputs: Sequence[str], inputs: Sequence[str]) -> BatchExchange:
+        """Every board in one call: the same readings, levels and events as one :meth:`exchange` per board.
+
+        Raises
+        ------
+        ValueError
+            For a channel no board has, or before :meth:`start`.
+        """
+        if self.sculpture is None:
+            raise ValueError("the simulated sculpture has no boards yet; call start first")
+        return _Batch(self.sculpture, outputs, inputs)
 
     def safe_state(self) -> None:
         """Every LED, motor and SMA wire off."""
@@ -91,3 +102,45 @@ class SimBackend:
         """Hottest each SMA wire has been since start."""
         s = self.sculpture
         return dict(zip(s.wire_names, s.wires.peak.tolist())) if s else {}
+
+
+def _checked(channel: str, level: float, t: float, events: list[Event]) -> float:
+    """``level`` clamped to 0..1 (NaN: 0), with a ``fault`` event when it was outside."""
+    if 0.0 <= level <= 1.0:
+        return level
+    events.append(Event(t, "fault", channel, {"reason": "level outside 0..1", "level": repr(level)}))
+    return min(max(level, 0.0), 1.0) if level == level else 0.0
+
+
+class _Batch:
+    """One exchange of every board: a gather of the readings and a scatter of the levels per output array."""
+
+    def __init__(self, s: SculpturePhysics, outputs: Sequence[str], inputs: Sequence[str]) -> None:
+        setter, reading = {}, {}
+        for slots in s.boards.values():
+            setter.update(slots.setters)
+            reading.update(zip(slots.names, slots.take.tolist()))
+        for channel in (*outputs, *inputs):
+            if channel not in setter and channel not in reading:
+                raise ValueError(f"the simulated sculpture has no channel '{channel}'")
+        self.s, self.outputs = s, tuple(outputs)
+        self.take = np.array([reading[c] for c in inputs], dtype=np.intp)
+        self.values = np.zeros(len(self.take))
+        by_array: dict[int, tuple[np.ndarray, list[int], list[int]]] = {}
+        for pos, channel in enumerate(outputs):
+            array, i = setter[channel]
+            _, index, where = by_array.setdefault(id(array), (array, [], []))
+            index.append(i)
+            where.append(pos)
+        self.scatter = [(a, np.array(ix, dtype=np.intp), np.array(pos, dtype=np.intp)) for a, ix, pos in by_array.values()]
+
+    def __call__(self, levels: np.ndarray, t: float) -> BatchReading:
+        s = self.s
+        s.advance(t)
+        s.readings.take(self.take, out=self.values)
+        events = s.take_events() if s.events_pending else []
+        if levels.size and not (0.0 <= levels.min() and levels.max() <= 1.0):
+            levels = np.array([_checked(c, v, t, events) for c, v in zip(self.outputs, levels.tolist())])
+        for array, index, pos in self.scatter:
+            array[index] = levels[pos]
+        return BatchReading(self.values, frozenset(), events)

@@ -34,7 +34,7 @@ class Fins:
         ``SmaWires.size``) when the unit has no such wire.
     mounting : ndarray of shape (n, 2)
         Pitch and roll offsets of each accelerometer at rest (radians).
-    motor_weights : scipy.sparse.csr_array of shape (n, n_motors)
+    motor_weights : scipy.sparse.csr_array or ndarray of shape (n, n_motors)
         How much each Fin feels each vibration motor.
     constants : FinConstants
     signal, sigma : ndarray of shape (n, 3), optional
@@ -47,7 +47,7 @@ class Fins:
         left: np.ndarray,
         right: np.ndarray,
         mounting: np.ndarray,
-        motor_weights: csr_array,
+        motor_weights: csr_array | np.ndarray,
         constants: FinConstants,
         signal: np.ndarray | None = None,
         sigma: np.ndarray | None = None,

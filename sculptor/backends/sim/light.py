@@ -23,14 +23,14 @@ class LightSensors:
 
     Parameters
     ----------
-    weights : scipy.sparse.csr_array of shape (n_sensors, n_leds)
+    weights : scipy.sparse.csr_array or ndarray of shape (n_sensors, n_leds)
         Coupling W times brightness s of each LED.
     constants : LightConstants
     signal, sigma : ndarray, optional
         Where :meth:`write` puts the readings and their noise; new arrays when omitted.
     """
 
-    def __init__(self, weights: csr_array, constants: LightConstants,
+    def __init__(self, weights: csr_array | np.ndarray, constants: LightConstants,
                  signal: np.ndarray | None = None, sigma: np.ndarray | None = None) -> None:
         self.gain = weights * constants.own_gain
         self.c = constants

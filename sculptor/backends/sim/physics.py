@@ -32,6 +32,9 @@ from sculptor.backends.sim.world import World
 from sculptor.runtime.backend import Event
 
 LED_KINDS = ("high_power_led", "led")
+DENSE_ENTRIES = 16_384
+"""Couplings up to this many entries are kept dense: a dense product of a small matrix costs
+about 1 us, scipy's sparse one about 8 us of call overhead (twice per instant)."""
 
 
 @dataclass
@@ -79,13 +82,14 @@ class SculpturePhysics:
         self._limit = physics.sma.limit
         self._hot = np.zeros(len(wires) + 1, dtype=bool)
         self._any_hot = False
+        self.events_pending = False
         # readings: signal and noise sigma of every input, then the sampled values
         a, i, n = len(als), len(als) + len(ir), len(als) + len(ir) + 3 * len(acc)
         self._signal, self._sigma, self._z, self.readings = (np.zeros(n) for _ in range(4))
         sg, sd = self._signal, self._sigma
         brightness = np.array([1.0 if d.kind == "high_power_led" else physics.light.led_brightness for d in leds])
         lw = _coupling(als, leds, physics.light.neighbour_fraction, physics.light.neighbour_distance, physics.light.cutoff)
-        self.light = LightSensors((lw @ diags_array(brightness)).tocsr(), physics.light, sg[:a], sd[:a])
+        self.light = LightSensors(_compact((lw @ diags_array(brightness)).tocsr()), physics.light, sg[:a], sd[:a])
         self.ir = IrSensors(np.array([d.position[:2] for d in ir], dtype=float).reshape(-1, 2),
                             np.array([d.facing for d in ir], dtype=float).reshape(-1, 2), physics.ir, sg[a:i], sd[a:i])
         self._frond_sensor, self._frond_motor = _fronds(ir, motors, physics.ir.frond_reach)
@@ -95,7 +99,7 @@ class SculpturePhysics:
         mw = _coupling(acc, motors, f.motor_neighbour_fraction, f.motor_neighbour_distance, f.motor_cutoff)
         left, right = _wire_sides(acc, wires)
         mounting = np.random.default_rng(mounting_seed).normal(0.0, f.mount_spread, size=(len(acc), 2))
-        self.fins = Fins(left, right, mounting, mw, f, sg[i:].reshape(-1, 3), sd[i:].reshape(-1, 3))
+        self.fins = Fins(left, right, mounting, _compact(mw), f, sg[i:].reshape(-1, 3), sd[i:].reshape(-1, 3))
         self._fin_of_unit = {d.unit: k for k, d in enumerate(acc)}
         self._per_lsb = np.ones(n)
         self._per_lsb[i:] = 1.0 / f.lsb
@@ -182,7 +186,17 @@ class SculpturePhysics:
             reason = "sma wire above its continuous limit" if hot[k] else "sma wire back under its limit"
             detail = {"reason": reason, "temperature": float(self.wires.theta[k])}
             self.boards[self._wire_board[k]].events.append(Event(t, "fault", self.wire_names[k], detail))
+            self.events_pending = True
         self._hot = hot
+
+    def take_events(self) -> list[Event]:
+        """Every board's events not yet handed out, boards in order."""
+        events = []
+        for slots in self.boards.values():
+            events += slots.events
+            slots.events = []
+        self.events_pending = False
+        return events
 
     def safe_state(self) -> None:
         """Every LED, motor and SMA wire off."""
@@ -211,6 +225,11 @@ def _coupling(receivers: tuple[SimDevice, ...], emitters: tuple[SimDevice, ...],
     tree = cKDTree(ep) if len(emitters) else None
     return neighbour_coupling(rp, np.array([d.unit for d in receivers]), ep, np.array([d.unit for d in emitters]),
                               fraction, half, cutoff, tree)
+
+
+def _compact(weights: csr_array) -> csr_array | np.ndarray:
+    """``weights`` as a dense array when it is small (:data:`DENSE_ENTRIES`), else as it is."""
+    return weights.toarray() if weights.shape[0] * weights.shape[1] <= DENSE_ENTRIES else weights
 
 
 def _fronds(ir: tuple[SimDevice, ...], motors: tuple[SimDevice, ...], reach: float) -> tuple[np.ndarray, np.ndarray]:
