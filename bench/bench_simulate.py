@@ -8,7 +8,8 @@ Scaling sizes are whole test-bed clusters of 15 nodes: 600, 6,000, 10,005
 
 Prints, for each case, the median and the spread (min-max) of wall time,
 real-time factor (simulated seconds per wall second) and node ticks per
-wall second. The test bed is examples/testbed.sculpt when it compiles,
+wall second, and what one I/O cycle of the test bed costs without any node
+ticking (the runtime's and the sim's share of a run, engines left out). The test bed is examples/testbed.sculpt when it compiles,
 else the generated test bed of bench/sculptures.py (same 60 nodes).
 """
 
@@ -19,6 +20,8 @@ import statistics
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -71,6 +74,25 @@ def run_case(graph, duration: float, engine: str, repeats: int, chunk: float) ->
     return {"wall": walls, "rtf": rtfs, "tps": tps, "steady": steady}
 
 
+def io_cycles(graph, repeats: int) -> list[float]:
+    """Microseconds per I/O cycle (drivers, clamp, exchange, samples) over 900 s of cycles,
+    with random node targets changed once a second so the drivers and wires work."""
+    rt = Runtime(graph, SimBackend(), seed=0)
+    rt.start()
+    rng = np.random.default_rng(0)
+    n = round(900.0 / rt.io_period)
+    per = round(1.0 / rt.io_period)
+    result = []
+    for r in range(repeats):
+        t0 = time.perf_counter()
+        for k in range(n):
+            if k % per == 0:
+                rt.io.targets[:] = rng.random(len(rt.io.targets))
+            rt.io((r * n + k) * rt.io_period)
+        result.append((time.perf_counter() - t0) / n * 1e6)
+    return result
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="one test-bed run, scaling up to 6,000 nodes")
@@ -83,6 +105,9 @@ def main() -> None:
         res = run_case(graph, 900.0, engine, repeats, chunk=90.0)
         print(f"  {engine:10s} wall {spread(res['wall'], '.2f')} s   real-time factor {spread(res['rtf'], '.0f')}x   "
               f"steady ticks/s {spread(res['tps'], ',.0f')}")
+    io = io_cycles(graph, 3)
+    rate = 1.0 / Runtime(graph, SimBackend()).io_period
+    print(f"  I/O cycle alone ({rate:g} Hz): {spread(io, '.1f')} us, {statistics.median(io) * rate * 900 / 1e6:.2f} s per 900 s")
 
     sizes = (600, 6_000) if args.quick else (600, 6_000, 10_005, 60_000)
     print("scaling: generated test-bed clusters of 15 nodes, one board each")
