@@ -1,9 +1,10 @@
 """CBLA engine speed and memory per tick: `python bench/bench_engine.py`.
 
 Times `CBLAEngine.tick` alone (the toy plant's step is outside the timed
-span) for a Light-sized node (1 sensor, 1 action, 100 candidates) and a
-Half-Fin-sized node (3 sensors, 1 action), each with its kind's defaults
-(Lasso) and with least squares, and a Light-sized node with the generic
+span) for a Light-sized node (1 sensor, 1 action, 100 candidates), a
+Half-Fin-sized node (3 sensors, 1 action) and the test bed's commonest shape,
+a Reflex node with 4 sensors after links (`ReflexPlant`), each with its kind's
+defaults (Lasso, alpha 0.02) and with least squares, and a Light-sized node with the generic
 defaults (tau2 = 0 and a split lock of 1: it splits, merges and retries
 splits far more often, the worst case), over 2,000 and 100,000 ticks. Prints the
 median and spread (10th-90th and 25th-75th percentiles, max) of the
@@ -22,7 +23,7 @@ import tracemalloc
 import numpy as np
 
 from sculptor.cbla import DEFAULTS_BY_KIND, CBLAEngine
-from sculptor.cbla.toy_plants import ChangingFinPlant, LightPlant
+from sculptor.cbla.toy_plants import ChangingFinPlant, LightPlant, ReflexPlant
 
 CASES = {
     "light (lasso)": (LightPlant, {**DEFAULTS_BY_KIND["light"]}),
@@ -30,11 +31,12 @@ CASES = {
     "light (generic)": (LightPlant, {**DEFAULTS_BY_KIND["generic"]}),
     "half_fin (lasso)": (ChangingFinPlant, {**DEFAULTS_BY_KIND["half_fin"]}),
     "half_fin (linear)": (ChangingFinPlant, {**DEFAULTS_BY_KIND["half_fin"], "model": "linear"}),
+    "reflex 4 (lasso)": (ReflexPlant, {**DEFAULTS_BY_KIND["reflex"]}),
 }
 
 
 def _plant(cls, seed: int):
-    return cls(seed=seed) if cls is LightPlant else cls(seed=seed, change_at=10**12)
+    return cls(seed=seed, change_at=10**12) if cls is ChangingFinPlant else cls(seed=seed)
 
 
 def time_ticks(cls, params: dict, n: int, seed: int = 0) -> tuple[np.ndarray, CBLAEngine]:

@@ -286,8 +286,8 @@ class CBLAEngine:
         x1 = s_list + action.tolist()
         x1.append(1.0)
         self.pending_x_ = x1
-        self.pending_pred_ = tree.predict(region, x1)
-        prediction = np.array(self.pending_pred_)
+        prediction = tree.predict(region, x1)
+        self.pending_pred_ = prediction.tolist()
         self.pending_region_ = region.id
         self.tick_ += 1
         return TickResult(action, prediction, error, region.id, len(tree.leaf_ids),

@@ -9,7 +9,6 @@ stay under the region cap (sculptor's answer to thesis 6.1).
 from __future__ import annotations
 
 import math
-from operator import mul
 
 import numpy as np
 
@@ -75,14 +74,11 @@ class RegionTree:
             X, Y, _ = region.exemplars()
             region.estimator = self.model.refit(X, Y)
 
-    def predict(self, region: Region, x1: list[float]) -> list[float]:
-        """S' predicted by the region's expert for x1 = [S, M, 1] (eq. 3.2).
-
-        A handful of dot products in plain Python: cheaper than numpy here.
-        """
+    def predict(self, region: Region, x1: list[float]) -> np.ndarray:
+        """S' predicted by the region's expert for x1 = [S, M, 1] (eq. 3.2)."""
         if self.model.uses_stats:
-            return [sum(map(mul, x1, w)) for w in region.WT]
-        return self.model.predict(region.estimator, np.array(x1[:-1]), self.n_sensors).tolist()
+            return np.dot(x1, region.W)
+        return self.model.predict(region.estimator, np.array(x1[:-1]), self.n_sensors)
 
     def _try_split(self, region: Region) -> None:
         """Cut the region in two (Figure 3.4), or retract and lock when the cut is not good
