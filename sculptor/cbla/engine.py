@@ -215,7 +215,7 @@ class CBLAEngine:
         # RMS over sensors (IAC step 6); plain floats are cheaper than numpy for a few values
         error = math.sqrt(sum([(a - b) ** 2 for a, b in zip(s_list, self.pending_pred_)])
                           / self.n_sensors)
-        region.add(np.array(self.pending_x_ + s_list), self.tick_)  # [SM(t), 1, S(t+1)]
+        region.add(self.pending_x_ + s_list, self.tick_)  # [SM(t), 1, S(t+1)]
         tree.fit(region, track=True)
         region.kga.add(error)
         q = region.kga.action_value

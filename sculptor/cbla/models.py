@@ -115,15 +115,15 @@ class LassoModel:
         inv = 1.0 / n
         alpha = self.alpha
         sums = M[d].tolist()  # sums of SM, n, sums of S(t+1)
-        mu = [v * inv for v in sums[:d]]
         rows = None
         for o, w in enumerate(WT):
             col = p + o
             yo = sums[col] * inv
-            support = [j for j in range(d) if w[j] != 0.0]
-            if support:
+            if any(w[:d]):
+                support = [j for j in range(d) if w[j] != 0.0]
                 if rows is None:
                     rows = M[:d].tolist()
+                    mu = [v * inv for v in sums[:d]]
                 for j in support:
                     row, mj = rows[j], mu[j]
                     cjj = row[j] * inv - mj * mj

@@ -72,8 +72,9 @@ class Region:
         p = len(self.lo) + 1
         return self.M[:p, p:]
 
-    def add(self, z: np.ndarray, tick: int) -> None:
-        """Add exemplar z = [SM(t), 1, S(t+1)], dropping the oldest when full; keep M in step.
+    def add(self, z, tick: int) -> None:
+        """Add exemplar z = [SM(t), 1, S(t+1)] (an array or a list), dropping the oldest when
+        full; keep M in step.
 
         The statistics are rebuilt from the ring every `capacity` appends, so
         rounding from the add/remove updates cannot accumulate over months.
@@ -83,18 +84,19 @@ class Region:
         """
         h = self.head
         MT = self.M.T
+        row = self.Z[h]
         if self.count == self.capacity:
-            dger(-1.0, self.Z[h], self.Z[h], a=MT, overwrite_a=1)
+            dger(-1.0, row, row, a=MT, overwrite_a=1)
         else:
             self.count += 1
-        self.Z[h] = z
+        row[:] = z
         self.T[h] = tick
         self.head = h + 1 if h + 1 < self.capacity else 0
         self.appends += 1
         if self.appends >= self.capacity:
             self.rebuild_stats()
         else:
-            dger(1.0, z, z, a=MT, overwrite_a=1)
+            dger(1.0, row, row, a=MT, overwrite_a=1)
 
     def exemplars(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(SM, S(t+1), tick) of the exemplars, oldest first (copies)."""
