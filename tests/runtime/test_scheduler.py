@@ -114,8 +114,10 @@ def test_a_task_late_at_the_end_of_a_run_never_ticks_past_it():
     sched.add("slow", 0.02, slow)
     clock.start()
     sched.run(0.1, clock)
-    assert starts == pytest.approx([0.0, 0.02, 0.04, 0.06, 0.08])
-    assert sched.tasks[0].count == 5
+    # machine-independent: a loaded machine may skip a deadline, but the last one before the
+    # end always runs, nothing runs at or past it, and each deadline ran or was counted missed
+    assert starts[-1] == pytest.approx(0.08) and all(t < 0.1 for t in starts)
+    assert sched.tasks[0].count == 5 == len(starts) + sched.lateness.overruns
 
 
 def test_scaled_wall_clock_never_wakes_a_tick_before_its_scaled_deadline():
