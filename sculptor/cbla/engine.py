@@ -108,20 +108,20 @@ class CBLAEngine:
         exemplar [SM(t), S(t+1)] to its region, updates the region's model,
         KGA and action value, maybe splits, then selects the next action.
         """
-        s, s_list = self._sensors(sensors)
+        s = self._sensors(sensors)
         if self.pending_region_ is None:
-            return self._act(s, s_list, None, None)
-        error, q = self._learn(s, s_list)
-        return self._act(s, s_list, error, q)
+            return self._act(s, None, None)
+        error, q = self._learn(s)
+        return self._act(s, error, q)
 
     def resume(self, sensors) -> TickResult:
         """Choose an action for `sensors` without learning: the previous transition was not ours.
 
         Used when the runtime switches back from the prescribed engine.
         """
-        s, s_list = self._sensors(sensors)
+        s = self._sensors(sensors)
         self.pending_region_ = None
-        return self._act(s, s_list, None, None)
+        return self._act(s, None, None)
 
     def regions(self) -> list[RegionInfo]:
         """The leaf regions, in order of creation."""
@@ -193,8 +193,8 @@ class CBLAEngine:
         self.pending_region_ = None
         self.started_ = True
 
-    def _sensors(self, sensors) -> tuple[np.ndarray, list[float]]:
-        """S(t+1) checked, as an array and as a list of floats (cheaper for scalar work)."""
+    def _sensors(self, sensors) -> list[float]:
+        """S(t+1) checked, as a list of floats (cheaper than an array for the scalar work)."""
         if not self.started_:
             self._start()
         s = np.asarray(sensors, dtype=float)
@@ -205,17 +205,17 @@ class CBLAEngine:
         s_list = s.tolist()
         if not all(map(math.isfinite, s_list)):  # cheaper than numpy for a few values
             raise ValueError(f"CBLA tick: sensor values must be finite numbers, got {s_list}")
-        return s, s_list
+        return s_list
 
     # -- learning (Algorithm 1, lines 8-11) ---------------------------------------------
-    def _learn(self, s: np.ndarray, s_list: list[float]) -> tuple[float, float]:
+    def _learn(self, s: list[float]) -> tuple[float, float]:
         """Score the pending prediction, store the exemplar, update the expert; (error, q)."""
         tree = self.tree_
         region = tree.regions[self.pending_region_]
         # RMS over sensors (IAC step 6); plain floats are cheaper than numpy for a few values
-        error = math.sqrt(sum([(a - b) ** 2 for a, b in zip(s_list, self.pending_pred_)])
+        error = math.sqrt(sum([(a - b) ** 2 for a, b in zip(s, self.pending_pred_)])
                           / self.n_sensors)
-        region.add(self.pending_x_ + s_list, self.tick_)  # [SM(t), 1, S(t+1)]
+        region.add(self.pending_x_ + s, self.tick_)  # [SM(t), 1, S(t+1)]
         tree.fit(region, track=True)
         region.kga.add(error)
         q = region.kga.action_value
@@ -227,7 +227,7 @@ class CBLAEngine:
         return error, q
 
     # -- acting (Algorithm 1, lines 4-7 and 9) ------------------------------------------
-    def _act(self, s: np.ndarray, s_list: list[float], error: float | None, q: float | None) -> TickResult:
+    def _act(self, s: list[float], error: float | None, q: float | None) -> TickResult:
         """Activation, candidate scoring, epsilon-greedy choice and the next prediction."""
         p = self.p_
         rng = self.rng_
@@ -240,7 +240,7 @@ class CBLAEngine:
         m_max = output_cap(rel, p["sigmoid_b"], self.k_) if activation == "sigmoid" else 1.0
         idle = activation == "idle" and self.idle_mode_.idle
         tree = self.tree_
-        near = tree.near(s_list)
+        near = tree.near(s)
         if len(near) == 1 and self.actions_ is None:
             # One region holds every sampled candidate, so all values tie and the best is
             # simply the first sample: draw that one (and, on exploring, one more) instead
@@ -271,7 +271,7 @@ class CBLAEngine:
         explored = False
         if idle and rng.random() < p["idle_probability"]:
             action = self.idle_action_.copy()
-            region_pos = tree.lookup(s_list, action[None, :])
+            region_pos = tree.lookup(s, action[None, :])
             region_pos = region_pos if isinstance(region_pos, int) else int(region_pos[0])
         else:
             explored = bool(rng.random() < eps)
@@ -283,7 +283,7 @@ class CBLAEngine:
                 action = C[chosen].copy()
                 region_pos = where if isinstance(where, int) else int(where[chosen])
         region = tree.regions[tree.leaf_ids[region_pos]]
-        x1 = s_list + action.tolist()
+        x1 = s + action.tolist()
         x1.append(1.0)
         self.pending_x_ = x1
         prediction = tree.predict(region, x1)
