@@ -16,6 +16,7 @@ itself pays, and the wall figure shows the contention.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import tempfile
 import time
@@ -90,6 +91,7 @@ def main() -> None:
     ap.add_argument("--ticks", type=int, default=58_000)
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
+    print(f"load average at start: {os.getloadavg()[0]:.2f}")
     with tempfile.TemporaryDirectory() as tmp:
         runs = [(testbed(None), testbed(Path(tmp) / f"tb{k}.sqlite")) for k in range(args.repeat)]
     n = runs[0][0][2]
@@ -101,6 +103,7 @@ def main() -> None:
             bare.append(loop(args.ticks, NullSink()))
             recorded.append(loop(args.ticks, Recorder.create(Path(tmp) / f"run{k}.sqlite", SessionInfo())))
     _report(f"stand-in tick loop, {args.ticks} node ticks, {args.repeat} repeats", args.ticks, bare, recorded)
+    print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

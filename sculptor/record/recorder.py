@@ -1,9 +1,10 @@
 """The recorder: every tick, event and snapshot of a run into one SQLite file.
 
 The tick loop only appends a record to a batch; every ``batch_size`` records
-(or ``batch_age`` seconds) the batch is turned into numpy columns and sent
-down a pipe to a writer process (:mod:`sculptor.record.writer`), which builds
-the rows and commits at least every ``commit_interval`` seconds, so a
+the batch is turned into raw columns in a few C-level calls
+(:mod:`sculptor.record.encode`; a timer thread sends a batch that waited
+``batch_age`` seconds) and sent down a pipe to a writer process
+(:mod:`sculptor.record.writer`), which builds the rows and commits at least every ``commit_interval`` seconds, so a
 ``kill -9`` loses at most that much. The pipe and the writer's queue are
 bounded: when the disk falls behind, :meth:`Recorder.tick` blocks until the
 writer has caught up, so the run slows down instead of losing rows or growing
@@ -27,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from sculptor import __version__
-from sculptor.record import schema, wire
+from sculptor.record import encode, schema, wire
 from sculptor.record.check import corrupted, header_version, open_readonly
 from sculptor.record.errors import LogFileError
 from sculptor.record.graphinfo import node_clusters
@@ -35,8 +36,6 @@ from sculptor.record.session import SessionInfo
 from sculptor.record.snapshots import Snapshot, read_latest_snapshots
 from sculptor.record.writer import FAILURE
 
-#: A batch waiting longer than this (s) is sent by the recorder's timer even if the loop stalls.
-_STALE = 0.2
 #: Pipe capacity asked for: with the writer's 4-frame queue, it bounds what is in flight (and so lost by kill -9 of the whole group when the writer is behind) to a few thousand rows.
 _PIPE_BYTES = 1 << 18
 
@@ -56,7 +55,7 @@ class Recorder:
     batch_size : int
         Records collected before a batch is sent to the writer.
     batch_age : float
-        Seconds after which a partly filled batch is sent anyway.
+        A partly filled batch is sent within twice this many seconds (by a timer thread).
     commit_interval : float
         Wall seconds between the writer's commits at most (crash-loss bound).
     """
@@ -74,7 +73,7 @@ class Recorder:
         self._node_ids = node_ids
         self._engine_ids: dict[str, int] = {}
         self._batch: list[Any] = []
-        self._born = 0.0
+        self._sent = 0  # batches sent so far: the timer sends only when this has not moved
         self._size = batch_size
         self._age = batch_age
         self._lock = threading.Lock()
@@ -144,10 +143,8 @@ class Recorder:
         """
         with self._lock:
             batch = self._batch
-            if not batch:
-                self._born = _time.monotonic()
             batch.append(record)
-            if len(batch) >= self._size or _time.monotonic() - self._born >= self._age:
+            if len(batch) >= self._size:
                 self._send_batch()
 
     def event(self, time: Any, kind: str | None = None, source: str | None = None,
@@ -165,7 +162,7 @@ class Recorder:
 
         Encoded at once (JSON + ``.npy`` bytes), so the engine may go on changing its arrays.
         """
-        payload = wire.encode_snapshot(node, float(time), dict(meta), arrays)
+        payload = encode.encode_snapshot(node, float(time), dict(meta), arrays)
         with self._lock:
             self._send_batch()
             self._send(wire.SNAPSHOT, payload)
@@ -210,7 +207,8 @@ class Recorder:
         if not batch:
             return
         self._batch = []
-        cols = wire.batch_columns(batch)
+        self._sent += 1
+        cols = encode.batch_columns(batch)
         new_nodes, new_engines = [], []
         node_ids = _ids(cols[1], self._node_ids, new_nodes, "node")
         engine_ids = _ids(cols[2], self._engine_ids, new_engines, None)
@@ -218,7 +216,7 @@ class Recorder:
             self._send(wire.NAMES, wire.encode_json({
                 "nodes": [[self._node_ids[n], n, self._clusters.get(n)] for n in new_nodes],
                 "engines": [[self._engine_ids[e], e] for e in new_engines]}))
-        self._send(wire.TICKS, wire.encode_ticks(cols, node_ids, engine_ids))
+        self._send(wire.TICKS, encode.encode_ticks(cols, node_ids, engine_ids))
 
     def _send(self, kind: bytes, payload: bytes) -> None:
         started = _time.monotonic()
@@ -231,15 +229,21 @@ class Recorder:
             self.stalls += 1
 
     def _send_stale(self) -> None:
-        """Timer thread: send a batch the tick loop left waiting (so a stalled loop still loses < 1 s)."""
+        """Timer thread: send a batch the tick loop left waiting (so a slow or stalled loop still loses < 1 s).
+
+        Every ``batch_age`` it sends whatever waits if no batch went out
+        meanwhile, so the tick loop itself never reads a clock.
+        """
+        seen = -1
         while not self._closed:
-            _time.sleep(_STALE / 2)
+            _time.sleep(self._age)
             with self._lock:
-                if self._batch and not self._closed and _time.monotonic() - self._born >= _STALE:
+                if self._batch and not self._closed and self._sent == seen:
                     try:
                         self._send_batch()
                     except RecorderError:
                         return  # the tick loop sees it on its next call
+                seen = self._sent
 
     def _failure(self) -> RecorderError:
         try:

@@ -19,14 +19,14 @@ import sqlite3
 import sys
 import threading
 import time
-
-
-import numpy as np
+import traceback
+from array import array
+from itertools import repeat
 
 from sculptor.record import wire
-from sculptor.record.schema import block_row
 
 _INSERT_TICK = "INSERT INTO ticks VALUES (" + ",".join("?" * 17) + ")"
+_INSERT_BLOCK = "INSERT INTO tick_blocks VALUES (?,?,?,?,?,?,?)"
 
 
 class Writer:
@@ -60,17 +60,18 @@ class Writer:
             raise ValueError(f"unknown frame kind {kind!r}")
 
     def _ticks(self, payload: bytes) -> None:
-        times, nodes, engines, scalars, sensors, predictions = wire.decode_ticks(payload)
-        n = len(times)
-        node_ids = [self.nodes[i] for i in nodes]
-        engine_names = [self.engines.get(i) for i in engines]
-        s = dict(zip(wire.scalar_names(), scalars))
+        batch = wire.decode_ticks(payload)
+        f = batch.floats
+        nodes = list(map(self.nodes.__getitem__, batch.nodes))
         self.conn.executemany(_INSERT_TICK, zip(
-            [self.session] * n, times, node_ids, engine_names, map(_json, sensors), s["output"],
-            map(_json, predictions), s["error"], s["region"], s["regions"], s["action_value"], s["best_action"],
-            s["epsilon"], s["explored"], s["relative_action_value"], s["m_max"], s["idle"]))
-        self.conn.execute("INSERT INTO tick_blocks VALUES (?,?,?,?,?,?,?)", block_row(
-            self.session, np.array(node_ids), np.array(times), np.array(s["output"], dtype=float)))
+            repeat(self.session), f["time"], nodes, map(self.engines.get, batch.engines), batch.sensors,
+            f["output"], batch.predictions, f["error"], f["region"], f["regions"], f["action_value"],
+            f["best_action"], f["epsilon"], f["explored"], f["relative_action_value"], f["m_max"], f["idle"]))
+        ids = array("i", nodes)
+        if sys.byteorder == "big":
+            ids.byteswap()
+        self.conn.execute(_INSERT_BLOCK, (self.session, min(f["time"]), max(f["time"]), len(nodes), ids.tobytes(),
+                                          batch.times, batch.outputs))
 
     def _snapshot(self, node: str, t: float, meta: str, arrays: list[tuple[str, bytes]]) -> None:
         nid = self._node_id(node, None)
@@ -86,14 +87,6 @@ class Writer:
                                     (name, cluster or name.split(".", 1)[0])).lastrowid
             self.by_name[name] = nid
         return nid
-
-
-def _json(vector: list[float] | None) -> str | None:
-    """A JSON array; ``repr`` of a list of finite floats already is one, and several times faster."""
-    if vector is None:
-        return None
-    text = repr(vector)
-    return json.dumps(vector) if "n" in text else text  # nan / inf: let json spell them
 
 
 def _reader(stream, frames: queue.Queue) -> None:

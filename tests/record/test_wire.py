@@ -1,12 +1,17 @@
-"""The tick-batch codec between the recorder and its writer process round-trips every field."""
+"""Tick batches travel from the recorder's encoder through the writer into SQLite with every field intact."""
 
 from __future__ import annotations
 
+import io
+import json
+
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
-from sculptor.record import wire
+from sculptor.record import encode, wire
+from sculptor.record.recorder import _new_file, _open_for_writing
+from sculptor.record.writer import Writer
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 maybe = lambda s: st.none() | s  # noqa: E731
@@ -19,29 +24,80 @@ record = st.fixed_dictionaries({
     "best_action": maybe(finite), "epsilon": maybe(finite), "explored": maybe(st.booleans()),
     "relative_action_value": maybe(finite), "m_max": maybe(finite), "idle": maybe(st.booleans()),
 })
+COLUMNS = ("time", "node", "engine", "sensors", "output", "prediction", "error", "region", "regions",
+           "action_value", "best_action", "epsilon", "explored", "relative_action_value", "m_max", "idle")
 
 
-@settings(max_examples=60, deadline=None)
+@pytest.fixture(scope="module")
+def log(tmp_path_factory):
+    """A real log file with one session and nodes 'a' (id 1) and 'b.c' (id 2)."""
+    path = tmp_path_factory.mktemp("wire") / "wire.sqlite"
+    _new_file(path)
+    conn = _open_for_writing(path)
+    conn.execute("INSERT INTO sessions (started, version) VALUES (0, 'test')")
+    writer = Writer(conn, 1)
+    conn.execute("BEGIN")
+    writer.apply(wire.NAMES, wire.encode_json({"nodes": [[1, "a", None], [2, "b.c", None]],
+                                               "engines": [[1, "cbla"], [2, "prescribed"], [3, None]]}))
+    conn.execute("COMMIT")
+    yield conn, writer
+    conn.close()
+
+
+def _store(log, records):
+    """Encode ``records`` as the recorder does, apply the frame as the writer does; the stored rows."""
+    conn, writer = log
+    cols = encode.batch_columns(records)
+    node_ids = [{"a": 1, "b.c": 2}[n] for n in cols[1]]
+    engine_ids = [{"cbla": 1, "prescribed": 2, None: 3}[e] for e in cols[2]]
+    conn.execute("BEGIN")
+    conn.execute("DELETE FROM ticks")
+    conn.execute("DELETE FROM tick_blocks")
+    writer.apply(wire.TICKS, encode.encode_ticks(cols, node_ids, engine_ids))
+    conn.execute("COMMIT")
+    rows = conn.execute(f"SELECT {', '.join(COLUMNS)} FROM ticks ORDER BY rowid").fetchall()
+    return rows, conn.execute("SELECT n, nodes, times, outputs FROM tick_blocks").fetchall()
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(record, min_size=1, max_size=20))
-def test_round_trip(records):
-    cols = wire.batch_columns(records)
-    times, nodes, engines, scalars, sensors, predictions = wire.decode_ticks(
-        wire.encode_ticks(cols, list(range(len(records))), [7] * len(records)))
-    assert times == [r["time"] for r in records]
-    assert nodes == list(range(len(records))) and engines == [7] * len(records)
-    for name, column in zip(wire.scalar_names(), scalars):
-        expected = [None if r[name] is None else (int(r[name]) if isinstance(r[name], (bool, int)) else r[name])
-                    for r in records]
-        assert column == expected, name
-    assert sensors == [r["sensors"] for r in records]
-    assert predictions == [r["prediction"] for r in records]
+def test_every_field_round_trips_into_sqlite(log, records):
+    rows, blocks = _store(log, records)
+    assert len(rows) == len(records)
+    for row, r in zip(rows, records):
+        stored = dict(zip(COLUMNS, row))
+        for name in ("sensors", "prediction"):
+            text = stored.pop(name)
+            assert (None if text is None else json.loads(text)) == r[name], name
+        expected = {k: (int(v) if isinstance(v, bool) else v) for k, v in r.items() if k not in ("sensors", "prediction")}
+        expected["node"] = {"a": 1, "b.c": 2}[r["node"]]
+        assert stored == expected
+        for name in ("region", "regions", "explored", "idle"):
+            assert stored[name] is None or type(stored[name]) is int, name
+    (n, nodes, times, outputs), = blocks
+    assert n == len(records)
+    assert np.frombuffer(nodes, "<i4").tolist() == [row[1] for row in rows]
+    assert np.frombuffer(times, "<f8").tolist() == [r["time"] for r in records]
+    assert [None if np.isnan(v) else v for v in np.frombuffer(outputs, "<f8").tolist()] == [r["output"] for r in records]
 
 
-def test_numpy_values_and_vector_outputs():
+def test_numpy_values_vector_outputs_and_non_finite_sensors(log):
     records = [{"time": np.float64(1.5), "node": "a", "engine": "cbla", "sensors": np.array([[0.25, 0.5]]),
                 "output": np.array([0.2, 0.4]), "prediction": np.array([0.1]), "region": np.int64(3)},
-               {"time": 2.0, "node": "a", "engine": "cbla", "sensors": [1.0], "output": 0.5}]
-    _, _, _, scalars, sensors, predictions = wire.decode_ticks(wire.encode_ticks(wire.batch_columns(records), [1, 1], [1, 1]))
-    s = dict(zip(wire.scalar_names(), scalars))
-    assert s["output"] == pytest.approx([0.3, 0.5]) and s["region"] == [3, None]
-    assert sensors == [[0.25, 0.5], [1.0]] and predictions == [[0.1], None]
+               {"time": 2.0, "node": "a", "engine": "cbla", "sensors": [1.0, float("nan"), float("-inf")], "output": 0.5}]
+    rows, _ = _store(log, records)
+    stored = [dict(zip(COLUMNS, row)) for row in rows]
+    assert [s["output"] for s in stored] == pytest.approx([0.3, 0.5])
+    assert [s["region"] for s in stored] == [3, None]
+    assert [s["sensors"] for s in stored] == ["[0.25, 0.5]", "[1.0, NaN, -Infinity]"]
+    assert [s["prediction"] for s in stored] == ["[0.1]", None]
+
+
+def test_snapshot_frames_keep_their_arrays():
+    arrays = {"x": np.arange(3.0), "ids": np.array([4, 5], dtype=np.int32), "empty": np.zeros((0, 2))}
+    node, t, meta, blobs = wire.decode_snapshot(encode.encode_snapshot("c1.n", 2.5, {"k": np.int64(7)}, arrays))
+    assert (node, t, json.loads(meta)) == ("c1.n", 2.5, {"k": 7})
+    assert [name for name, _ in blobs] == ["x", "ids", "empty"]
+    for name, data in blobs:
+        loaded = np.load(io.BytesIO(data), allow_pickle=False)
+        assert loaded.dtype == arrays[name].dtype and np.array_equal(loaded, arrays[name])
