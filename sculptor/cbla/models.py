@@ -21,7 +21,7 @@ from sculptor.cbla.params import ParameterError
 
 #: Coordinate descent stops when no coefficient moved more than this in a sweep.
 LASSO_TOL = 1e-9
-#: Coordinate-descent sweeps allowed per update before the exact support step.
+#: Coordinate-descent sweeps of a converged fit before it tries the exact support step.
 LASSO_SWEEPS = 4
 #: Sweeps allowed per converged fit in all.
 LASSO_MAX_SWEEPS = 50

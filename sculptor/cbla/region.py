@@ -60,18 +60,6 @@ class Region:
     def is_leaf(self) -> bool:
         return self.left is None
 
-    @property
-    def G(self) -> np.ndarray:
-        """X1^T X1 with X1 = [SM, 1] (a view)."""
-        p = len(self.lo) + 1
-        return self.M[:p, :p]
-
-    @property
-    def B(self) -> np.ndarray:
-        """X1^T S(t+1) (a view)."""
-        p = len(self.lo) + 1
-        return self.M[:p, p:]
-
     def add(self, z, tick: int) -> None:
         """Add exemplar z = [SM(t), 1, S(t+1)] (an array or a list), dropping the oldest when
         full; keep M in step.
