@@ -217,6 +217,30 @@ def simulate(
         if sink is not None:
             sink.close()
         raise
+    def report(t: float, wall: float) -> None:
+        if progress is not None:
+            progress(Progress(t, length, rt.node_ticks(), wall, rt.active_nodes(), len(rt.runners)))
+
+    return drive(rt, clock, length, chunk, report, snapshot, snapshot_every)
+
+
+def drive(
+    rt: Runtime,
+    clock: Clock,
+    length: float | None,
+    chunk: float,
+    after_chunk: Callable[[float, float], None] | None = None,
+    snapshot: SnapshotHandler | None = None,
+    snapshot_every: float = 120.0,
+) -> RunSummary:
+    """Start ``rt``, run it on ``clock`` until ``length`` (None: until Ctrl-C), then close it.
+
+    The one run loop of `simulate` and `sculptor run`: it runs in chunks of
+    ``chunk`` seconds, calls ``after_chunk(t, wall_seconds)`` after each,
+    hands every engine's state to ``snapshot`` every ``snapshot_every``
+    seconds and once at the end (also after Ctrl-C), and always closes the
+    runtime, which puts every output in its safe state.
+    """
     interrupted = False
     wall0 = time.perf_counter()
     try:
@@ -226,12 +250,12 @@ def simulate(
                              phase=snapshot_every, priority=2)
         clock.start()
         t = 0.0
-        while t < length:
-            t = rt.run(min(t + chunk, length), clock)
+        while length is None or t < length:
+            t = rt.run(t + chunk if length is None else min(t + chunk, length), clock)
             if rt.scheduler.stopped:
                 break
-            if progress is not None:
-                progress(Progress(t, length, rt.node_ticks(), time.perf_counter() - wall0, rt.active_nodes(), len(rt.runners)))
+            if after_chunk is not None:
+                after_chunk(t, time.perf_counter() - wall0)
     except KeyboardInterrupt:
         interrupted = True
     finally:

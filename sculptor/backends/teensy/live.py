@@ -8,7 +8,6 @@ to its safe state before the boards are released.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
@@ -19,7 +18,7 @@ from sculptor.runtime.clock import NS, WallClock
 from sculptor.runtime.nodes import Learner
 from sculptor.runtime.records import Sink
 from sculptor.runtime.runtime import Runtime
-from sculptor.runtime.simulate import RunSummary, SnapshotHandler, summarise
+from sculptor.runtime.simulate import RunSummary, SnapshotHandler, drive
 
 
 @dataclass(frozen=True)
@@ -92,12 +91,6 @@ def live_state(rt: Runtime, backend: TeensyBackend, duration: float | None) -> L
     )
 
 
-def _save_engines(rt: Runtime, handler: SnapshotHandler, t: float) -> None:
-    for name, engine in rt.engines().items():
-        meta, arrays = engine.get_state()
-        handler(name, meta, arrays, t)
-
-
 def run_on_boards(
     graph: Graph,
     backend: TeensyBackend,
@@ -129,28 +122,8 @@ def run_on_boards(
         if sink is not None:
             sink.close()
         raise
-    clock = WallClock(1.0)
-    interrupted = False
-    wall0 = time.perf_counter()
-    try:
-        rt.start()
-        if snapshot is not None:
-            rt.scheduler.add("snapshot", snapshot_every, lambda t: _save_engines(rt, snapshot, t),
-                             phase=snapshot_every, priority=2)
-        clock.start()
-        t = 0.0
-        while duration is None or t < duration:
-            end = t + chunk if duration is None else min(t + chunk, duration)
-            t = rt.run(end, clock)
-            if update is not None:
-                update(live_state(rt, backend, duration))
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        wall = time.perf_counter() - wall0
-        try:
-            if snapshot is not None and rt.started:
-                _save_engines(rt, snapshot, rt.time)
-        finally:
-            rt.close()
-    return summarise(rt, wall, interrupted)
+    def show(t: float, wall: float) -> None:
+        if update is not None:
+            update(live_state(rt, backend, duration))
+
+    return drive(rt, WallClock(1.0), duration, chunk, show, snapshot, snapshot_every)
