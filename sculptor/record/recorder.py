@@ -1,11 +1,11 @@
 """The recorder: every tick, event and snapshot of a run into one SQLite file.
 
-The tick loop only appends a record to a batch; every ``batch_size`` records
-the batch is turned into raw columns in a few C-level calls
-(:mod:`sculptor.record.encode`; a timer thread sends a batch that waited
-``batch_age`` seconds) and sent down a pipe to a writer process
-(:mod:`sculptor.record.writer`), which builds the rows and commits at least every ``commit_interval`` seconds, so a
-``kill -9`` loses at most that much. The pipe and the writer's queue are
+The tick loop only appends a record to a batch (no clock, no conversion);
+every ``batch_size`` records the batch becomes raw columns in a few C-level
+calls (:mod:`sculptor.record.encode`; a timer thread sends a batch that
+waited ``batch_age`` seconds) and goes down a pipe to a writer process
+(:mod:`sculptor.record.writer`), which builds the rows and commits at least
+every ``commit_interval`` seconds, so a ``kill -9`` loses well under a second. The pipe and the writer's queue are
 bounded: when the disk falls behind, :meth:`Recorder.tick` blocks until the
 writer has caught up, so the run slows down instead of losing rows or growing
 memory (thesis appendix B.2 paused the threads for the same reason).
