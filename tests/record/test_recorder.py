@@ -160,3 +160,19 @@ def test_a_record_without_node_is_refused(tmp_path):
         with pytest.raises(TypeError, match="'node' must be a string"):
             rec.tick({"time": 0.0, "output": 0.5})
             rec.flush()
+
+
+def test_a_partly_filled_batch_reaches_the_file_while_the_loop_is_idle(tmp_path, make_tick):
+    """The timer thread sends what waits, and the writer commits it, without another tick, flush or close."""
+    path = tmp_path / "run.sqlite"
+    with Recorder.create(path, SessionInfo()) as rec:
+        for i in range(3):
+            rec.tick(make_tick(i * 0.1, "c1.n", 0.5))
+        deadline = time.monotonic() + 30  # generous: only "eventually, without help" is asserted
+        count = 0
+        while count < 3 and time.monotonic() < deadline:
+            time.sleep(0.05)
+            other = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+            (count,), = other.execute("SELECT count(*) FROM ticks").fetchall()
+            other.close()
+        assert count == 3
