@@ -3,8 +3,10 @@
 Run: python bench/drivers.py
 Prints, per case, the median and the spread (min .. max) of several repeats.
 The test bed has 36 LED drivers (12 Light LEDs, 12 Reflex motors, 12 Reflex
-LED pairs) and 24 SMA controllers; 900 s at an I/O step of 0.05 s is 18,000
-steps.
+LED pairs) and 24 SMA controllers. The first case replays the targets the
+banks get in `sculptor simulate examples/testbed.sculpt` (900 s, seed 1, the
+runtime's 16 Hz I/O cycle: 14,399 steps); the synthetic cases change every
+target every 20 steps, so the SMA on-time limiter is busy on every step.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ import time
 import numpy as np
 
 from sculptor.drivers import LedDriverBank, SmaControllerBank
+from sculptor.lang import compile_file
+from sculptor.runtime.simulate import simulate
 from sculptor.graph import Action, Compare, Prescribed, RandomActivation, Rule, Trigger
 from sculptor.prescribed import PrescribedEngine
 
@@ -53,6 +57,39 @@ def drive(n_led: int, n_sma: int, steps: int, dt: float = 0.05):
     return run
 
 
+def testbed_replay():
+    """A run of both banks on the (targets, dt) sequence each gets in a 900 s test-bed simulation."""
+    recorded = {}
+    originals = {cls: cls.step for cls in (LedDriverBank, SmaControllerBank)}
+
+    def recorder(original):
+        def step(bank, targets, dt):
+            recorded.setdefault(type(bank), (bank, []))[1].append((np.array(targets), dt))
+            return original(bank, targets, dt)
+
+        return step
+
+    try:
+        for cls, original in originals.items():
+            cls.step = recorder(original)
+        simulate(compile_file("examples/testbed.sculpt").graph, duration=900, seed=1)
+    finally:
+        for cls, original in originals.items():
+            cls.step = original
+
+    def fresh(bank):
+        meta, arrays = bank.get_state()
+        return type(bank).from_state(meta, {k: np.zeros_like(v) if k.endswith("_") else v for k, v in arrays.items()})
+
+    def run():
+        for bank, sequence in recorded.values():
+            step = fresh(bank).step
+            for targets, dt in sequence:
+                step(targets, dt)
+
+    return run, len(next(iter(recorded.values()))[1])
+
+
 def prescribed_run(ticks: int):
     rule = Rule(Trigger((Compare("ir", ">", 1000),), (Compare("ir", "<", 800),)), Action("set", 1.0, hold=3.0), ())
     spec = Prescribed((rule,), Action("set", 0.0), RandomActivation(1.0, 0.1, Action("set", 1.0), (), 0.05))
@@ -67,8 +104,10 @@ def prescribed_run(ticks: int):
 
 
 def main() -> None:
+    run, cycles = testbed_replay()
+    report("test bed replay, 36 LED + 24 SMA, 900 s at 16 Hz", timed(run), cycles)
     steps = 18_000
-    report("test bed, 36 LED + 24 SMA, 900 s at 0.05 s", timed(drive(36, 24, steps)), steps)
+    report("36 LED + 24 SMA, 900 s at 0.05 s", timed(drive(36, 24, steps)), steps)
     for scale in (10, 100, 1000):
         n = 60 * scale
         report(f"{n} LED + {n} SMA, 1,000 steps", timed(drive(n, n, 1000), 5), 1000)

@@ -22,8 +22,9 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
+from numpy import copyto, fmax, fmin, less, multiply
 
-from sculptor.drivers.params import check_dt, clean_targets, param_vector
+from sculptor.drivers.params import ONE, ZERO, check_count, check_dt, param_vector
 from sculptor.drivers.state import BankState, SingleDriver
 
 SEED_LEVEL = 1e-5
@@ -31,6 +32,9 @@ SEED_LEVEL = 1e-5
 
 STEP_PERIOD = 0.02
 """Seconds per (C.15) step at which ``rate`` is stated (the original Messenger cycle)."""
+
+_SEED = np.full((), SEED_LEVEL)  # 0-d, like params.ZERO: cheaper for a ufunc than a float
+_SEED.flags.writeable = False
 
 
 class LedDriverBank(BankState):
@@ -59,6 +63,7 @@ class LedDriverBank(BankState):
         self._up_log = np.log1p(self.rates) / self.step_period
         self._down_log = np.log1p(-self.rates) / self.step_period
         self._dt: float | None = None
+        self._buffers = (self.levels_, np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool))
         self._view = self.levels_.view()
         self._view.flags.writeable = False
 
@@ -72,22 +77,36 @@ class LedDriverBank(BankState):
         """Current output levels (read-only view, updated in place by :meth:`step`)."""
         return self._view
 
+    def _prepare(self, dt: float) -> None:
+        """Per-dt factors (1 ± k)^(dt / step_period); the runtime keeps one dt, so this runs once."""
+        dt = check_dt(dt)
+        self._up = np.exp(self._up_log * dt)
+        self._down = np.exp(self._down_log * dt)
+        self._dt = dt
+
     def step(self, targets: Sequence[float] | np.ndarray, dt: float) -> np.ndarray:
         """Advance every driver by `dt` seconds toward its target, eq. (C.15).
 
         Returns the new levels in 0..1 (the read-only :attr:`levels` view).
         """
-        dt = check_dt(dt)
-        x = self.levels_
-        t = clean_targets(targets, len(x))
         if dt != self._dt:
-            self._up = np.exp(self._up_log * dt)
-            self._down = np.exp(self._down_log * dt)
-            self._dt = dt
-        new = np.where(x < t, np.minimum(x * self._up, t), np.maximum(x * self._down, t))
-        # Below the seed level: a dark LED starts at the seed (C.15, first case)
-        # and a dimming one lands on its target instead of approaching it forever.
-        np.copyto(x, np.where(new < SEED_LEVEL, np.minimum(t, SEED_LEVEL), new))
+            self._prepare(dt)
+        x, low, high, dark = self._buffers
+        check_count(targets, len(x))
+        # Clamping the target to [x * down, x * up] is (C.15) without overshoot:
+        # down when x > target, up when x < target.
+        multiply(x, self._down, low)
+        multiply(x, self._up, high)
+        # Below the seed level: a dimming LED lands on its target instead of approaching
+        # it forever, and a dark one starts at the seed (C.15, first case).
+        less(low, _SEED, dark)
+        copyto(low, ZERO, where=dark)
+        fmax(high, _SEED, high)
+        # Target clipped to [0, 1], NaN as 0: fmax against low >= 0 drops NaN and
+        # negatives, as a target of 0 would, and the last fmin caps at 1.
+        fmax(targets, low, x)
+        fmin(x, high, x)
+        fmin(x, ONE, x)
         return self._view
 
 

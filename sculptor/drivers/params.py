@@ -52,12 +52,14 @@ def check_dt(dt: float) -> float:
     return dt
 
 
-def clean_targets(targets: np.ndarray | Sequence[float], n: int, high: float | np.ndarray = 1.0) -> np.ndarray:
-    """Targets as a float array in [0, high]; NaN becomes 0 (the safe state).
+ZERO = np.zeros(())
+ONE = np.ones(())
+"""0-d constants: a ufunc takes an array operand faster than a Python float (no conversion per call)."""
+ZERO.flags.writeable = ONE.flags.writeable = False
 
-    ``fmax`` drops NaN in favour of 0, so two cheap ufuncs do all the cleaning.
-    """
-    arr = np.asarray(targets, dtype=float)
-    if arr.shape != (n,):
-        raise ValueError(f"expected {n} driver targets, got an array of shape {arr.shape}")
-    return np.fmin(np.fmax(arr, 0.0), high)
+
+def check_count(targets: np.ndarray | Sequence[float], n: int) -> None:
+    """One target per driver; ufuncs refuse any other wrong shape but one that broadcasts, which this catches."""
+    if len(targets) != n:
+        raise ValueError(f"expected {n} driver targets, got {len(targets)}")
+

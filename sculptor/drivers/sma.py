@@ -39,8 +39,9 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
+from numpy import add, copyto, divide, equal, fmax, fmin, greater, multiply, subtract
 
-from sculptor.drivers.params import check_dt, clean_targets, param_vector
+from sculptor.drivers.params import ONE, ZERO, check_count, check_dt, param_vector
 from sculptor.drivers.state import BankState, SingleDriver
 
 T_LIMIT = 1.0
@@ -94,9 +95,24 @@ class SmaControllerBank(BankState):
         self.continuous_level_ = self.k_cool * T_LIMIT / self.k_heat
         with np.errstate(divide="ignore"):
             self._drain_rate = np.where(self.cooldown > 0, self.max_on_time / self.cooldown, np.inf)
-        for name in self.STATE:
-            setattr(self, name, np.zeros(n))
+        # At a few dozen wires numpy's per-call cost dominates, so like operations on
+        # different quantities share one call over adjacent rows of a block (see step).
+        pi = np.zeros((4, n))  # integral, 1 - decayed T, error, level
+        temps = np.zeros((2, n))  # decayed T, T
+        goal = np.ones((2, n))  # 1, clean target
+        scaled = np.zeros((3, n))  # ki * integral, guard, (kp + ki dt) * error
+        increments = np.zeros((2, n))  # dt * error, k_heat dt * level
+        self.integral_, self.levels_, self.temp_ = pi[0], pi[3], temps[1]
+        self.boost_time_, self.cooldown_left_ = np.zeros(n), np.zeros(n)
+        # Everything step touches, in one tuple: unpacking it is cheaper than ~20 attribute lookups.
+        self._arrays = (
+            pi[:3], pi[1:3], pi[2:], goal, goal[1], temps, temps[0], temps[1], *scaled, scaled,
+            *increments, increments, np.zeros(n), self.levels_, self.integral_, self.boost_time_,
+            self.cooldown_left_, self.max_level, self.continuous_level_, np.zeros(n, dtype=bool),
+            np.zeros(n, dtype=bool),
+        )
         self._dt = None
+        self._zero_bytes, self._no_bytes = bytes(8 * n), bytes(n)  # all 0.0 / all False, for cheap any()
         self._view = self.levels_.view()
         self._view.flags.writeable = False
 
@@ -124,16 +140,20 @@ class SmaControllerBank(BankState):
         return self.temp_.copy()
 
     def _prepare(self, dt: float) -> None:
-        """Per-dt constants: the Euler decay, the heating step and the budget drain."""
+        """Per-dt constants: the Euler decay, the heating step and the budget drain (once per dt)."""
+        dt = check_dt(dt)
         decay = 1.0 - self.k_cool * dt
         if (decay <= 0.0).any():
             longest = float(np.min(1.0 / self.k_cool))
             raise ValueError(
                 f"driver time step dt={dt} s is too long for the SMA thermal model; step it at most every {longest:.3g} s"
             )
-        self._decay = decay
-        self._heat = self.k_heat * dt
-        self._drain = self._drain_rate * dt
+        heat = self.k_heat * dt
+        rates = np.stack([np.full(len(self), dt), heat])
+        # Divisors, so the guard is (1 - decayed T) / heat to the last bit; a gain of 0 divides by inf.
+        with np.errstate(divide="ignore", over="ignore"):
+            divisors = np.stack([1.0 / self.ki, heat, 1.0 / (self.kp + self.ki * dt)])
+        self._per_dt = (decay, divisors, rates, rates[0], self._drain_rate * dt)
         self._dt = dt
 
     def step(self, targets: Sequence[float] | np.ndarray, dt: float) -> np.ndarray:
@@ -151,31 +171,53 @@ class SmaControllerBank(BankState):
         numpy.ndarray
             Output levels 0..max_level (the read-only :attr:`levels` view).
         """
-        dt = check_dt(dt)
         if dt != self._dt:
             self._prepare(dt)
-        temp = self.temp_
-        error = clean_targets(targets, len(temp), T_LIMIT) - temp
-        integral = self.integral_ + error * dt
-        wanted = self.kp * error + self.ki * integral
-        # Limits 1 and 2: the declared level and the model temperature (next T <= T_LIMIT).
-        guard = (T_LIMIT - temp * self._decay) / self._heat
-        u = np.fmin(np.fmin(np.fmax(wanted, 0.0), self.max_level), guard)
-        # Limit 3: the boost budget and cool-down, independent of the model.
-        # A cooling wire gets 0, so it never boosts while it cools.
-        np.copyto(u, 0.0, where=self.cooldown_left_ > 0.0)
-        boost = self.boost_time_
-        boost = np.where(u > self.continuous_level_, boost + dt, np.fmax(boost - self._drain, 0.0))
-        trip = boost > self.max_on_time
-        np.copyto(u, 0.0, where=trip)
-        np.copyto(boost, 0.0, where=trip)
-        np.copyto(self.boost_time_, boost)
-        np.fmax(self.cooldown_left_ - dt, 0.0, out=self.cooldown_left_)
-        np.copyto(self.cooldown_left_, self.cooldown, where=trip)
-        np.copyto(self.integral_, integral, where=u == wanted)
-        np.copyto(self.levels_, u)
-        temp *= self._decay
-        temp += self._heat * u
+        (integral_guard_error, guard_error, error_level, goal, target, temps, decayed, temp, ki_integral, guard,
+         kp_error, scaled, de, heating, increments, wanted, u, integral, boost, cooldown_left, max_level,
+         continuous_level, boosting, mask) = self._arrays
+        decay, divisors, rates, dts, drain = self._per_dt
+        check_count(targets, len(u))
+        fmax(targets, ZERO, target)  # fmax drops NaN in favour of 0, the safe state
+        fmin(target, ONE, target)
+        multiply(temp, decay, decayed)
+        subtract(goal, temps, guard_error)  # [1, target] - [decayed T, T]: 1 - decayed T, error
+        # PI: wanted = kp e + ki (integral + e dt) = ki integral + (kp + ki dt) e.
+        divide(integral_guard_error, divisors, scaled)
+        add(ki_integral, kp_error, wanted)
+        # Limits 1 and 2: the declared level and the model temperature; the guard
+        # (1 - decayed T) / (k_heat dt) keeps the next T at most T_LIMIT.
+        fmax(wanted, ZERO, u)
+        fmin(u, max_level, u)
+        fmin(u, guard, u)
+        # Limit 3: the boost budget and cool-down, independent of the model. Each part
+        # runs only when it can change something (most steps: no budget in use, no boost).
+        zero, none = self._zero_bytes, self._no_bytes
+        if cooldown_left.tobytes() != zero:  # a cooling wire gets 0, so it never boosts
+            greater(cooldown_left, ZERO, mask)
+            copyto(u, ZERO, where=mask)
+            subtract(cooldown_left, dts, cooldown_left)
+            fmax(cooldown_left, ZERO, cooldown_left)
+        greater(u, continuous_level, boosting)
+        boosted = boosting.tobytes() != none
+        if boosted or boost.tobytes() != zero:
+            if boosted:
+                add(boost, dts, de)
+            subtract(boost, drain, boost)
+            fmax(boost, ZERO, boost)
+            if boosted:  # only a boosting wire can overflow its budget: then 0 and a cool-down
+                copyto(boost, de, where=boosting)
+                greater(boost, self.max_on_time, mask)
+                if mask.tobytes() != none:
+                    copyto(u, ZERO, where=mask)
+                    copyto(boost, ZERO, where=mask)
+                    copyto(cooldown_left, self.cooldown, where=mask)
+        # Conditional integration (only unlimited steps), then the Euler step of the model.
+        equal(u, wanted, mask)
+        multiply(error_level, rates, increments)  # [error, level] * [dt, k_heat dt]
+        add(integral, de, de)
+        copyto(integral, de, where=mask)
+        add(decayed, heating, temp)
         return self._view
 
 
