@@ -191,7 +191,26 @@ class CBLAEngine:
         self.pending_x_ = [0.0] * self.d_ + [1.0]  # [S(t), M(t), 1] of the pending prediction
         self.pending_pred_ = [0.0] * ns  # S'(t+1) as floats, for the next tick's error
         self.pending_region_ = None
+        self._bind()
         self.started_ = True
+
+    def _bind(self) -> None:
+        """Per-tick constants from the parameters, bound once (no dict lookups per tick)."""
+        p = self.p_
+        activation = p["activation"]
+        self._sigmoid = activation == "sigmoid"
+        self._idle_on = activation == "idle"
+        self._cap_a = math.log(1.0 / p["sigmoid_b"] - 1.0) if self._sigmoid else 0.0  # eq. 3.6b
+        self._adaptive = p["exploration"] == "adaptive"
+        self._epsilon = p["epsilon"]
+        self._eps_min, self._eps_max = p["eps_min"], p["eps_max"]
+        self._q_min, self._q_max = p["q_min"], p["q_max"]
+        self._eps_m = self._eps_b = None  # eq. 3.1b-c; None: adaptive_epsilon decides (q_min == q_max)
+        if self._adaptive and self._q_min != self._q_max:
+            self._eps_m = (self._eps_max - self._eps_min) / (self._q_min - self._q_max)
+            self._eps_b = self._eps_max - self._eps_m * self._q_min
+        self._idle_probability = p["idle_probability"]
+        self._sampled_one = self.actions_ is None and self.n_actions == 1
 
     def _sensors(self, sensors) -> list[float]:
         """S(t+1) checked, as a list of floats (cheaper than an array for the scalar work)."""
@@ -217,11 +236,17 @@ class CBLAEngine:
                           / self.n_sensors)
         region.add(self.pending_x_ + s, self.tick_)  # [SM(t), 1, S(t+1)]
         tree.fit(region, track=True)
-        region.kga.add(error)
-        q = region.kga.action_value
-        tree.set_value(region, q)
+        kga = region.kga
+        mean_error, q = kga.add_error(error)
+        pos = tree.leaf_pos[region.id]  # tree.set_value, inline
+        tree.leaf_q[pos] = q
+        tree.leaf_ql[pos] = q
         self.learned_ += 1
-        tree.maybe_split(region)
+        # tree.maybe_split, inline (the mean error is the one just computed)
+        if region.lock > 0:
+            region.lock -= 1
+        elif region.count > region.split_threshold and mean_error > tree.mean_error_threshold:  # eq. 3.3, 3.4
+            tree._try_split(region)
         if self.learned_ % MERGE_INTERVAL == 0:
             tree.merge_equivalent()
         return error, q
@@ -229,26 +254,33 @@ class CBLAEngine:
     # -- acting (Algorithm 1, lines 4-7 and 9) ------------------------------------------
     def _act(self, s: list[float], error: float | None, q: float | None) -> TickResult:
         """Activation, candidate scoring, epsilon-greedy choice and the next prediction."""
-        p = self.p_
         rng = self.rng_
-        activation = p["activation"]
         if q is not None:
             self.last_rel_ = self.rel_.update(q)
-            if activation == "idle":
+            if self._idle_on:
                 self.idle_mode_.update(self.idle_rel_.update(q))
         rel = self.last_rel_
-        m_max = output_cap(rel, p["sigmoid_b"], self.k_) if activation == "sigmoid" else 1.0
-        idle = activation == "idle" and self.idle_mode_.idle
+        if self._sigmoid:  # output_cap (eq. 3.6a) with its constant a bound once
+            z = -self.k_ * rel + self._cap_a
+            m_max = 0.0 if z > 700.0 else 1.0 / (1.0 + math.exp(z))
+        else:
+            m_max = 1.0
+        idle = self._idle_on and self.idle_mode_.idle
         tree = self.tree_
         near = tree.near(s)
+        a_best = None
         if len(near) == 1 and self.actions_ is None:
             # One region holds every sampled candidate, so all values tie and the best is
             # simply the first sample: draw that one (and, on exploring, one more) instead
             # of 100 (the same distribution of actions).
             C = None
             where = tree.leaf_pos[near[0].id]
-            best_action = self._draw(m_max)
-            q_best = float(tree.leaf_q[where])
+            if self._sampled_one:  # _draw, inline, keeping the float
+                a_best = self.action_lo0_ + rng.random() * (m_max * self.action_span_)
+                best_action = np.array([a_best])
+            else:
+                best_action = self._draw(m_max)
+            q_best = tree.leaf_ql[where]
         else:
             C = self._candidates(m_max)
             where = tree.place(near, C)
@@ -264,34 +296,51 @@ class CBLAEngine:
                     best = int(values.argmax())
                 q_best = float(values[best])
             best_action = C[best].copy()
-        if p["exploration"] == "adaptive":
-            eps = adaptive_epsilon(q_best, p["eps_min"], p["eps_max"], p["q_min"], p["q_max"])
+        if self._adaptive:  # adaptive_epsilon (eq. 3.1a-c) with its line bound once
+            if q_best < self._q_min:
+                eps = self._eps_max
+            elif q_best > self._q_max:
+                eps = self._eps_min
+            elif self._eps_m is None:
+                eps = adaptive_epsilon(q_best, self._eps_min, self._eps_max, self._q_min, self._q_max)
+            else:
+                eps = self._eps_m * q_best + self._eps_b
         else:
-            eps = p["epsilon"]
+            eps = self._epsilon
         explored = False
-        if idle and rng.random() < p["idle_probability"]:
+        if idle and rng.random() < self._idle_probability:
             action = self.idle_action_.copy()
             region_pos = tree.lookup(s, action[None, :])
             region_pos = region_pos if isinstance(region_pos, int) else int(region_pos[0])
+            x1 = s + action.tolist()
         else:
-            explored = bool(rng.random() < eps)
+            explored = rng.random() < eps
             if C is None:
-                action = self._draw(m_max) if explored else best_action.copy()
                 region_pos = where
+                if a_best is not None:
+                    if explored:
+                        a = self.action_lo0_ + rng.random() * (m_max * self.action_span_)
+                    else:
+                        a = a_best
+                    action = np.array([a])
+                    x1 = s + [a]
+                else:
+                    action = self._draw(m_max) if explored else best_action.copy()
+                    x1 = s + action.tolist()
             else:
                 chosen = int(rng.integers(len(C))) if explored else best
                 action = C[chosen].copy()
                 region_pos = where if isinstance(where, int) else int(where[chosen])
+                x1 = s + action.tolist()
         region = tree.regions[tree.leaf_ids[region_pos]]
-        x1 = s + action.tolist()
         x1.append(1.0)
         self.pending_x_ = x1
-        prediction = tree.predict(region, x1)
+        prediction = np.dot(x1, region.W) if tree.uses_stats else tree.predict(region, x1)
         self.pending_pred_ = prediction.tolist()
         self.pending_region_ = region.id
         self.tick_ += 1
         return TickResult(action, prediction, error, region.id, len(tree.leaf_ids),
-                          float(tree.leaf_q[region_pos]), best_action, eps, explored,
+                          tree.leaf_ql[region_pos], best_action, eps, explored,
                           rel, m_max, idle)
 
     def _draw(self, m_max: float) -> np.ndarray:

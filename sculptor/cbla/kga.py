@@ -64,13 +64,27 @@ class KGA:
 
     def add(self, error: float) -> float:
         """Record one prediction error; return the reward <e(t+1-tau)> - <e(t+1)> (IAC step 9)."""
-        del self.errors[0]
-        self.errors.append(error)
-        reward = self.meta_error - self.mean_error
-        del self.rewards[0]
-        self.rewards.append(reward)
+        self.add_error(error)
+        return self.rewards[-1]
+
+    def add_error(self, error: float) -> tuple[float, float]:
+        """:meth:`add` for the engine's tick: return (mean error, action value) after it.
+
+        The same sums as the properties, computed once.
+        """
+        errors = self.errors
+        del errors[0]
+        errors.append(error)
+        n = len(errors)
+        w, o = self.window, self.offset
+        mean = sum(errors[n - w:]) / w                  # mean_error
+        reward = sum(errors[n - w - o:n - o]) / w - mean  # meta_error - mean_error
+        rewards = self.rewards
+        del rewards[0]
+        rewards.append(reward)
         self.n_rewards += 1
-        return reward
+        k = self.n_rewards if self.n_rewards < self.smoothing else self.smoothing
+        return mean, sum(rewards[-k:]) / k               # action_value (k >= 1 here)
 
     def copy(self) -> KGA:
         """A child's KGA: it inherits its parent's errors and rewards (Figure 3.4)."""

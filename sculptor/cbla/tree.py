@@ -31,6 +31,8 @@ class RegionTree:
         self.next_id = 1
         self.splits = 0
         self.merges = 0
+        self.uses_stats = model.uses_stats
+        self.mean_error_threshold = p["mean_error_threshold"]
         root = self.new_region(0, None, 0, np.full(self.d, -np.inf), np.full(self.d, np.inf),
                                p["split_threshold"], p["split_quality"], self.new_kga())
         self.regions: dict[int, Region] = {0: root}
@@ -47,7 +49,9 @@ class RegionTree:
 
     def set_value(self, region: Region, q: float) -> None:
         """Record the leaf's new action value q in the flat array candidates are scored from."""
-        self.leaf_q[self.leaf_pos[region.id]] = q
+        pos = self.leaf_pos[region.id]
+        self.leaf_q[pos] = q
+        self.leaf_ql[pos] = q
 
     def maybe_split(self, region: Region) -> None:
         """Split `region` if it is not locked and meets criteria 1 (eq. 3.3) and 2 (eq. 3.4)."""
@@ -186,7 +190,8 @@ class RegionTree:
         leaves = self.leaves()
         self.leaf_ids = [r.id for r in leaves]
         self.leaf_pos = {r.id: i for i, r in enumerate(leaves)}
-        self.leaf_q = np.array([r.kga.action_value for r in leaves])
+        self.leaf_ql = [r.kga.action_value for r in leaves]  # the same values as Python floats
+        self.leaf_q = np.array(self.leaf_ql)
         self._tilings: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
 
     def lookup(self, s: list[float], C: np.ndarray) -> np.ndarray | int:
