@@ -16,12 +16,13 @@ from typing import Any
 import numpy as np
 
 from sculptor.cbla.activation import IdleMode, RelativeValue, adaptive_epsilon, output_cap
-from sculptor.cbla.models import make_model
+from sculptor.cbla.models import LASSO_FULL_EVERY, make_model
 from sculptor.cbla.params import DEFAULTS, ParameterError, sigmoid_k, validate_params
 from sculptor.cbla.tree import RegionTree
 
 #: Learning ticks between scans for sibling regions whose models became equivalent.
 MERGE_INTERVAL = 100
+_FLOAT = np.dtype(float)
 STATE_VERSION = 2  # 2: the pending exemplar is saved as pending_x ([S, M, 1])
 
 
@@ -211,13 +212,17 @@ class CBLAEngine:
             self._eps_b = self._eps_max - self._eps_m * self._q_min
         self._idle_probability = p["idle_probability"]
         self._sampled_one = self.actions_ is None and self.n_actions == 1
+        self._lasso_or_ols = self.model_.uses_stats
 
     def _sensors(self, sensors) -> list[float]:
         """S(t+1) checked, as a list of floats (cheaper than an array for the scalar work)."""
         if not self.started_:
             self._start()
-        s = np.asarray(sensors, dtype=float)
-        if s.shape != (self.n_sensors,):
+        if type(sensors) is np.ndarray and sensors.dtype == _FLOAT and sensors.ndim == 1:
+            s = sensors  # the runtime's case: no conversion
+        else:
+            s = np.asarray(sensors, dtype=float)
+        if s.ndim != 1 or s.shape[0] != self.n_sensors:
             s = s.reshape(-1)
             if s.shape != (self.n_sensors,):
                 raise ValueError(f"CBLA tick: expected {self.n_sensors} sensor value(s), got {s.size}")
@@ -235,7 +240,10 @@ class CBLAEngine:
         error = math.sqrt(sum([(a - b) ** 2 for a, b in zip(s, self.pending_pred_)])
                           / self.n_sensors)
         region.add(self.pending_x_ + s, self.tick_)  # [SM(t), 1, S(t+1)]
-        tree.fit(region, track=True)
+        if self._lasso_or_ols and region.appends % LASSO_FULL_EVERY:  # tree.fit(track=True), inline
+            region.sparse = self.model_.update(region.M, region.count, region.W, region.WT, region.sparse)
+        else:
+            tree.fit(region, track=True)
         kga = region.kga
         mean_error, q = kga.add_error(error)
         pos = tree.leaf_pos[region.id]  # tree.set_value, inline
@@ -267,7 +275,8 @@ class CBLAEngine:
             m_max = 1.0
         idle = self._idle_on and self.idle_mode_.idle
         tree = self.tree_
-        near = tree.near(s)
+        leaf_ids = tree.leaf_ids
+        near = [tree.regions[leaf_ids[0]]] if len(leaf_ids) == 1 else tree.near(s)
         a_best = None
         if len(near) == 1 and self.actions_ is None:
             # One region holds every sampled candidate, so all values tie and the best is
@@ -335,8 +344,19 @@ class CBLAEngine:
         region = tree.regions[tree.leaf_ids[region_pos]]
         x1.append(1.0)
         self.pending_x_ = x1
-        prediction = np.dot(x1, region.W) if tree.uses_stats else tree.predict(region, x1)
-        self.pending_pred_ = prediction.tolist()
+        if region.sparse:
+            # Every coefficient is zero, so [S, M, 1] W is exactly the intercepts (finite
+            # x times zero adds only zeros); a zero intercept goes the general way (its sign).
+            pred = [w[-1] for w in region.WT]
+            if 0.0 in pred:
+                prediction = np.dot(x1, region.W)
+                pred = prediction.tolist()
+            else:
+                prediction = np.array(pred)
+        else:
+            prediction = np.dot(x1, region.W) if tree.uses_stats else tree.predict(region, x1)
+            pred = prediction.tolist()
+        self.pending_pred_ = pred
         self.pending_region_ = region.id
         self.tick_ += 1
         return TickResult(action, prediction, error, region.id, len(tree.leaf_ids),

@@ -53,10 +53,11 @@ class LinearModel:
         A.flat[::p + 1] += OLS_RIDGE * (np.trace(A) + 1.0)
         W[...] = np.linalg.solve(A, M[:p, p:])
 
-    def update(self, M: np.ndarray, n: int, W: np.ndarray, WT: list) -> None:
-        """The per-tick update: the same exact solve, W's lists WT refreshed."""
+    def update(self, M: np.ndarray, n: int, W: np.ndarray, WT: list, sparse: bool | None = None) -> None:
+        """The per-tick update: the same exact solve, W's lists WT refreshed (None: sparsity not tracked)."""
         self.fit(M, n, W)
         WT[:] = W.T.tolist()
+        return None
 
 
 def _soft(rho: float, alpha: float) -> float:
@@ -100,19 +101,27 @@ class LassoModel:
     def __init__(self, alpha: float) -> None:
         self.alpha = float(alpha)
 
-    def update(self, M: np.ndarray, n: int, W: np.ndarray, WT: list) -> None:
+    def update(self, M: np.ndarray, n: int, W: np.ndarray, WT: list, sparse: bool | None = None) -> bool:
         """Track the optimum after a small change of M: one sweep over each output's support.
 
         WT is W transposed as lists (the region keeps it equal to W); both are
-        updated in place.
+        updated in place. `sparse` True says every coefficient is zero (then
+        only the intercepts move, as the sweep would find). Returns True when
+        every coefficient is zero afterwards, False when that is not known.
         """
         if n == 0:
             W.fill(0.0)
             WT[:] = W.T.tolist()
-            return
+            return True
         p, ns = W.shape
         d = p - 1
         inv = 1.0 / n
+        if sparse:  # every output has empty support: the intercepts are the means of S(t+1)
+            icpt = [v * inv for v in M[d, p:].tolist()]
+            for w, b in zip(WT, icpt):
+                w[d] = b
+            W[d] = icpt
+            return True
         alpha = self.alpha
         sums = M[d].tolist()  # sums of SM, n, sums of S(t+1)
         rows = None
@@ -137,8 +146,9 @@ class LassoModel:
             w[d] = yo
         if rows is None:  # every coefficient is zero: only the intercepts changed
             W[d] = [w[d] for w in WT]
-        else:
-            W.T[...] = WT
+            return True
+        W.T[...] = WT
+        return False
 
     def fit(self, M: np.ndarray, n: int, W: np.ndarray) -> None:
         """The converged coefficients W (warm start) for the statistics M of n exemplars.

@@ -45,6 +45,8 @@ class Region:
     WT: list = field(default=None, repr=False)        # W transposed as lists, kept equal to W
     estimator: object = field(default=None, repr=False)  # a refit-based scikit-learn model
     appends: int = 0              # exemplars added since the statistics were last rebuilt
+    sparse: bool | None = field(default=None, repr=False, compare=False)
+    # True: every coefficient of W is zero (only the intercepts); None: not known. Not saved.
 
     def __post_init__(self) -> None:
         d = len(self.lo)
@@ -74,7 +76,7 @@ class Region:
         MT = self.M.T
         row = self.Z[h]
         if self.count == self.capacity:
-            dger(-1.0, row, row, a=MT, overwrite_a=1)
+            dger(-1.0, row, row, 1, 1, MT, 1, 1, 1)  # positional: half the call cost of keywords
         else:
             self.count += 1
         row[:] = z
@@ -84,7 +86,7 @@ class Region:
         if self.appends >= self.capacity:
             self.rebuild_stats()
         else:
-            dger(1.0, row, row, a=MT, overwrite_a=1)
+            dger(1.0, row, row, 1, 1, MT, 1, 1, 1)  # (alpha, x, y, incx, incy, a, overwrite_x, _y, _a)
 
     def exemplars(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(SM, S(t+1), tick) of the exemplars, oldest first (copies)."""
@@ -119,6 +121,7 @@ class Region:
         """Drop the exemplar storage of a region that became internal."""
         self.Z = self.T = self.M = self.W = np.zeros((0, 0))
         self.WT = []
+        self.sparse = None
         self.estimator = None
         self.count = self.head = self.appends = 0
 

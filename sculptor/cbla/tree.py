@@ -70,10 +70,12 @@ class RegionTree:
         """
         if self.model.uses_stats:
             if track and region.appends % LASSO_FULL_EVERY:
-                self.model.update(region.M, region.count, region.W, region.WT)
+                region.sparse = self.model.update(region.M, region.count, region.W, region.WT, region.sparse)
             else:
                 self.model.fit(region.M, region.count, region.W)
-                region.WT = region.W.T.tolist()
+                d = self.d
+                region.WT = WT = region.W.T.tolist()
+                region.sparse = not any([any(w[:d]) for w in WT])
         else:
             X, Y, _ = region.exemplars()
             region.estimator = self.model.refit(X, Y)
