@@ -264,7 +264,20 @@ class CBLAEngine:
         """Activation, candidate scoring, epsilon-greedy choice and the next prediction."""
         rng = self.rng_
         if q is not None:
-            self.last_rel_ = self.rel_.update(q)
+            # self.rel_.update(q), inline (eq. 3.8, 3.9; the same arithmetic)
+            rv = self.rel_
+            q2 = q * q
+            hist = rv.history
+            n = len(hist)
+            mean = rv.total / n if n else 0.0
+            self.last_rel_ = q2 / max(mean, rv.sensitivity)
+            if n < rv.window:
+                hist.append(q2)
+                rv.total += q2
+            else:
+                rv.total += q2 - hist[rv.head]
+                hist[rv.head] = q2
+                rv.head = (rv.head + 1) % rv.window
             if self._idle_on:
                 self.idle_mode_.update(self.idle_rel_.update(q))
         rel = self.last_rel_
@@ -344,10 +357,10 @@ class CBLAEngine:
         region = tree.regions[tree.leaf_ids[region_pos]]
         x1.append(1.0)
         self.pending_x_ = x1
-        if region.sparse:
+        pred = region.sparse
+        if pred is not None:
             # Every coefficient is zero, so [S, M, 1] W is exactly the intercepts (finite
             # x times zero adds only zeros); a zero intercept goes the general way (its sign).
-            pred = [w[-1] for w in region.WT]
             if 0.0 in pred:
                 prediction = np.dot(x1, region.W)
                 pred = prediction.tolist()

@@ -53,7 +53,7 @@ class LinearModel:
         A.flat[::p + 1] += OLS_RIDGE * (np.trace(A) + 1.0)
         W[...] = np.linalg.solve(A, M[:p, p:])
 
-    def update(self, M: np.ndarray, n: int, W: np.ndarray, WT: list, sparse: bool | None = None) -> None:
+    def update(self, M: np.ndarray, n: int, W: np.ndarray, WT: list, sparse: list | None = None) -> None:
         """The per-tick update: the same exact solve, W's lists WT refreshed (None: sparsity not tracked)."""
         self.fit(M, n, W)
         WT[:] = W.T.tolist()
@@ -101,18 +101,19 @@ class LassoModel:
     def __init__(self, alpha: float) -> None:
         self.alpha = float(alpha)
 
-    def update(self, M: np.ndarray, n: int, W: np.ndarray, WT: list, sparse: bool | None = None) -> bool:
+    def update(self, M: np.ndarray, n: int, W: np.ndarray, WT: list, sparse: list | None = None) -> list | None:
         """Track the optimum after a small change of M: one sweep over each output's support.
 
         WT is W transposed as lists (the region keeps it equal to W); both are
-        updated in place. `sparse` True says every coefficient is zero (then
-        only the intercepts move, as the sweep would find). Returns True when
-        every coefficient is zero afterwards, False when that is not known.
+        updated in place. `sparse` (a list) says every coefficient is zero: then
+        only the intercepts move, as the sweep would find. Returns the new
+        intercepts as a new list when every coefficient is zero afterwards,
+        None when that is not known.
         """
         if n == 0:
             W.fill(0.0)
             WT[:] = W.T.tolist()
-            return True
+            return W[-1].tolist()
         p, ns = W.shape
         d = p - 1
         inv = 1.0 / n
@@ -121,7 +122,7 @@ class LassoModel:
             for w, b in zip(WT, icpt):
                 w[d] = b
             W[d] = icpt
-            return True
+            return icpt
         alpha = self.alpha
         sums = M[d].tolist()  # sums of SM, n, sums of S(t+1)
         rows = None
@@ -145,10 +146,11 @@ class LassoModel:
                 yo -= sum([mu[k] * w[k] for k in support])
             w[d] = yo
         if rows is None:  # every coefficient is zero: only the intercepts changed
-            W[d] = [w[d] for w in WT]
-            return True
+            icpt = [w[d] for w in WT]
+            W[d] = icpt
+            return icpt
         W.T[...] = WT
-        return False
+        return None
 
     def fit(self, M: np.ndarray, n: int, W: np.ndarray) -> None:
         """The converged coefficients W (warm start) for the statistics M of n exemplars.

@@ -45,8 +45,9 @@ class Region:
     WT: list = field(default=None, repr=False)        # W transposed as lists, kept equal to W
     estimator: object = field(default=None, repr=False)  # a refit-based scikit-learn model
     appends: int = 0              # exemplars added since the statistics were last rebuilt
-    sparse: bool | None = field(default=None, repr=False, compare=False)
-    # True: every coefficient of W is zero (only the intercepts); None: not known. Not saved.
+    sparse: list | None = field(default=None, repr=False, compare=False)
+    # When every coefficient of W is zero: the intercepts (W's last row) as a list, which
+    # is then the whole prediction; None: not known. Derived from W, not saved.
 
     def __post_init__(self) -> None:
         d = len(self.lo)

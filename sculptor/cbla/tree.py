@@ -75,7 +75,7 @@ class RegionTree:
                 self.model.fit(region.M, region.count, region.W)
                 d = self.d
                 region.WT = WT = region.W.T.tolist()
-                region.sparse = not any([any(w[:d]) for w in WT])
+                region.sparse = None if any([any(w[:d]) for w in WT]) else [w[d] for w in WT]
         else:
             X, Y, _ = region.exemplars()
             region.estimator = self.model.refit(X, Y)
