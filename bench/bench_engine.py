@@ -11,11 +11,21 @@ median and spread (10th-90th and 25th-75th percentiles, max) of the
 microseconds per tick, then the peak memory a 2,000-tick run allocates
 (tracemalloc, in a separate run because tracing slows numpy) and the
 engine's state size at the end of the long run.
+
+`--testbed` instead replays the real test bed: it simulates
+examples/testbed.sculpt for 900 s once, recording every CBLA engine's
+parameters and the sensor vectors of its ticks, then replays those ticks on
+fresh engines (the same actions follow, since the engine is deterministic)
+and prints the engines' CPU time per tick, best and median of `--repeat`
+replays, with a digest of every TickResult (so a faster engine can be shown
+to decide exactly the same).
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
+import hashlib
 import resource
 import time
 import tracemalloc
@@ -63,10 +73,79 @@ def peak_bytes(cls, params: dict, n: int = 2000) -> int:
     return peak
 
 
+def record_testbed(duration: float = 900.0, seed: int = 1) -> list[tuple]:
+    """("new", k, params) and ("tick"/"resume", k, sensors) of every engine call of a test-bed run."""
+    from sculptor.lang import compile_file
+    from sculptor.runtime.simulate import simulate
+
+    graph = compile_file("examples/testbed.sculpt").graph
+    log: list[tuple] = []
+    ids: dict[int, int] = {}
+    tick, resume = CBLAEngine.tick, CBLAEngine.resume
+
+    def key(engine) -> int:
+        if id(engine) not in ids:
+            ids[id(engine)] = len(ids)
+            log.append(("new", ids[id(engine)], engine.get_params()))
+        return ids[id(engine)]
+
+    def rec_tick(self, s):
+        log.append(("tick", key(self), np.array(s, dtype=float)))
+        return tick(self, s)
+
+    def rec_resume(self, s):
+        log.append(("resume", key(self), np.array(s, dtype=float)))
+        return resume(self, s)
+
+    CBLAEngine.tick, CBLAEngine.resume = rec_tick, rec_resume
+    try:
+        simulate(graph, duration=duration, seed=seed)
+    finally:
+        CBLAEngine.tick, CBLAEngine.resume = tick, resume
+    return log
+
+
+def replay(log: list[tuple], digest: bool = False) -> tuple[float, int, str]:
+    """CPU seconds of all the recorded engine calls on fresh engines, their count, and a digest."""
+    engines = {k: CBLAEngine(**params) for kind, k, params in log if kind == "new"}
+    calls = [(getattr(engines[k], kind), s) for kind, k, s in log if kind != "new"]
+    h = hashlib.sha256()
+    gc.collect()
+    gc.disable()
+    try:
+        clock = time.process_time
+        t0 = clock()
+        results = [f(s) for f, s in calls]
+        spent = clock() - t0
+    finally:
+        gc.enable()
+    if digest:
+        for r in results:
+            h.update(repr((r.action.tolist(), r.prediction.tolist(), r.error, r.region, r.regions,
+                           r.action_value, r.best_action.tolist(), r.epsilon, r.explored,
+                           r.relative_action_value, r.m_max, r.idle)).encode())
+    return spent, len(calls), h.hexdigest()[:16]
+
+
+def main_testbed(repeat: int) -> None:
+    log = record_testbed()
+    _, n, digest = replay(log, digest=True)
+    times = sorted(replay(log)[0] for _ in range(repeat))
+    best, median = times[0], times[len(times) // 2]
+    print(f"test bed replay: {n} engine calls, {sum(1 for e in log if e[0] == 'new')} engines; "
+          f"CPU {best:.3f} s best, {median:.3f} s median of {repeat}: "
+          f"{best / n * 1e6:.2f} us/tick best, {median / n * 1e6:.2f} median; results digest {digest}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ticks", type=int, nargs="+", default=[2000, 100_000])
+    ap.add_argument("--testbed", action="store_true", help="replay the 900 s test-bed run's engine ticks")
+    ap.add_argument("--repeat", type=int, default=5, help="replays with --testbed")
     args = ap.parse_args()
+    if args.testbed:
+        main_testbed(args.repeat)
+        return
     print(f"{'case':20} {'ticks':>7} {'median':>7} {'p25-p75':>13} {'p10-p90':>13} {'max':>8}  us/tick; "
           "state KiB, regions at the end")
     for name, (cls, params) in CASES.items():

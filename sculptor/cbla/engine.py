@@ -109,7 +109,13 @@ class CBLAEngine:
         exemplar [SM(t), S(t+1)] to its region, updates the region's model,
         KGA and action value, maybe splits, then selects the next action.
         """
-        s = self._sensors(sensors)
+        if (self.started_ and type(sensors) is np.ndarray and sensors.dtype is _FLOAT
+                and sensors.shape == self._sensor_shape):  # the runtime's case, _sensors inline
+            s = sensors.tolist()
+            if not all(map(math.isfinite, s)):
+                raise ValueError(f"CBLA tick: sensor values must be finite numbers, got {s}")
+        else:
+            s = self._sensors(sensors)
         if self.pending_region_ is None:
             return self._act(s, None, None)
         error, q = self._learn(s)
@@ -213,12 +219,13 @@ class CBLAEngine:
         self._idle_probability = p["idle_probability"]
         self._sampled_one = self.actions_ is None and self.n_actions == 1
         self._lasso_or_ols = self.model_.uses_stats
+        self._sensor_shape = (self.n_sensors,)
 
     def _sensors(self, sensors) -> list[float]:
         """S(t+1) checked, as a list of floats (cheaper than an array for the scalar work)."""
         if not self.started_:
             self._start()
-        if type(sensors) is np.ndarray and sensors.dtype == _FLOAT and sensors.ndim == 1:
+        if type(sensors) is np.ndarray and sensors.dtype is _FLOAT and sensors.ndim == 1:
             s = sensors  # the runtime's case: no conversion
         else:
             s = np.asarray(sensors, dtype=float)
@@ -245,7 +252,7 @@ class CBLAEngine:
         else:
             tree.fit(region, track=True)
         kga = region.kga
-        mean_error, q = kga.add_error(error)
+        mean_error, q = kga.add_error(error)  # the error, reward and action value (IAC 6-10)
         pos = tree.leaf_pos[region.id]  # tree.set_value, inline
         tree.leaf_q[pos] = q
         tree.leaf_ql[pos] = q
@@ -335,6 +342,7 @@ class CBLAEngine:
             region_pos = tree.lookup(s, action[None, :])
             region_pos = region_pos if isinstance(region_pos, int) else int(region_pos[0])
             x1 = s + action.tolist()
+            x1.append(1.0)
         else:
             explored = rng.random() < eps
             if C is None:
@@ -345,18 +353,19 @@ class CBLAEngine:
                     else:
                         a = a_best
                     action = np.array([a])
-                    x1 = s + [a]
+                    x1 = s + [a, 1.0]
                 else:
                     action = self._draw(m_max) if explored else best_action.copy()
                     x1 = s + action.tolist()
+                    x1.append(1.0)
             else:
                 chosen = int(rng.integers(len(C))) if explored else best
                 action = C[chosen].copy()
                 region_pos = where if isinstance(where, int) else int(where[chosen])
                 x1 = s + action.tolist()
+                x1.append(1.0)
         region = tree.regions[tree.leaf_ids[region_pos]]
-        x1.append(1.0)
-        self.pending_x_ = x1
+        self.pending_x_ = x1  # [S(t+1), M(t+1), 1]
         pred = region.sparse
         if pred is not None:
             # Every coefficient is zero, so [S, M, 1] W is exactly the intercepts (finite

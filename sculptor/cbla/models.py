@@ -171,18 +171,18 @@ class LassoModel:
         sums = rows[d]
         mu = [v * inv for v in sums[:d]]
         WT = W.T.tolist()  # per output: its coefficients, then its intercept
+        BT = M[:d, p:].T.tolist()  # per output: the column of B = X^T y (its first d entries)
         C = None
         sparse = True  # every output's coefficients are zero: only the intercept row changes
         for o in range(ns):
-            col = p + o
-            yo = sums[col] * inv
+            yo = sums[p + o] * inv
             w = WT[o]
             w[d] = yo
+            c = [b * inv - m * yo for b, m in zip(BT[o], mu)]  # c_j = cov(x_j, y)
             if not any(w[:d]):
-                if max([abs(row[col] * inv - m * yo) for row, m in zip(rows, mu)]) <= alpha:
+                if max(c) <= alpha and min(c) >= -alpha:  # max |c_j| <= alpha
                     continue  # zero stays optimal: what a sweep from zero would return
             sparse = False
-            c = [row[col] * inv - m * yo for row, m in zip(rows, mu)]
             if C is None:
                 C = [[g - mi * mk for g, mk in zip([v * inv for v in row[:d]], mu)]
                      for row, mi in zip(rows, mu)]
