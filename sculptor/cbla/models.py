@@ -152,8 +152,11 @@ class LassoModel:
         W.T[...] = WT
         return None
 
-    def fit(self, M: np.ndarray, n: int, W: np.ndarray) -> None:
+    def fit(self, M: np.ndarray, n: int, W: np.ndarray) -> tuple[list, list | None] | None:
         """The converged coefficients W (warm start) for the statistics M of n exemplars.
+
+        Returns (W transposed as lists, the intercepts when every coefficient is zero
+        without a sweep, else None), or None when n is 0, for the region's `WT` and `sparse`.
 
         Coordinate descent on every output of W, in place. Outputs whose coefficients are zero and stay optimal at zero
         (|c_j| <= alpha for every input, the KKT condition) only get their
@@ -190,9 +193,11 @@ class LassoModel:
             w[:d] = coef
             w[d] = yo - sum(map(mul, mu, coef))
         if sparse:
-            W[d] = [w[d] for w in WT]
-        else:
-            W.T[...] = WT
+            icpt = [w[d] for w in WT]
+            W[d] = icpt
+            return WT, icpt
+        W.T[...] = WT
+        return WT, None
 
     def _solve_one(self, C: list, c: list, w: list) -> list:
         """Coordinate descent for one output from warm start w; returns the new w."""

@@ -72,10 +72,13 @@ class RegionTree:
             if track and region.appends % LASSO_FULL_EVERY:
                 region.sparse = self.model.update(region.M, region.count, region.W, region.WT, region.sparse)
             else:
-                self.model.fit(region.M, region.count, region.W)
-                d = self.d
-                region.WT = WT = region.W.T.tolist()
-                region.sparse = None if any([any(w[:d]) for w in WT]) else [w[d] for w in WT]
+                res = self.model.fit(region.M, region.count, region.W)
+                if res is not None:  # Lasso hands back W's lists and whether it is all zero
+                    region.WT, region.sparse = res
+                else:
+                    d = self.d
+                    region.WT = WT = region.W.T.tolist()
+                    region.sparse = None if any([any(w[:d]) for w in WT]) else [w[d] for w in WT]
         else:
             X, Y, _ = region.exemplars()
             region.estimator = self.model.refit(X, Y)
