@@ -111,11 +111,18 @@ class IoCycle:
         none = np.zeros(0, dtype=np.intp)
         self._out_index = np.concatenate([none, *(b.output_index for b in boards)])
         self._in_index = np.concatenate([none, *(b.input_index for b in boards)])
+        # the usual plan lists every level and the inputs first, in slot order: a copy, no gather or scatter
+        self._out_all = _is_prefix(self._out_index, len(self.levels))
+        self._in_slice = slice(0, len(self._in_index)) if _is_prefix(self._in_index, len(self._in_index)) else None
         self._batch = batch([c for b in boards for c in b.outputs], [c for b in boards for c in b.inputs])
 
     def _exchange_all(self, t: float) -> None:
-        reading = self._batch(self.levels[self._out_index], t)
-        self.values[self._in_index] = reading.values
+        levels = self.levels.copy() if self._out_all else self.levels[self._out_index]
+        reading = self._batch(levels, t)
+        if self._in_slice is not None:
+            self.values[self._in_slice] = reading.values
+        else:
+            self.values[self._in_index] = reading.values
         if reading.stale != self.stale:
             self.stale = set(reading.stale)
         self._report(reading.events)
@@ -179,6 +186,11 @@ def _reader(names: tuple[str, ...]) -> Callable[[dict], tuple]:
         return lambda values: ()
     get = operator.itemgetter(*names)
     return get if len(names) > 1 else (lambda values: (get(values),))
+
+
+def _is_prefix(index: np.ndarray, n: int) -> bool:
+    """True when ``index`` is exactly 0, 1, ..., n - 1."""
+    return len(index) == n and bool((index == np.arange(n)).all())
 
 
 def _slots(drivers: list, slot: dict[str, int]) -> np.ndarray:

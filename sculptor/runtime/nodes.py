@@ -204,6 +204,7 @@ class RateGroup:
         self._skip = False
         bounds = np.cumsum([0] + [len(r.plan.sensor_index) for r in runners])
         self._views = [self._norm[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+        self._steps: list | None = None
 
     def sample(self) -> None:
         """Add the current value vector to the group's running sums (not the one read before the actions applied)."""
@@ -227,11 +228,58 @@ class RateGroup:
         norm *= self.inv_span
         np.clip(norm, 0.0, 1.0, out=norm)
         targets, values, raw, sink = self.targets, self.values, self.raw, self.sink
-        for runner, sensors in zip(self.runners, self._views):
-            level = runner.tick(t, sensors, raw, sink)
-            targets[runner.output_index] = level
-            values[runner.virtual_index] = level
+        if self._steps is None:  # each node's bound tick and slots, looked up once
+            self._steps = [(r.tick, r.output_index, r.virtual_index, v) for r, v in zip(self.runners, self._views)]
+        for tick, output, virtual, sensors in self._steps:
+            level = tick(t, sensors, raw, sink)
+            targets[output] = level
+            values[virtual] = level
         self._skip = True
+
+
+class Samples:
+    """Every rate group's :meth:`RateGroup.sample` in one gather and, mostly, one addition.
+
+    The groups' running sums become views of one vector over all of their
+    sensors; a cycle where no group leaves its sample out adds the whole
+    gather at once (the same sums, element by element, as each group's own
+    :meth:`~RateGroup.sample`).
+    """
+
+    def __init__(self, groups: list[RateGroup], values: np.ndarray):
+        self.groups = groups
+        self.values = values
+        self.index = np.concatenate([np.zeros(0, np.intp), *(g.index for g in groups)])
+        self._sum = np.zeros(len(self.index))
+        self._parts = []
+        a = 0
+        for g in groups:
+            b = a + len(g.index)
+            self._sum[a:b] = g._sum
+            g._sum = self._sum[a:b]
+            self._parts.append((g, slice(a, b)))
+            a = b
+
+    def __call__(self) -> None:
+        fresh = self.values[self.index]
+        groups = self.groups
+        for g in groups:
+            if g._skip:
+                break
+        else:
+            _add(self._sum, fresh, self._sum)
+            for g in groups:
+                g._n += 1
+            return
+        for g, part in self._parts:
+            if g._skip:
+                g._skip = False
+            else:
+                _add(g._sum, fresh[part], g._sum)
+                g._n += 1
+
+
+_add = np.add
 
 
 def switch_event(t: float, runner: NodeRunner, engine: EngineName, scope: str | None) -> Event:

@@ -22,7 +22,7 @@ from sculptor.runtime.activity import Activities
 from sculptor.runtime.backend import Backend, Event
 from sculptor.runtime.clock import Clock
 from sculptor.runtime.iocycle import IoCycle, io_period_for
-from sculptor.runtime.nodes import Learner, NodeRunner, RateGroup, RuleEngine, ValueView, switch_event
+from sculptor.runtime.nodes import Learner, NodeRunner, RateGroup, RuleEngine, Samples, ValueView, switch_event
 from sculptor.runtime.plan import PlanError, plan as make_plan
 from sculptor.runtime.records import Sink
 from sculptor.runtime.scheduler import Scheduler, Task
@@ -186,7 +186,7 @@ class Runtime:
         ]
         for g in groups:
             g.sink = self.sink
-            self.io.on_sample.append(g.sample)
+        self.io.on_sample.append(Samples(groups, self.values))  # every group's sample() in one pass
         return groups
 
     # -- running ---------------------------------------------------------

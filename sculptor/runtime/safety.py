@@ -30,13 +30,17 @@ class SmaGuard:
         self.index = index
         self.max_level = max_level
         self.limit_hits = 0
+        self._over = np.zeros(len(index), dtype=bool)
 
     def apply(self, levels: np.ndarray) -> None:
         """Clamp the SMA slots of ``levels`` in place, counting the clamps."""
         if not len(self.index):
             return
         x = levels[self.index]
-        over = x > self.max_level
-        if over.any():
+        over = _greater(x, self.max_level, self._over)
+        if _any(over):
             self.limit_hits += int(over.sum())
             levels[self.index] = np.minimum(x, self.max_level)
+
+
+_any, _greater = np.logical_or.reduce, np.greater  # without ndarray.any's Python wrapper

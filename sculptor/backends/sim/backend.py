@@ -137,10 +137,14 @@ class _Batch:
     def __call__(self, levels: np.ndarray, t: float) -> BatchReading:
         s = self.s
         s.advance(t)
-        s.readings.take(self.take, out=self.values)
+        values = s.readings[self.take]  # a fresh gather is cheaper than take(out=) at these sizes
         events = s.take_events() if s.events_pending else []
-        if levels.size and not (0.0 <= levels.min() and levels.max() <= 1.0):
+        if levels.size and not (0.0 <= _min(levels) and _max(levels) <= 1.0):
             levels = np.array([_checked(c, v, t, events) for c, v in zip(self.outputs, levels.tolist())])
         for array, index, pos in self.scatter:
             array[index] = levels[pos]
-        return BatchReading(self.values, frozenset(), events)
+        return BatchReading(values, _NO_BOARD, events)
+
+
+_NO_BOARD: frozenset[str] = frozenset()
+_min, _max = np.minimum.reduce, np.maximum.reduce  # without ndarray.min's and max's Python wrappers

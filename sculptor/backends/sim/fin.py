@@ -62,9 +62,15 @@ class Fins:
         self.size = len(left)
         self.signal = np.zeros((self.size, 3)) if signal is None else signal
         self.sigma = np.zeros((self.size, 3)) if sigma is None else sigma
+        # numpy's call overhead dominates at these sizes: buffers allocated once, outputs passed
+        # positionally, constants as arrays (a Python scalar operand costs a conversion per call)
         self._angles, self._sin, self._cos = np.zeros((self.size, 2)), np.zeros((self.size, 2)), np.zeros((self.size, 2))
         self._sin_p, self._sin_r, self._cos_p, self._cos_r = self._sin[:, 0], self._sin[:, 1], self._cos[:, 0], self._cos[:, 1]
         self._x, self._y, self._z = self.signal[:, 0], self.signal[:, 1], self.signal[:, 2]
+        self._shake = np.zeros(self.size)
+        self._shake_column = self._shake[:, None]
+        self._noise = np.full(self.size, float(constants.noise))
+        self._dense = isinstance(self.motor_gain, np.ndarray)
 
     def write(self, bend: np.ndarray, motor_levels: np.ndarray, touch: np.ndarray | None) -> None:
         """Noise-free reading and its noise standard deviation (g) into :attr:`signal`, :attr:`sigma`.
@@ -74,15 +80,22 @@ class Fins:
         extra shaking of each Fin or None.
         """
         angles = self._angles
-        np.matmul(bend[self._sides], self._mix, out=angles)
-        angles += self._rest
-        np.sin(angles, out=self._sin)
-        np.cos(angles, out=self._cos)
-        np.negative(self._sin_p, out=self._x)
-        np.multiply(self._sin_r, self._cos_p, out=self._y)
-        np.multiply(self._cos_r, self._cos_p, out=self._z)
-        shake = self.motor_gain @ motor_levels
-        shake += self.c.noise
+        np.dot(bend[self._sides], self._mix, angles)
+        _add(angles, self._rest, angles)
+        _sin(angles, self._sin)
+        _cos(angles, self._cos)
+        _negative(self._sin_p, self._x)
+        _multiply(self._sin_r, self._cos_p, self._y)
+        _multiply(self._cos_r, self._cos_p, self._z)
+        if self._dense:
+            shake = np.dot(self.motor_gain, motor_levels, self._shake)
+        else:
+            shake = self._shake
+            shake[...] = self.motor_gain @ motor_levels
+        _add(shake, self._noise, shake)
         if touch is not None:
-            shake += touch
-        self.sigma[:] = shake[:, None]
+            _add(shake, touch, shake)
+        self.sigma[...] = self._shake_column
+
+
+_add, _multiply, _negative, _sin, _cos = np.add, np.multiply, np.negative, np.sin, np.cos

@@ -54,7 +54,11 @@ class IrSensors:
         self._tan_half, self._sec_half = np.tan(constants.half_angle), 1.0 / np.cos(constants.half_angle)
         self._background = float(ir_counts(constants.background, constants))
         self._frond = float(ir_counts(min(constants.frond_distance, constants.background), constants))
+        self._background_sigma = self.sigma_of(self._background)
+        self._frond_sigma = self.sigma_of(self._frond)
         self._clear = False
+        self._fronds: np.ndarray | None = None
+        """Sensors only a frond took off the background in the last call (None: unknown, rewrite all)."""
         self.signal = np.zeros(self.size) if signal is None else signal
         self.sigma = np.zeros(self.size) if sigma is None else sigma
 
@@ -89,15 +93,21 @@ class IrSensors:
         """
         signal, sigma = self.signal, self.sigma
         if len(targets) == 0:
+            # only what the last call set apart from the background needs writing back
             if not self._clear:
-                signal[:] = self._background
-                sigma[:] = self.sigma_of(self._background)
-                self._clear = True
+                if self._fronds is not None:
+                    signal[self._fronds] = self._background
+                    sigma[self._fronds] = self._background_sigma
+                else:
+                    signal[:] = self._background
+                    sigma[:] = self._background_sigma
+                self._clear, self._fronds = True, None
             if fronds is not None and fronds.size:
                 signal[fronds] = self._frond
-                sigma[fronds] = self.sigma_of(self._frond)
-                self._clear = False
+                sigma[fronds] = self._frond_sigma
+                self._clear, self._fronds = False, fronds
             return
+        self._fronds = None
         d = self.distance(targets, radii)
         if fronds is not None and fronds.size:
             d[fronds] = np.minimum(d[fronds], self.c.frond_distance)

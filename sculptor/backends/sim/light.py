@@ -37,11 +37,29 @@ class LightSensors:
         self.size = weights.shape[0]
         self.signal = np.zeros(self.size) if signal is None else signal
         self.sigma = np.zeros(self.size) if sigma is None else sigma
+        self._dense = isinstance(self.gain, np.ndarray)
+        # buffers and constants as arrays: numpy's per-call overhead dominates at these sizes
+        self._brightness = np.zeros(weights.shape[1])
+        self._gamma = np.full(weights.shape[1], float(constants.gamma))
+        self._slope = np.full(self.size, float(constants.noise_slope))
+        self._floor = np.full(self.size, float(constants.noise_floor - constants.noise_slope * constants.dark))
+        self._lux = None
+        self._offset = np.zeros(self.size)
 
     def write(self, led_levels: np.ndarray, lux: float) -> None:
         """Noise-free counts and noise standard deviation into :attr:`signal`, :attr:`sigma`."""
-        c, signal, sigma = self.c, self.signal, self.sigma
-        signal[:] = self.gain @ (led_levels ** c.gamma)
-        signal += c.dark + c.lux_gain * lux
-        np.multiply(signal, c.noise_slope, out=sigma)
-        sigma += c.noise_floor - c.noise_slope * c.dark
+        signal, sigma = self.signal, self.sigma
+        brightness = _power(led_levels, self._gamma, self._brightness)
+        if self._dense:
+            np.dot(self.gain, brightness, signal)
+        else:
+            signal[...] = self.gain @ brightness
+        if lux != self._lux:
+            self._lux = lux
+            self._offset.fill(self.c.dark + self.c.lux_gain * lux)
+        _add(signal, self._offset, signal)
+        _multiply(signal, self._slope, sigma)
+        _add(sigma, self._floor, sigma)
+
+
+_add, _multiply, _power = np.add, np.multiply, np.power

@@ -32,6 +32,8 @@ from sculptor.backends.sim.world import World
 from sculptor.runtime.backend import Event
 
 LED_KINDS = ("high_power_led", "led")
+_add, _multiply, _less, _rint = np.add, np.multiply, np.less, np.rint
+_clip = np._core.umath.clip  # the ufunc itself: np.clip's Python wrapper costs more than the clip
 DENSE_ENTRIES = 16_384
 """Couplings up to this many entries are kept dense: a dense product of a small matrix costs
 about 1 us, scipy's sparse one about 8 us of call overhead (twice per instant)."""
@@ -101,11 +103,15 @@ class SculpturePhysics:
         mounting = np.random.default_rng(mounting_seed).normal(0.0, f.mount_spread, size=(len(acc), 2))
         self.fins = Fins(left, right, mounting, _compact(mw), f, sg[i:].reshape(-1, 3), sd[i:].reshape(-1, 3))
         self._fin_of_unit = {d.unit: k for k, d in enumerate(acc)}
-        self._per_lsb = np.ones(n)
-        self._per_lsb[i:] = 1.0 / f.lsb
-        self._lsb = 1.0 / self._per_lsb
         self._low, self._high = np.zeros(n), np.full(n, ADC_MAX)
         self._low[i:], self._high[i:] = -f.full_scale / f.lsb, f.full_scale / f.lsb
+        # the counted inputs' LSB is 1: only the accelerometers' part needs scaling
+        self._acc_readings = self.readings[i:]
+        self._scaled = i < n
+        self._per_acc_lsb = np.full(n - i, 1.0 / f.lsb)
+        self._acc_lsb = 1.0 / self._per_acc_lsb
+        self._frond_flutter = np.full(len(self._frond_sensor), float(self._flutter))
+        self._frond_seen = np.zeros(len(self._frond_sensor), dtype=bool)
         self.boards = self._slots(sculpture.boards, als + ir, acc, i, leds, motors, wires)
 
     def _slots(self, boards: tuple[str, ...], counted: tuple[SimDevice, ...], acc: tuple[SimDevice, ...],
@@ -151,20 +157,26 @@ class SculpturePhysics:
         if self.fins.size:
             self.fins.write(self.wires.bend, self.motor, self._touch(now.touches))
         # reading = round((signal + sigma * N(0, 1)) / lsb) * lsb, clipped to the device's range
+        # (ufuncs in place, outputs positional, constants as arrays: call overhead dominates here)
         out = self.readings
-        np.multiply(self._sigma, self.rng.standard_normal(out=self._z), out=out)
-        out += self._signal
-        out *= self._per_lsb
-        np.rint(out, out=out)
-        np.minimum(np.maximum(out, self._low, out=out), self._high, out=out)
-        out *= self._lsb
+        _multiply(self._sigma, self.rng.standard_normal(out=self._z), out)
+        _add(out, self._signal, out)
+        if self._scaled:
+            acc = self._acc_readings
+            _multiply(acc, self._per_acc_lsb, acc)
+        _rint(out, out)
+        _clip(out, self._low, self._high, out)
+        if self._scaled:
+            _multiply(acc, self._acc_lsb, acc)
 
     def _fronds_in_beam(self) -> np.ndarray | None:
         """IR sensors whose motor's shaken fronds flick into the beam now (chance flutter * level)."""
         if not self._frond_sensor.size:
             return None
         self.rng.random(out=self._frond_draw)
-        return self._frond_sensor[self._frond_draw < self._flutter * self.motor[self._frond_motor]]
+        chance = self.motor[self._frond_motor]
+        _multiply(chance, self._frond_flutter, chance)
+        return self._frond_sensor[_less(self._frond_draw, chance, self._frond_seen)]
 
     def _touch(self, touches: tuple[tuple[str, float], ...]) -> np.ndarray | None:
         if not touches:

@@ -73,6 +73,7 @@ class SmaWires:
         self._bend_value = s * s * (3.0 - 2.0 * s)
         self._dt = -1.0
         self._decay = np.ones(len(pairs))
+        self._steady = np.zeros(len(pairs))
 
     def advance(self, level: np.ndarray, dt: float) -> None:
         """Advance every wire by ``dt`` seconds with ``level`` (0..1, phantom last) held.
@@ -83,10 +84,16 @@ class SmaWires:
         if abs(dt - self._dt) > 1e-9:
             self._dt = dt
             self._decay = np.exp(self.k_cool * -dt)
-        steady = self._gain * level * level
+        steady = self._gain * level
+        steady *= level
         theta = self.theta
         theta -= steady
         theta *= self._decay
         theta += steady
         np.maximum(self.peak, theta, out=self.peak)
-        self.bend = np.interp(theta, self._bend_theta, self._bend_value)
+        # numpy's compiled interp: np.interp's Python wrapper costs more than the interpolation
+        self.bend = _interp(theta, self._bend_theta, self._bend_value, None, None)
+
+
+_add, _subtract, _multiply, _maximum = np.add, np.subtract, np.multiply, np.maximum
+_interp = np._core.multiarray.interp

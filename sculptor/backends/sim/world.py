@@ -63,6 +63,9 @@ class World:
         self._light_t, self._light_lux = _ambient_keyframes(scenario.ambient, physics.ambient_lux)
         self._light_changes = len(self._light_t) > 1
         self._nobody, self._no_radii = np.zeros((0, 2)), np.zeros(0)
+        # nothing in the scenario changes over time: the same (empty) surroundings at every t
+        self._still = None if (self._paths or self._objects or self._touches or self._light_changes) \
+            else Surroundings(self._nobody, self._no_radii, self._light_lux[0], ())
 
     def _point(self, name: str | None, offset: float, xy: tuple | None, where: str,
                problems: list[Problem]) -> tuple[float, float]:
@@ -77,6 +80,8 @@ class World:
 
     def at(self, t: float) -> Surroundings:
         """Everything present at time ``t`` (seconds)."""
+        if self._still is not None:
+            return self._still
         centres, radii = [], []
         for times, xs, ys, start, end, radius in self._paths:
             if start <= t <= end:
