@@ -251,8 +251,20 @@ class CBLAEngine:
             region.sparse = self.model_.update(region.M, region.count, region.W, region.WT, region.sparse)
         else:
             tree.fit(region, track=True)
+        # region.kga.add_error(error), inline: error, reward and action value (IAC steps 6-10)
         kga = region.kga
-        mean_error, q = kga.add_error(error)  # the error, reward and action value (IAC 6-10)
+        errors = kga.errors
+        del errors[0]
+        errors.append(error)
+        n = len(errors)
+        w, o = kga.window, kga.offset
+        mean_error = sum(errors[n - w:]) / w
+        rewards = kga.rewards
+        del rewards[0]
+        rewards.append(sum(errors[n - w - o:n - o]) / w - mean_error)
+        kga.n_rewards += 1
+        k = kga.n_rewards if kga.n_rewards < kga.smoothing else kga.smoothing
+        q = sum(rewards[-k:]) / k
         pos = tree.leaf_pos[region.id]  # tree.set_value, inline
         tree.leaf_q[pos] = q
         tree.leaf_ql[pos] = q
