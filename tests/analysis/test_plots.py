@@ -62,7 +62,11 @@ def test_exemplars_by_region_with_models(engine_log, tmp_path):
     assert len(ax.lines) == len(drawn)  # one model line per region
     assert sum(len(r.sm) for r in drawn) == sum(r.n_exemplars for r in drawn)
     big = max(drawn, key=lambda r: len(r.sm))
-    assert _ink(out, region_colour(big.id)) > 0.002
+    # Its points are drawn in its colour: far more of it than of a colour no region uses
+    # (its 500 exemplars may crowd into a small patch, so no fixed area is promised).
+    used = {region_colour(r.id) for r in drawn}
+    unused = next(c for c in ("#17becf", "#bcbd22", "#8c564b", "#e377c2") if c not in used)
+    assert _ink(out, region_colour(big.id)) > max(0.0005, 20 * _ink(out, unused))
     assert _ink(out) > 0.02
 
 
