@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from sculptor.cbla.activation import IdleMode, RelativeValue, adaptive_epsilon, output_cap
+from sculptor.cbla.activation import IdleMode, RelativeValue, adaptive_epsilon
 from sculptor.cbla.models import LASSO_FULL_EVERY, make_model
 from sculptor.cbla.params import DEFAULTS, ParameterError, sigmoid_k, validate_params
 from sculptor.cbla.tree import RegionTree
@@ -251,29 +251,10 @@ class CBLAEngine:
             region.sparse = self.model_.update(region.M, region.count, region.W, region.WT, region.sparse)
         else:
             tree.fit(region, track=True)
-        # region.kga.add_error(error), inline: error, reward and action value (IAC steps 6-10)
-        kga = region.kga
-        errors = kga.errors
-        del errors[0]
-        errors.append(error)
-        n = len(errors)
-        w, o = kga.window, kga.offset
-        mean_error = sum(errors[n - w:]) / w
-        rewards = kga.rewards
-        del rewards[0]
-        rewards.append(sum(errors[n - w - o:n - o]) / w - mean_error)
-        kga.n_rewards += 1
-        k = kga.n_rewards if kga.n_rewards < kga.smoothing else kga.smoothing
-        q = sum(rewards[-k:]) / k
-        pos = tree.leaf_pos[region.id]  # tree.set_value, inline
-        tree.leaf_q[pos] = q
-        tree.leaf_ql[pos] = q
+        mean_error, q = region.kga.add_error(error)  # reward and action value (IAC steps 6-10)
+        tree.set_value(region, q)
         self.learned_ += 1
-        # tree.maybe_split, inline (the mean error is the one just computed)
-        if region.lock > 0:
-            region.lock -= 1
-        elif region.count > region.split_threshold and mean_error > tree.mean_error_threshold:  # eq. 3.3, 3.4
-            tree._try_split(region)
+        tree.maybe_split(region, mean_error)
         if self.learned_ % MERGE_INTERVAL == 0:
             tree.merge_equivalent()
         return error, q

@@ -53,12 +53,14 @@ class RegionTree:
         self.leaf_q[pos] = q
         self.leaf_ql[pos] = q
 
-    def maybe_split(self, region: Region) -> None:
-        """Split `region` if it is not locked and meets criteria 1 (eq. 3.3) and 2 (eq. 3.4)."""
+    def maybe_split(self, region: Region, mean_error: float) -> None:
+        """Split `region` if it is not locked and meets criteria 1 (eq. 3.3) and 2 (eq. 3.4).
+
+        `mean_error` is the region's <e(t+1)>, just computed by its KGA.
+        """
         if region.lock > 0:
             region.lock -= 1
-        elif (region.count > region.split_threshold                      # eq. 3.3
-              and region.kga.mean_error > self.p["mean_error_threshold"]):  # eq. 3.4
+        elif region.count > region.split_threshold and mean_error > self.mean_error_threshold:  # eq. 3.3, 3.4
             self._try_split(region)
 
     def fit(self, region: Region, track: bool = False) -> None:
