@@ -1,7 +1,25 @@
-"""The Curiosity-Based Learning Algorithm engine (thesis chapter 3): pure numpy, no I/O."""
+"""The Curiosity-Based Learning Algorithm engine (thesis chapter 3): pure numpy, no I/O.
 
-from sculptor.cbla.engine import CBLAEngine, RegionInfo, TickResult
-from sculptor.cbla.params import DEFAULTS, DEFAULTS_BY_KIND, ParameterError, validate_params
+The engine's names load on first use, so the compiler can read the
+parameter defaults (sculptor.cbla.params, no numpy) without importing the
+engine.
+"""
 
-__all__ = ["CBLAEngine", "DEFAULTS", "DEFAULTS_BY_KIND", "ParameterError", "RegionInfo",
-           "TickResult", "validate_params"]
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_HOME = {
+    "CBLAEngine": "engine", "RegionInfo": "engine", "TickResult": "engine",
+    "DEFAULTS": "params", "DEFAULTS_BY_KIND": "params", "ParameterError": "params",
+    "validate_params": "params",
+}
+
+__all__ = sorted(_HOME)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _HOME:
+        return getattr(importlib.import_module(f"sculptor.cbla.{_HOME[name]}"), name)
+    raise AttributeError(f"module 'sculptor.cbla' has no attribute {name!r}")

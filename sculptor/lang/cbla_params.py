@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from sculptor.cbla.params import DEFAULTS_BY_KIND
 from sculptor.lang.diagnostics import did_you_mean
 from sculptor.lang.model import RProp
 from sculptor.lang.options import Opt, OptionError, coerce
@@ -67,42 +68,13 @@ STRUCTURED = ("model", "actions", "exploration", "activation")
 #: every parameter name the language accepts in a cbla block or profile
 NAMES = tuple(sorted(set(SPECS) | set(ALIASES) | set(STRUCTURED)))
 
-_COMMON: dict[str, Any] = {
-    "max_exemplars": 500, "zoom_candidates": 5, "zoom_rounds": 4,
-    # adaptive epsilon, eq. 3.1 (the original system ran a fixed 0.3; its adaptive code was dead)
-    "exploration": "adaptive", "epsilon": 0.3, "eps_min": 0.01, "eps_max": 0.4, "q_min": -0.03, "q_max": 0.004,
-    "actions": None, "action_range": (0.0, 1.0), "n_candidates": 100,
-    "idle_enter_threshold": 1.5, "idle_probability": 0.9, "idle_action": None,  # None: the least-power action
-    "sigmoid_k": None, "merge_tolerance": 0.01, "max_regions": 32,
-}
-
-#: per node kind: the facts file's table (light, half_fin, reflex, generic)
-_KIND: dict[str, dict[str, Any]] = {
-    "light": dict(model="lasso", lasso_alpha=0.02, split_threshold=70, split_threshold_growth=1.2, split_lock_count=20,
-                  split_quality=0.3, split_quality_decay=0.9, mean_error_threshold=0.02, reward_smoothing=3,
-                  kga_window=2, kga_offset=4, rel_window=75, sigmoid_b=0.01, sigmoid_c=15.0, sigmoid_d=0.9,
-                  sensitivity=0.00015, activation="sigmoid", idle_exit_threshold=20.0, idle_min_active=20, idle_window=60),
-    "half_fin": dict(model="lasso", lasso_alpha=0.02, split_threshold=16, split_threshold_growth=1.2, split_lock_count=3,
-                     split_quality=0.3, split_quality_decay=0.9, mean_error_threshold=0.02, reward_smoothing=1,
-                     kga_window=1, kga_offset=2, rel_window=10, sigmoid_b=0.05, sigmoid_c=7.5, sigmoid_d=0.9,
-                     sensitivity=0.00015, activation="sigmoid", idle_exit_threshold=30.0, idle_min_active=5, idle_window=15),
-    "reflex": dict(model="lasso", lasso_alpha=0.02, split_threshold=100, split_threshold_growth=1.2, split_lock_count=20,
-                   split_quality=0.3, split_quality_decay=0.9, mean_error_threshold=0.04, reward_smoothing=10,
-                   kga_window=2, kga_offset=5, rel_window=150, sigmoid_b=0.005, sigmoid_c=10.0, sigmoid_d=0.99,
-                   sensitivity=0.00015, activation="sigmoid", idle_exit_threshold=25.0, idle_min_active=30, idle_window=100),
-    "generic": dict(model="linear", lasso_alpha=0.02, split_threshold=40, split_threshold_growth=1.0, split_lock_count=1,
-                    split_quality=0.0, split_quality_decay=1.0, mean_error_threshold=0.0, reward_smoothing=1,
-                    kga_window=10, kga_offset=30, rel_window=15, sigmoid_b=1e-5, sigmoid_c=20.0, sigmoid_d=0.9,
-                    sensitivity=0.00015, activation="none", idle_exit_threshold=20.0, idle_min_active=20, idle_window=60),
-}
-
 #: loop period (s) and samples averaged per step, per node kind
 TIMING = {"light": (1.0, 15), "half_fin": (5.0, 20), "reflex": (0.5, 5), "generic": (5.0, 30)}
 
 
 def defaults(kind: str) -> dict[str, Any]:
-    """Every CBLA parameter with its default for node kind `kind`."""
-    return {**_COMMON, **_KIND[kind]}
+    """Every CBLA parameter with its default for node kind `kind` (the engine's own table)."""
+    return dict(DEFAULTS_BY_KIND[kind])
 
 
 def sigmoid_k(b: float, c: float, d: float) -> float:
