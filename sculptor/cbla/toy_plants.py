@@ -37,20 +37,11 @@ class LightPlant:
 
 
 @dataclass
-class ChangingFinPlant:
-    """A Half-Fin-sized plant (IR, accelerometer x and y; one SMA level) that changes at `change_at`.
-
-    Each reading moves halfway from the last one toward a target set by the
-    action, plus noise of standard deviation 0.01; at `change_at` the targets
-    change completely (as if the fin were remounted and a visitor stood by).
-    """
+class _StatefulPlant:
+    """A plant whose readings are its state vector; the seed drives its noise."""
 
     seed: int
-    change_at: int
-    t: int = 0
-    state: np.ndarray = field(default_factory=lambda: np.array([0.3, 0.5, 0.5]))
     rng: np.random.Generator = field(init=False, repr=False)
-    n_sensors = 3
 
     def __post_init__(self) -> None:
         self.rng = np.random.default_rng(self.seed)
@@ -58,6 +49,21 @@ class ChangingFinPlant:
     def initial(self) -> np.ndarray:
         """The readings before the first action."""
         return self.state.copy()
+
+
+@dataclass
+class ChangingFinPlant(_StatefulPlant):
+    """A Half-Fin-sized plant (IR, accelerometer x and y; one SMA level) that changes at `change_at`.
+
+    Each reading moves halfway from the last one toward a target set by the
+    action, plus noise of standard deviation 0.01; at `change_at` the targets
+    change completely (as if the fin were remounted and a visitor stood by).
+    """
+
+    change_at: int
+    t: int = 0
+    state: np.ndarray = field(default_factory=lambda: np.array([0.3, 0.5, 0.5]))
+    n_sensors = 3
 
     def step(self, action: np.ndarray) -> np.ndarray:
         """The readings after `action`."""
@@ -73,7 +79,7 @@ class ChangingFinPlant:
 
 
 @dataclass
-class ReflexPlant:
+class ReflexPlant(_StatefulPlant):
     """A test-bed Reflex node's view (4 sensors, one action): a scout IR reading and three linked levels.
 
     The IR reading follows a visitor who wanders in and out (a clipped random
@@ -82,17 +88,8 @@ class ReflexPlant:
     0.8 - 0.5 m each step, with noise of standard deviation 0.02.
     """
 
-    seed: int
     state: np.ndarray = field(default_factory=lambda: np.array([0.2, 0.2, 0.0, 0.8]))
-    rng: np.random.Generator = field(init=False, repr=False)
     n_sensors = 4
-
-    def __post_init__(self) -> None:
-        self.rng = np.random.default_rng(self.seed)
-
-    def initial(self) -> np.ndarray:
-        """The readings before the first action."""
-        return self.state.copy()
 
     def step(self, action: np.ndarray) -> np.ndarray:
         """The readings after `action`."""
