@@ -8,6 +8,7 @@ names the expected tokens in plain words, and for the common mistakes
 
 from __future__ import annotations
 
+import difflib
 import re
 
 import lark
@@ -338,6 +339,9 @@ def _looks_like_arrow(text: str, pos: int) -> bool:
 
 _UNITS = ("ms", "s", "min", "Hz", "%")
 _GLUED = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?)([A-Za-z_]\w*)")
+# `50 mss`: a number, spaces, then a lone word ending its line (or the block) that
+# is no unit; the parser only fails on the next statement, so say it here.
+_SPACED = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?)[ \t]+([A-Za-z_]\w*)(?=[ \t]*(?:#[^\n]*)?(?:\n|\}|$))")
 
 
 def _at_end(exc: UnexpectedInput) -> bool:
@@ -364,21 +368,27 @@ def _end_of_file(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:
 
 
 def _glued_unit(text: str, pos: int, path: str) -> Diagnostic | None:
-    """`5sec`: a number with a word stuck to it that is not a unit (E107)."""
+    """`5sec` or `50 mss`: a number followed by a word that is not a unit (E107)."""
     start = text.rfind("=", 0, pos) + 1
     found = None
-    for m in _GLUED.finditer(text, start, pos):
-        word = m.group(2)
-        if word in _UNITS or (m.group(1) == "0" and word[0] in "xX") or re.fullmatch(r"[eE]\d+", word):
-            continue
-        found = m
+    for pattern in (_GLUED, _SPACED):
+        for m in pattern.finditer(text, start, pos):
+            word = m.group(2)
+            if word in _UNITS or (m.group(1) == "0" and word[0] in "xX") or re.fullmatch(r"[eE]\d+", word):
+                continue
+            if found is None or m.start() > found.start():
+                found = m
     if found is None:
         return None
+    number, word = found.group(1), found.group(2)
     at = found.start(2)
     line = text.count("\n", 0, at) + 1
     col = at - (text.rfind("\n", 0, at) + 1) + 1
-    return error("E107", f"'{found.group(2)}' is not a unit.",
-                 f"Units are ms, s, min, Hz and %; write e.g. {found.group(1)} s.", Span(path, line, col, line, col + len(found.group(2))))
+    close = difflib.get_close_matches(word, _UNITS + tuple(u.lower() for u in _UNITS), n=1, cutoff=0.5)
+    unit = next((u for u in _UNITS if close and u.lower() == close[0].lower()), "s")
+    advice = f"did you mean {number} {unit}?" if close else f"write e.g. {number} s."
+    return error("E107", f"'{word}' is not a unit.",
+                 f"Units are ms, s, min, Hz and %; {advice}", Span(path, line, col, line, col + len(word)))
 
 
 def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:

@@ -39,6 +39,15 @@ def test_misspelt_cbla_parameter_suggests_the_parameter():
     assert "Did you mean 'zoom_candidates'?" in d.hint
 
 
+def test_misspelt_unit_after_a_space_is_named_with_the_closest_unit():
+    # The parser itself only fails at the next statement's '='.
+    (d,) = diags(HEAD + "node n : light {\n  output = drv\n  period = 50 mss\n  samples = 1\n}\n")
+    assert (d.code, d.span.line, d.span.col) == ("E107", 7, 15)
+    assert d.hint.endswith("did you mean 50 ms?")
+    (d,) = diags(HEAD + "node n : light { output = drv  period = 2 hz }\n")
+    assert d.code == "E107" and d.hint.endswith("did you mean 2 Hz?")
+
+
 def test_cbla_parameter_written_as_node_option_is_explained():
     (d,) = diags(HEAD + "node n : light { output = drv  inputs = [als]  rel_window = 5 }\n")
     assert d.code == "E209" and "cbla { }" in d.message
