@@ -9,6 +9,8 @@ scikit-learn or matplotlib.
 from __future__ import annotations
 
 import importlib
+import os
+import sys
 
 import click
 
@@ -31,6 +33,16 @@ class _AreaGroup(click.Group):
         if name not in self.commands and name in COMMANDS:
             importlib.import_module(f"sculptor.cli.{COMMANDS[name]}")
         return self.commands.get(name)
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except BrokenPipeError:
+            # `sculptor export log | head`: the reader has gone. Stop quietly, as
+            # cat does (status 128 + SIGPIPE), and keep Python's exit-time flush
+            # of stdout from complaining again.
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            ctx.exit(141)
 
 
 @click.group(cls=_AreaGroup, context_settings={"help_option_names": ["-h", "--help"]})

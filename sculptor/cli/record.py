@@ -144,6 +144,8 @@ def export(file, fmt, target, session):
                 count = export_csv(file, fh, session=session)
     except LogFileError as exc:
         _fail(exc)
+    except BrokenPipeError:
+        raise  # the reader of stdout has gone: the group stops quietly
     except OSError as exc:
         _fail(f"{target}: cannot write ({exc.strerror})")
     err.print(f"exported {count} tick rows", markup=False)

@@ -6,12 +6,15 @@ import csv
 import io
 import json
 import sqlite3
+import subprocess
+import sys
 
 import pytest
 from click.testing import CliRunner
 
 from sculptor.analysis.export import COLUMNS
 from sculptor.cli import main
+from sculptor.record import Recorder, SessionInfo
 
 
 @pytest.fixture
@@ -95,6 +98,7 @@ def test_export_csv_one_row_per_tick(run, small_log, tmp_path):
     first = rows[0]
     assert (first["session"], first["node"], first["cluster"], first["engine"]) == ("1", "c1.a", "c1", "cbla")
     assert float(first["output"]) == 0.2 and float(first["prediction_error"]) == 0.1
+    assert (first["sensors"], first["prediction"]) == ("[0.5]", "[0.5]")  # blobs printed as schema 2's JSON text
     stdout = run("export", small_log)
     assert stdout.stdout.count("\n") == 11
 
@@ -123,3 +127,18 @@ def test_a_corrupted_log_is_explained_and_left_alone(run, tmp_path, make_tick):
         result = run(*command)
         assert result.exit_code == 1 and "corrupted" in result.stderr and "Traceback" not in result.output
     assert path.read_bytes() == bytes(data)
+
+
+def test_export_into_a_closed_pipe_stops_quietly(tmp_path, make_tick):
+    """`sculptor export log | head -1`: status 141 as for cat, no traceback, no error line."""
+    path = tmp_path / "long.sqlite"
+    with Recorder.create(path, SessionInfo()) as rec:
+        for k in range(5000):  # ~0.5 MB of CSV, far more than a pipe holds
+            rec.tick(make_tick(k * 0.05, "n", 0.5))
+    proc = subprocess.Popen([sys.executable, "-c", "from sculptor.cli import main; main()", "export", str(path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdout.readline().startswith(b"session,time,node")
+    proc.stdout.close()
+    stderr = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 141
+    assert "Traceback" not in stderr and "error" not in stderr, stderr
