@@ -7,6 +7,7 @@ import os
 from typing import TextIO
 
 from sculptor.record.reader import LogReader
+from sculptor.record.vectors import as_json
 
 #: Columns of the export, in order (docs/data.md describes each).
 COLUMNS = (
@@ -31,6 +32,11 @@ def export_csv(path: str | os.PathLike, out: TextIO, *, session: int | None = No
         writer.writerow(COLUMNS)
         count = 0
         for rows in log.rows(_SQL.format(where=where), params):
-            writer.writerows(("" if v is None else v for v in row) for row in rows)
+            writer.writerows(map(_cells, rows))
             count += len(rows)
     return count
+
+
+def _cells(row: tuple) -> list:
+    """A row's CSV cells: NULL as empty, the two vectors (the last columns) as JSON lists in any schema."""
+    return ["" if v is None else v for v in (*row[:-2], as_json(row[-2]), as_json(row[-1]))]

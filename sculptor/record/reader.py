@@ -77,7 +77,7 @@ class LogReader:
     def outputs(self, session: int, start: float, end: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Node ids, times and output levels of the ticks of ``session`` with start <= time < end.
 
-        Read from the columnar ``tick_blocks`` (schema 2), or from ``ticks``
+        Read from the columnar ``tick_blocks`` (schema 2 on), or from ``ticks``
         in a version-1 file (read-only opening never migrates). Ticks without
         an output are left out.
         """

@@ -8,6 +8,7 @@ it. docs/data.md describes every table.
 
 from __future__ import annotations
 
+import json
 import sqlite3
 from collections.abc import Callable
 
@@ -16,7 +17,31 @@ import numpy as np
 #: ``PRAGMA application_id``: the bytes "SCLP".
 APPLICATION_ID = 0x53434C50
 #: The schema this program writes; older files are migrated forward to it.
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
+
+#: The ticks table; VECTOR is the type of ``sensors`` and ``prediction``:
+#: TEXT (JSON arrays) in versions 1 and 2, BLOB (little-endian float64) from version 3.
+_TICKS = """
+CREATE TABLE ticks (
+    session               INTEGER NOT NULL,
+    time                  REAL NOT NULL,  -- run time, seconds
+    node                  INTEGER NOT NULL REFERENCES nodes(id),
+    engine                TEXT,
+    sensors               VECTOR,
+    output                REAL,
+    prediction            VECTOR,
+    error                 REAL,
+    region                INTEGER,
+    regions               INTEGER,
+    action_value          REAL,
+    best_action           REAL,
+    epsilon               REAL,
+    explored              INTEGER,
+    relative_action_value REAL,
+    m_max                 REAL,
+    idle                  INTEGER
+);
+"""
 
 _V1 = """
 CREATE TABLE meta (
@@ -44,25 +69,7 @@ CREATE TABLE nodes (
     name    TEXT NOT NULL UNIQUE,
     cluster TEXT
 );
-CREATE TABLE ticks (
-    session               INTEGER NOT NULL,
-    time                  REAL NOT NULL,  -- run time, seconds
-    node                  INTEGER NOT NULL REFERENCES nodes(id),
-    engine                TEXT,
-    sensors               TEXT,           -- JSON array
-    output                REAL,
-    prediction            TEXT,           -- JSON array
-    error                 REAL,
-    region                INTEGER,
-    regions               INTEGER,
-    action_value          REAL,
-    best_action           REAL,
-    epsilon               REAL,
-    explored              INTEGER,
-    relative_action_value REAL,
-    m_max                 REAL,
-    idle                  INTEGER
-);
+""" + _TICKS.replace("VECTOR", "TEXT") + """
 CREATE INDEX ticks_by_time ON ticks(session, time);
 CREATE TABLE events (
     session INTEGER NOT NULL,
@@ -127,8 +134,34 @@ def _add_tick_blocks(conn: sqlite3.Connection) -> None:
                          block_row(int(session), part[:, 1], part[:, 2], part[:, 3]))
 
 
+_V3_TICKS = """
+ALTER TABLE ticks RENAME TO ticks_v2;
+""" + _TICKS.replace("VECTOR", "BLOB") + """
+INSERT INTO ticks (rowid, session, time, node, engine, sensors, output, prediction, error, region, regions,
+                   action_value, best_action, epsilon, explored, relative_action_value, m_max, idle)
+    SELECT rowid, session, time, node, engine, sculptor_vector_blob(sensors), output,
+           sculptor_vector_blob(prediction), error, region, regions, action_value, best_action, epsilon,
+           explored, relative_action_value, m_max, idle
+    FROM ticks_v2 ORDER BY rowid;
+DROP TABLE ticks_v2;
+CREATE INDEX ticks_by_time ON ticks(session, time);
+"""
+
+
+def _vector_blob(text: str | None) -> bytes | None:
+    """A schema-2 vector (JSON array text) as a schema-3 blob."""
+    return None if text is None else np.asarray(json.loads(text), dtype="<f8").ravel().tobytes()
+
+
+def _vectors_as_blobs(conn: sqlite3.Connection) -> None:
+    """2 -> 3: ``sensors`` and ``prediction`` become float64 blobs instead of JSON text (rowids kept)."""
+    conn.create_function("sculptor_vector_blob", 1, _vector_blob, deterministic=True)
+    for statement in filter(str.strip, _V3_TICKS.split(";")):
+        conn.execute(statement)
+
+
 #: ``MIGRATIONS[v]`` turns a version-``v`` file into version ``v + 1``.
-MIGRATIONS: dict[int, Callable[[sqlite3.Connection], None]] = {1: _add_tick_blocks}
+MIGRATIONS: dict[int, Callable[[sqlite3.Connection], None]] = {1: _add_tick_blocks, 2: _vectors_as_blobs}
 
 
 def create(conn: sqlite3.Connection) -> None:

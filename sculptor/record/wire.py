@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import json
 import struct
-import sys
-from array import array
-from itertools import islice
 from typing import Any, BinaryIO, NamedTuple
+
+from sculptor.record.vectors import little, split
 
 #: Field names of a tick record (docs/contracts.md "Tick records").
 TICK_FIELDS = (
@@ -31,19 +30,18 @@ INT_ROWS = 4
 #: A tick batch's header: rows, vector values.
 BATCH = struct.Struct("<II")
 _HEAD = struct.Struct("<cI")
-_JSON_WORDS = {"nan": "NaN", "inf": "Infinity", "-inf": "-Infinity"}
 
 TICKS, NAMES, EVENT, SNAPSHOT, FLUSH, END = b"T", b"N", b"E", b"S", b"F", b"X"
 
 
 class TickBatch(NamedTuple):
-    """A decoded tick batch, ready to bind: floats (NaN for None), ids, vectors as JSON text."""
+    """A decoded tick batch, ready to bind: floats (NaN for None), ids, vectors as float64 blobs."""
 
     floats: dict[str, list[float]]
     nodes: list[int]
     engines: list[int]
-    sensors: list[str | None]
-    predictions: list[str | None]
+    sensors: list[bytes | None]
+    predictions: list[bytes | None]
     times: bytes    #: the time row, n little-endian float64 (for tick_blocks)
     outputs: bytes  #: the output row, likewise
 
@@ -65,41 +63,18 @@ def read_frame(stream: BinaryIO) -> tuple[bytes, bytes] | None:
     return kind, payload
 
 
-def _little(code: str, data: bytes) -> array:
-    a = array(code)
-    a.frombytes(data)
-    if sys.byteorder == "big":
-        a.byteswap()
-    return a
-
-
 def decode_ticks(payload: bytes) -> TickBatch:
-    """A tick batch's columns (one C-level conversion per column; JSON text for the vectors)."""
+    """A tick batch's columns (one C-level conversion per column; the vectors sliced out as blobs)."""
     n, m = BATCH.unpack_from(payload)
     f_end = BATCH.size + 8 * n * len(FLOAT_FIELDS)
     i_end = f_end + 4 * n * INT_ROWS
-    floats = _little("d", payload[BATCH.size:f_end]).tolist()
-    ints = _little("i", payload[f_end:i_end]).tolist()
-    values = _little("d", payload[i_end:i_end + 8 * m]).tolist()
+    floats = little("d", payload[BATCH.size:f_end]).tolist()
+    ints = little("i", payload[f_end:i_end]).tolist()
     columns = {name: floats[k * n:(k + 1) * n] for k, name in enumerate(FLOAT_FIELDS)}
-    texts = _vector_texts(values, ints[2 * n:4 * n])
+    blobs = split(payload[i_end:i_end + 8 * m], ints[2 * n:4 * n])
     out = BATCH.size + 8 * n
-    return TickBatch(columns, ints[:n], ints[n:2 * n], texts[:n], texts[n:],
+    return TickBatch(columns, ints[:n], ints[n:2 * n], blobs[:n], blobs[n:],
                      payload[BATCH.size:out], payload[out:out + 8 * n])
-
-
-def _vector_texts(values: list[float], lengths: list[int]) -> list[str | None]:
-    """JSON arrays of consecutive runs of ``values`` (None for length -1).
-
-    One ``repr`` of all values formats every float as json would (shortest
-    round-trip form); only NaN and infinities need json's spelling.
-    """
-    text = repr(values)
-    parts = text[1:-1].split(", ") if values else []
-    if "n" in text:
-        parts = [_JSON_WORDS.get(p, p) for p in parts]
-    it = iter(parts)
-    return [None if k < 0 else "[" + ", ".join(islice(it, k)) + "]" for k in lengths]
 
 
 def encode_json(value: Any) -> bytes:

@@ -20,10 +20,10 @@ import sys
 import threading
 import time
 import traceback
-from array import array
 from itertools import repeat
 
 from sculptor.record import wire
+from sculptor.record.vectors import to_little
 
 _INSERT_TICK = "INSERT INTO ticks VALUES (" + ",".join("?" * 17) + ")"
 _INSERT_BLOCK = "INSERT INTO tick_blocks VALUES (?,?,?,?,?,?,?)"
@@ -67,11 +67,8 @@ class Writer:
             repeat(self.session), f["time"], nodes, map(self.engines.get, batch.engines), batch.sensors,
             f["output"], batch.predictions, f["error"], f["region"], f["regions"], f["action_value"],
             f["best_action"], f["epsilon"], f["explored"], f["relative_action_value"], f["m_max"], f["idle"]))
-        ids = array("i", nodes)
-        if sys.byteorder == "big":
-            ids.byteswap()
-        self.conn.execute(_INSERT_BLOCK, (self.session, min(f["time"]), max(f["time"]), len(nodes), ids.tobytes(),
-                                          batch.times, batch.outputs))
+        self.conn.execute(_INSERT_BLOCK, (self.session, min(f["time"]), max(f["time"]), len(nodes),
+                                          to_little("i", nodes), batch.times, batch.outputs))
 
     def _snapshot(self, node: str, t: float, meta: str, arrays: list[tuple[str, bytes]]) -> None:
         nid = self._node_id(node, None)

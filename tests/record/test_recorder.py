@@ -6,6 +6,7 @@ import json
 import os
 import signal
 import sqlite3
+import struct
 import threading
 import time
 from dataclasses import dataclass
@@ -37,6 +38,11 @@ class TickRecord:  # the runtime's shape: a dataclass with the contract's fields
     idle: bool | None
 
 
+def _blob(*values: float) -> bytes:
+    """A vector as schema 3 stores it, built independently of the code under test."""
+    return struct.pack(f"<{len(values)}d", *values)
+
+
 def test_ticks_events_and_session_round_trip(tmp_path, make_tick):
     path = tmp_path / "run.sqlite"
     graph = {"nodes": [{"name": "a.light0", "cluster": "north"}, {"name": "b.fin0"}]}
@@ -54,8 +60,8 @@ def test_ticks_events_and_session_round_trip(tmp_path, make_tick):
         assert json.loads(s.graph) == graph and len(s.source_hash) == 64
         assert log.nodes() == {"a.light0": (1, "north"), "b.fin0": (2, "b")}
         rows = log.query("SELECT time, node, engine, sensors, output, prediction, region, explored FROM ticks ORDER BY time")
-        assert rows == [(0.0, 1, "cbla", "[0.1, 0.2]", 0.25, "[0.1, 0.25]", 0, 0),
-                        (1.0, 2, "prescribed", "[0.5, 0.7]", 0.75, None, None, None)]
+        assert rows == [(0.0, 1, "cbla", _blob(0.1, 0.2), 0.25, _blob(0.1, 0.25), 0, 0),
+                        (1.0, 2, "prescribed", _blob(0.5, 0.7), 0.75, None, None, None)]
         assert log.query("SELECT time, kind, source, data FROM events") == [(0.5, "trigger", None, '{"at": [1, 2]}')]
 
 

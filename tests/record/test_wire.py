@@ -11,6 +11,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from sculptor.record import encode, wire
 from sculptor.record.recorder import _new_file, _open_for_writing
+from sculptor.record.vectors import as_json, from_blob
 from sculptor.record.writer import Writer
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
@@ -67,8 +68,9 @@ def test_every_field_round_trips_into_sqlite(log, records):
     for row, r in zip(rows, records):
         stored = dict(zip(COLUMNS, row))
         for name in ("sensors", "prediction"):
-            text = stored.pop(name)
-            assert (None if text is None else json.loads(text)) == r[name], name
+            blob = stored.pop(name)
+            assert blob is None or type(blob) is bytes, name
+            assert (None if blob is None else from_blob(blob)) == r[name], name
         expected = {k: (int(v) if isinstance(v, bool) else v) for k, v in r.items() if k not in ("sensors", "prediction")}
         expected["node"] = {"a": 1, "b.c": 2}[r["node"]]
         assert stored == expected
@@ -89,8 +91,11 @@ def test_numpy_values_vector_outputs_and_non_finite_sensors(log):
     stored = [dict(zip(COLUMNS, row)) for row in rows]
     assert [s["output"] for s in stored] == pytest.approx([0.3, 0.5])
     assert [s["region"] for s in stored] == [3, None]
-    assert [s["sensors"] for s in stored] == ["[0.25, 0.5]", "[1.0, NaN, -Infinity]"]
-    assert [s["prediction"] for s in stored] == ["[0.1]", None]
+    assert [s["sensors"] for s in stored] == [np.array([0.25, 0.5], "<f8").tobytes(),
+                                              np.array([1.0, np.nan, -np.inf], "<f8").tobytes()]
+    assert [s["prediction"] for s in stored] == [np.array([0.1], "<f8").tobytes(), None]
+    # what export prints, character for character what schema 2 stored as text
+    assert [as_json(s["sensors"]) for s in stored] == ["[0.25, 0.5]", "[1.0, NaN, -Infinity]"]
 
 
 def test_snapshot_frames_keep_their_arrays():
