@@ -13,6 +13,9 @@ Thresholds (measured over seeds 0-7 when they were last set, CBLA / random):
   learning region's mean action value ticks 1-60 over ticks 2000-2500 > 10  (27-51 / 9.8-13)
   share of bright actions (m > 0.6) in ticks 1250-2500 >= 0.02  (0.041-0.063 / 0.38-0.41)
 The random-action baseline (epsilon fixed at 1) fails the dim-first threshold.
+The thesis' later *phase* of bright actions is not asserted: it appears in no
+seed, neither here nor in the thesis' own units (bench/study_thesis_5_1.py,
+docs/cbla.md).
 """
 
 import numpy as np
