@@ -19,6 +19,7 @@ from sculptor.runtime.plan import NodePlan
 from sculptor.runtime.records import Sink, TickRecord
 from sculptor.runtime.switching import EngineName
 
+_FLOAT = np.dtype(float)
 
 class Learner(Protocol):
     """The CBLA engine as the runtime uses it (docs/contracts.md "CBLA engine")."""
@@ -57,7 +58,16 @@ def _first(x: Any) -> float | None:
     """A scalar from an engine field that may be an array of one action."""
     if x is None:
         return None
+    if type(x) is np.ndarray and x.size:  # the engine's case, without a conversion
+        return float(x.item(0))
     return float(np.asarray(x, dtype=float).reshape(-1)[0])
+
+
+def _flat(x: Any) -> list[float]:
+    """An engine's vector as a flat list of floats."""
+    if type(x) is np.ndarray and x.dtype is _FLOAT:
+        return x.ravel().tolist()
+    return np.asarray(x, dtype=float).reshape(-1).tolist()
 
 
 class NodeRunner:
@@ -145,24 +155,12 @@ def _action_bounds(cbla: Mapping[str, Any] | None) -> tuple[float, float]:
 
 
 def _cbla_record(t: float, name: str, sensors: np.ndarray, level: float, res: Any) -> TickRecord:
-    return TickRecord(
-        time=t,
-        node=name,
-        engine="cbla",
-        sensors=sensors.tolist(),
-        output=level,
-        prediction=np.asarray(res.prediction, dtype=float).reshape(-1).tolist(),
-        error=None if res.error is None else float(res.error),
-        region=int(res.region),
-        regions=int(res.regions),
-        action_value=float(res.action_value),
-        best_action=_first(res.best_action),
-        epsilon=float(res.epsilon),
-        explored=bool(res.explored),
-        relative_action_value=float(res.relative_action_value),
-        m_max=float(res.m_max),
-        idle=bool(res.idle),
-    )
+    """The record of one CBLA tick (positional: once per node tick, a keyword call costs twice as much)."""
+    error = res.error
+    return TickRecord(t, name, "cbla", sensors.tolist(), level, _flat(res.prediction),
+                      None if error is None else float(error), int(res.region), int(res.regions),
+                      float(res.action_value), _first(res.best_action), float(res.epsilon), bool(res.explored),
+                      float(res.relative_action_value), float(res.m_max), bool(res.idle))
 
 
 class RateGroup:
