@@ -77,12 +77,16 @@ class IdleMode:
 
     Enters idle when the knowledge-gain potential (a relative action value)
     falls below `enter`, but only after `min_active` active ticks; leaves it
-    when the potential, or its change since the last tick, exceeds `exit`.
+    when the potential exceeds `exit` or its change since the last tick
+    exceeds `change`. The potential is never negative, so with `change` equal
+    to `exit` (the defaults) a change alone never wakes the node: a lower
+    `change` lets a sudden rise that stays under `exit` wake it.
     """
 
     enter: float
     exit: float
     min_active: int
+    change: float = math.inf
     idle: bool = False
     active_ticks: int = 0
     last: float = 0.0
@@ -92,7 +96,7 @@ class IdleMode:
         change = abs(potential - self.last)
         self.last = potential
         if self.idle:
-            if potential > self.exit or change > self.exit:
+            if potential > self.exit or change > self.change:
                 self.idle = False
                 self.active_ticks = 0
         else:

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from sculptor.cbla.activation import IdleMode, RelativeValue, adaptive_epsilon
+from sculptor.cbla.activation import IdleMode, RelativeValue, adaptive_epsilon, output_cap
 from sculptor.cbla.models import LASSO_FULL_EVERY, make_model
 from sculptor.cbla.params import DEFAULTS, ParameterError, sigmoid_k, validate_params
 from sculptor.cbla.tree import RegionTree
@@ -190,7 +190,8 @@ class CBLAEngine:
             self.idle_action_ = self.action_lo_.copy()
         self.rel_ = RelativeValue(p["rel_window"], p["sensitivity"])
         self.idle_rel_ = RelativeValue(p["idle_window"], p["sensitivity"])
-        self.idle_mode_ = IdleMode(p["idle_enter_threshold"], p["idle_exit_threshold"], p["idle_min_active"])
+        self.idle_mode_ = IdleMode(p["idle_enter_threshold"], p["idle_exit_threshold"], p["idle_min_active"],
+                                   p["idle_change_threshold"])
         self.last_rel_ = 0.0
         self.tick_ = 0
         self.learned_ = 0
@@ -207,15 +208,11 @@ class CBLAEngine:
         activation = p["activation"]
         self._sigmoid = activation == "sigmoid"
         self._idle_on = activation == "idle"
-        self._cap_a = math.log(1.0 / p["sigmoid_b"] - 1.0) if self._sigmoid else 0.0  # eq. 3.6b
+        self._cap_b = p["sigmoid_b"]
         self._adaptive = p["exploration"] == "adaptive"
         self._epsilon = p["epsilon"]
         self._eps_min, self._eps_max = p["eps_min"], p["eps_max"]
         self._q_min, self._q_max = p["q_min"], p["q_max"]
-        self._eps_m = self._eps_b = None  # eq. 3.1b-c; None: adaptive_epsilon decides (q_min == q_max)
-        if self._adaptive and self._q_min != self._q_max:
-            self._eps_m = (self._eps_max - self._eps_min) / (self._q_min - self._q_max)
-            self._eps_b = self._eps_max - self._eps_m * self._q_min
         self._idle_probability = p["idle_probability"]
         self._sampled_one = self.actions_ is None and self.n_actions == 1
         self._lasso_or_ols = self.model_.uses_stats
@@ -264,28 +261,11 @@ class CBLAEngine:
         """Activation, candidate scoring, epsilon-greedy choice and the next prediction."""
         rng = self.rng_
         if q is not None:
-            # self.rel_.update(q), inline (eq. 3.8, 3.9; the same arithmetic)
-            rv = self.rel_
-            q2 = q * q
-            hist = rv.history
-            n = len(hist)
-            mean = rv.total / n if n else 0.0
-            self.last_rel_ = q2 / max(mean, rv.sensitivity)
-            if n < rv.window:
-                hist.append(q2)
-                rv.total += q2
-            else:
-                rv.total += q2 - hist[rv.head]
-                hist[rv.head] = q2
-                rv.head = (rv.head + 1) % rv.window
+            self.last_rel_ = self.rel_.update(q)  # eq. 3.7-3.9
             if self._idle_on:
                 self.idle_mode_.update(self.idle_rel_.update(q))
         rel = self.last_rel_
-        if self._sigmoid:  # output_cap (eq. 3.6a) with its constant a bound once
-            z = -self.k_ * rel + self._cap_a
-            m_max = 0.0 if z > 700.0 else 1.0 / (1.0 + math.exp(z))
-        else:
-            m_max = 1.0
+        m_max = output_cap(rel, self._cap_b, self.k_) if self._sigmoid else 1.0  # eq. 3.6
         idle = self._idle_on and self.idle_mode_.idle
         tree = self.tree_
         leaf_ids = tree.leaf_ids
@@ -318,15 +298,8 @@ class CBLAEngine:
                     best = int(values.argmax())
                 q_best = float(values[best])
             best_action = C[best].copy()
-        if self._adaptive:  # adaptive_epsilon (eq. 3.1a-c) with its line bound once
-            if q_best < self._q_min:
-                eps = self._eps_max
-            elif q_best > self._q_max:
-                eps = self._eps_min
-            elif self._eps_m is None:
-                eps = adaptive_epsilon(q_best, self._eps_min, self._eps_max, self._q_min, self._q_max)
-            else:
-                eps = self._eps_m * q_best + self._eps_b
+        if self._adaptive:  # eq. 3.1
+            eps = adaptive_epsilon(q_best, self._eps_min, self._eps_max, self._q_min, self._q_max)
         else:
             eps = self._epsilon
         explored = False

@@ -41,6 +41,7 @@ DEFAULTS: dict[str, Any] = {
     "activation": "none",
     "idle_enter_threshold": 1.5,
     "idle_exit_threshold": 20.0,
+    "idle_change_threshold": 20.0,
     "idle_min_active": 20,
     "idle_window": 60,
     "idle_probability": 0.9,
@@ -71,7 +72,7 @@ DEFAULTS_BY_KIND: dict[str, dict[str, Any]] = {
         mean_error_threshold=0.02, reward_smoothing=3, kga_window=2,
         kga_offset=4, rel_window=75, activation="sigmoid", sigmoid_b=0.01,
         sigmoid_c=15.0, sigmoid_d=0.90, idle_exit_threshold=20.0,
-        idle_min_active=20, idle_window=60,
+        idle_change_threshold=20.0, idle_min_active=20, idle_window=60,
     ),
     "half_fin": _kind(
         model="lasso", split_threshold=16, split_threshold_growth=1.2,
@@ -79,7 +80,7 @@ DEFAULTS_BY_KIND: dict[str, dict[str, Any]] = {
         mean_error_threshold=0.02, reward_smoothing=1, kga_window=1,
         kga_offset=2, rel_window=10, activation="sigmoid", sigmoid_b=0.05,
         sigmoid_c=7.5, sigmoid_d=0.90, idle_exit_threshold=30.0,
-        idle_min_active=5, idle_window=15,
+        idle_change_threshold=30.0, idle_min_active=5, idle_window=15,
     ),
     "reflex": _kind(
         model="lasso", split_threshold=100, split_threshold_growth=1.2,
@@ -87,7 +88,7 @@ DEFAULTS_BY_KIND: dict[str, dict[str, Any]] = {
         mean_error_threshold=0.04, reward_smoothing=10, kga_window=2,
         kga_offset=5, rel_window=150, activation="sigmoid", sigmoid_b=0.005,
         sigmoid_c=10.0, sigmoid_d=0.99, idle_exit_threshold=25.0,
-        idle_min_active=30, idle_window=100,
+        idle_change_threshold=25.0, idle_min_active=30, idle_window=100,
     ),
 }
 
@@ -103,7 +104,7 @@ _POSITIVE_INTS = (
 _NON_NEGATIVE_INTS = ("kga_offset", "split_lock_count", "idle_min_active")
 _NON_NEGATIVE = (
     "lasso_alpha", "mean_error_threshold", "split_quality", "sensitivity",
-    "merge_tolerance", "idle_enter_threshold", "idle_exit_threshold",
+    "merge_tolerance", "idle_enter_threshold", "idle_exit_threshold", "idle_change_threshold",
 )
 _FRACTIONS = ("epsilon", "eps_min", "eps_max", "idle_probability", "split_quality_decay")
 

@@ -46,6 +46,7 @@ SPECS: dict[str, Opt] = {o.name: o for o in (
     Opt("activation", "choice", choices=("none", "idle", "sigmoid")),
     Opt("idle_enter_threshold", "number", lo=0),
     Opt("idle_exit_threshold", "number", lo=0),
+    Opt("idle_change_threshold", "number", lo=0),
     Opt("idle_min_active", "int", lo=0),
     Opt("idle_window", "int", **_INT1),
     Opt("idle_probability", "level", lo=0, hi=1),
@@ -154,9 +155,10 @@ class Params:
         if name == "none" and (call.args or call.kwargs):
             raise OptionError("E311", "none() takes no values.", "Write activation = none.", call.span)
         if name == "idle":
-            short = {"enter": "enter_threshold", "exit": "exit_threshold"}
+            short = {"enter": "enter_threshold", "exit": "exit_threshold", "change": "change_threshold"}
             renamed = CallVal(call.name, call.args, {"idle_" + short.get(k, k).removeprefix("idle_"): x for k, x in call.kwargs.items()}, call.span)
-            self._kwargs(renamed, ("idle_enter_threshold", "idle_exit_threshold", "idle_min_active", "idle_window",
+            self._kwargs(renamed, ("idle_enter_threshold", "idle_exit_threshold", "idle_change_threshold",
+                                   "idle_min_active", "idle_window",
                                    "idle_probability", "idle_action"), "idle")
         if name == "sigmoid":
             kw = {k: x for k, x in call.kwargs.items()}

@@ -102,6 +102,14 @@ def test_idle_mode_enter_exit_and_minimum_active_time():
     assert idle.update(0.1) is True            # third active tick below the enter threshold
 
 
+def test_idle_mode_leaves_on_a_change_alone_only_with_a_lower_change_threshold():
+    rises = [0.5, 0.5, 0.5, 0.5, 12.0]  # idle after 3 ticks, then a rise of 11.5 that stays under exit 20
+    same = IdleMode(enter=1.5, exit=20.0, min_active=3, change=20.0)
+    assert [same.update(p) for p in rises] == [False, False, True, True, True]
+    lower = IdleMode(enter=1.5, exit=20.0, min_active=3, change=10.0)
+    assert [lower.update(p) for p in rises] == [False, False, True, True, False]
+
+
 def test_sigmoid_infinite_relative_value_is_finite_cap():
     assert math.isfinite(output_cap(1e308, 1e-5, 0.1))
 

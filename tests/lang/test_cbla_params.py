@@ -56,6 +56,13 @@ def test_structured_forms_and_aliases():
     assert (p["rel_window"], p["sensitivity"], p["split_threshold"]) == (30, 0.0002, 50)
 
 
+def test_idle_form_with_its_change_threshold():
+    p = node_cbla("activation = idle(enter = 1, exit = 20, change = 5, min_active = 10)")
+    assert (p["activation"], p["idle_enter_threshold"], p["idle_exit_threshold"]) == ("idle", 1, 20)
+    assert (p["idle_change_threshold"], p["idle_min_active"]) == (5, 10)
+    assert node_cbla("", kind="half_fin")["idle_change_threshold"] == 30.0  # the kind's exit threshold
+
+
 def test_discrete_actions_and_percent():
     p = node_cbla("actions = [0, 50 %, 1]  exploration = fixed(10 %)")
     assert p["actions"] == (0.0, 0.5, 1.0)
