@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -9,11 +10,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sculptor.analysis import metrics
-from sculptor.analysis.binning import Binned, binned_levels, time_range
+from sculptor.analysis.binning import LOOKBACK, Binned, binned_levels, session_span
 from sculptor.analysis.errors import AnalysisError
 from sculptor.analysis.ratings import Sample
 from sculptor.record.graphinfo import node_positions
 from sculptor.record.reader import LogReader
+
+#: Seconds of float rounding forgiven when a time is checked against a session's span.
+_EPS = 1e-6
 
 
 @dataclass
@@ -70,7 +74,8 @@ def analyze(path: str | os.PathLike, *, session: int | None = None, start: float
         Session id; the newest when None.
     start, end : float, optional
         Window; the whole session by default. ``total`` and ``clusters``
-        average the bins that start in [start, end) (eq. 5.2, 5.4).
+        average the bins that start in [start, end) (eq. 5.2, 5.4). A window
+        reaching outside :func:`session_span` is refused, not clipped.
     width : float
         Bin width in seconds (the thesis' time step, 1 s).
     select : str, optional
@@ -84,29 +89,58 @@ def analyze(path: str | os.PathLike, *, session: int | None = None, start: float
     """
     with LogReader(path, integrity=False) as log:
         s = log.session(session)
-        first, last = time_range(log, s.id)
-        lo = first if start is None else start
-        hi = (last + width) if end is None else end
+        span = session_span(log, s.id, width)
+        lo = span[0] if start is None else start
+        hi = span[1] if end is None else end
         if hi <= lo:
             raise AnalysisError(f"the window {lo:g}..{hi:g} s is empty; give --to after --from")
+        _check_window(s.id, lo, hi, span)
         window = _levels(log, s.id, lo, hi, width, select)
         report = _window_report(s.id, lo, hi, window)
         if samples:
+            for x in samples:
+                _check_sample(s.id, x, span, width)
             pos = dict(node_positions(s.graph)) if positions is None else dict(positions)
-            span = metrics.SAMPLE_SPAN * width
-            t_lo = min(x.time for x in samples) - span - width
+            t_lo = min(x.time for x in samples) - metrics.SAMPLE_SPAN * width - width
             t_hi = max(x.time for x in samples) + width
-            around = _levels(log, s.id, max(0.0, t_lo), t_hi, width, select)
+            around = _levels(log, s.id, max(span[0], t_lo), t_hi, width, select)
             report.samples = [_sample(around, x, visitor, pos) for x in samples]
             report.correlation = _correlations(report.samples)
     return report
 
 
+def _check_window(session: int, lo: float, hi: float, span: tuple[float, float]) -> None:
+    """Refuse a window reaching outside the session (documented in docs/data.md: refused, never clipped)."""
+    inside = f"session {session} ({span[0]:g}..{span[1]:g} s)"
+    if lo >= span[1] or hi <= span[0]:
+        raise AnalysisError(f"the window {lo:g}..{hi:g} s is outside {inside}; "
+                            "choose a --trigger or --from/--to inside it")
+    if lo < span[0] - _EPS:
+        raise AnalysisError(f"the window {lo:g}..{hi:g} s starts before {inside}; start it at {span[0]:g} s or later")
+    if hi > span[1] + _EPS:
+        raise AnalysisError(f"the window {lo:g}..{hi:g} s runs past the end of {inside}; end it by {span[1]:g} s "
+                            "(an earlier --trigger, a shorter --window or an earlier --to)")
+
+
+def _check_sample(session: int, sample: Sample, span: tuple[float, float], width: float) -> None:
+    """Refuse a sample point outside the session or without its 30 intervals before it inside."""
+    where = f"{sample.origin}: " if sample.origin else ""
+    if not span[0] - _EPS <= sample.time < span[1]:
+        raise AnalysisError(f"{where}the sample at {sample.time:g} s is outside session {session} "
+                            f"({span[0]:g}..{span[1]:g} s); choose a sample time inside it")
+    earliest = span[0] + metrics.SAMPLE_SPAN * width
+    if math.floor(sample.time / width + 1e-9) * width < earliest - _EPS:
+        raise AnalysisError(f"{where}the sample at {sample.time:g} s needs the {metrics.SAMPLE_SPAN} intervals "
+                            f"before it inside session {session}; choose a sample time of {earliest:g} s or later")
+
+
 def _levels(log: LogReader, session: int, lo: float, hi: float, width: float, select: str | None) -> Binned:
     b = binned_levels(log, session, lo, hi, width, select)
     if not b.nodes:
-        what = f"nodes matching {select!r}" if select else "ticks"
-        raise AnalysisError(f"session {session} has no {what}; check --session and --nodes")
+        if select:
+            raise AnalysisError(f"session {session} has no nodes matching {select!r}; check --nodes")
+        raise AnalysisError(f"no node of session {session} has a level in {lo:g}..{hi:g} s or the "
+                            f"{LOOKBACK:g} s before; choose another window")
     return b
 
 
@@ -119,21 +153,16 @@ def _window_report(session: int, lo: float, hi: float, b: Binned) -> Report:
 
 
 def _sample(b: Binned, sample: Sample, visitor: Sequence[float] | None, positions: dict) -> SampleResult:
-    try:
-        window = metrics.sample_window(b.levels, b.index(sample.time))
-    except ValueError:
-        raise AnalysisError(f"the sample at {sample.time:g} s needs the {metrics.SAMPLE_SPAN} intervals before it "
-                            "inside the session; choose a later sample time") from None
+    window = metrics.sample_window(b.levels, b.index(sample.time))  # inside: _check_sample ran
     result = SampleResult(sample.time, metrics.sample_average(window), metrics.sample_peak(window), rating=sample.rating)
     where = sample.visitor or visitor
     if where is not None:
         missing = [n for n in b.nodes if n not in positions]
         if missing:
             raise AnalysisError(f"no position for node {missing[0]} (and {len(missing) - 1} more); the proximal metrics "
-                                "need node positions in the graph or a --positions CSV")
-        pts = np.array([positions[n] for n in b.nodes], dtype=float)
-        if pts.shape[1] != len(where):
-            raise AnalysisError(f"the visitor position has {len(where)} coordinates but node positions have {pts.shape[1]}")
+                                "need node positions in the graph (a 'position' on the node or its devices)")
+        pts = _floor_plane(np.array([positions[n] for n in b.nodes], dtype=float), len(where),
+                           sample.origin if sample.visitor else "--visitor")
         try:
             w = metrics.inverse_distances(pts, where)
         except ValueError as exc:
@@ -141,6 +170,21 @@ def _sample(b: Binned, sample: Sample, visitor: Sequence[float] | None, position
         result.proximal_average = metrics.sample_average(window, w)
         result.proximal_peak = metrics.sample_peak(window, w)
     return result
+
+
+def _floor_plane(pts: np.ndarray, dims: int, origin: str | None) -> np.ndarray:
+    """Node positions comparable with a visitor position of ``dims`` coordinates.
+
+    A visitor on the floor (x, y) is measured against the nodes' x, y: the
+    distance in the floor plane (the user study marked visitors on a 2-D floor grid).
+    """
+    if dims == 2 and pts.shape[1] == 3:
+        return pts[:, :2]
+    if dims != pts.shape[1]:
+        where = f"{origin}: " if origin else ""
+        raise AnalysisError(f"{where}the visitor position has {dims} coordinates but the node positions have "
+                            f"{pts.shape[1]}; give the visitor as x,y")
+    return pts
 
 
 def _correlations(samples: list[SampleResult]) -> dict[str, dict[str, float]]:

@@ -54,10 +54,18 @@ class Binned:
         return math.floor(t / self.width) - self.first
 
 
-def time_range(log: LogReader, session: int) -> tuple[float, float]:
-    """First and last tick time of a session (0, 0 when it has none)."""
-    (lo, hi), = log.query("SELECT min(time), max(time) FROM ticks WHERE session = ?", (session,))
-    return (0.0, 0.0) if lo is None else (lo, hi)
+def session_span(log: LogReader, session: int, width: float) -> tuple[float, float]:
+    """Run times a session covers: from the start of the bin of its first tick to the end of the bin of its last.
+
+    Past the last tick nothing can honestly be held forward, so the analysis
+    keeps windows and sample points inside this span.
+    """
+    if width <= 0:
+        raise AnalysisError(f"the bin width must be positive, not {width:g} s; give e.g. --bin 1s")
+    (first, last), = log.query("SELECT min(time), max(time) FROM ticks WHERE session = ?", (session,))
+    if first is None:
+        raise AnalysisError(f"session {session} has no ticks; choose another --session")
+    return math.floor(first / width + 1e-9) * width, (math.floor(last / width + 1e-9) + 1) * width
 
 
 def binned_levels(log: LogReader, session: int, start: float, end: float, width: float,

@@ -7,6 +7,9 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+#: Visitor columns a ratings file may have: none, the floor plane, or the floor plane and the height.
+_AXES = ((), ("x", "y"), ("x", "y", "z"))
+
 
 class RatingsError(ValueError):
     """A ratings file the analysis cannot use; the message names the line and the fix."""
@@ -14,11 +17,15 @@ class RatingsError(ValueError):
 
 @dataclass
 class Sample:
-    """One sample point: a time, optionally a rating and where the visitor stood."""
+    """One sample point: a time, optionally a rating and where the visitor stood.
+
+    ``origin`` (``file:line``) lets a message about the sample point at its source.
+    """
 
     time: float
     rating: float | None = None
     visitor: tuple[float, ...] | None = None
+    origin: str | None = None
 
 
 def read_ratings(path: str | os.PathLike) -> list[Sample]:
@@ -28,21 +35,29 @@ def read_ratings(path: str | os.PathLike) -> list[Sample]:
         text = path.read_text()
     except OSError as exc:
         raise RatingsError(f"{path}: cannot read the ratings file ({exc.strerror})") from None
-    reader = csv.DictReader(text.splitlines())
-    columns = [c.strip() for c in reader.fieldnames or []]
+    reader = csv.reader(text.splitlines())
+    columns = [c.strip() for c in next(reader, [])]
     if "time" not in columns or "rating" not in columns:
         raise RatingsError(f"{path}:1: the header must name the columns 'time' and 'rating' "
                            f"(and optionally x, y, z for where the visitor stood); found {columns or 'nothing'}")
-    axes = [a for a in ("x", "y", "z") if a in columns]
+    axes = tuple(a for a in ("x", "y", "z") if a in columns)
+    if axes not in _AXES:
+        raise RatingsError(f"{path}:1: the visitor columns must be x,y or x,y,z; found {', '.join(axes)}")
     samples = []
-    for line, row in enumerate(reader, start=2):
-        row = {k.strip(): (v or "").strip() for k, v in row.items() if k}
+    for cells in reader:
+        if not cells:
+            continue  # a blank line
+        where = f"{path}:{reader.line_num}"
+        if len(cells) != len(columns):
+            raise RatingsError(f"{where}: {len(cells)} fields but the header names {len(columns)} "
+                               f"({', '.join(columns)}); make the row match the header")
+        row = dict(zip(columns, (c.strip() for c in cells)))
         try:
             visitor = tuple(float(row[a]) for a in axes) if axes else None
-            samples.append(Sample(float(row["time"]), float(row["rating"]), visitor))
+            samples.append(Sample(float(row["time"]), float(row["rating"]), visitor, where))
         except ValueError:
-            raise RatingsError(f"{path}:{line}: expected numbers in time, rating{''.join(', ' + a for a in axes)}; "
-                               f"got {', '.join(row.get(c, '') for c in ['time', 'rating', *axes])}") from None
+            raise RatingsError(f"{where}: expected numbers in time, rating{''.join(', ' + a for a in axes)}; "
+                               f"got {', '.join(row[c] for c in ['time', 'rating', *axes])}") from None
     if not samples:
         raise RatingsError(f"{path}: no rating rows after the header")
     return samples

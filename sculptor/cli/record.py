@@ -63,6 +63,9 @@ def analyze(file, session, start, end, trigger, window, width, select, sample_ti
     if trigger is not None:
         if start is not None or end is not None:
             raise click.UsageError("give either --trigger (with --window) or --from/--to, not both")
+        if not window > 0:
+            raise click.BadParameter("the window after --trigger must be longer than zero, e.g. 30s",
+                                     param_hint="'--window'")
         start, end = trigger, trigger + window
     try:
         samples = [Sample(t) for t in sample_times] + (read_ratings(ratings) if ratings else [])

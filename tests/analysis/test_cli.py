@@ -60,6 +60,7 @@ def test_analyze_ratings_and_visitor(run, sample_log, tmp_path):
     (["--session", "7"], "has no session 7"),
     (["--bin", "0"], "bin width must be positive"),
     (["--nodes", "zz*"], "no nodes matching"),
+    (["--trigger", "1s", "--window", "0s"], "'--window': the window after --trigger must be longer than zero"),
 ])
 def test_analyze_bad_input_is_explained(run, small_log, args, message):
     result = run("analyze", small_log, *args)
@@ -71,6 +72,54 @@ def test_bad_ratings_file_names_the_line(run, sample_log, tmp_path):
     ratings.write_text("time,rating\n35,4\n36,lots\n")
     result = run("analyze", sample_log, "--ratings", ratings)
     assert result.exit_code == 1 and f"{ratings}:3:" in result.stderr
+
+
+@pytest.mark.parametrize("trigger, message", [
+    ("45s", "the window 45..75 s is outside session 1 (0..41 s)"),
+    ("2000s", "the window 2000..2030 s is outside session 1 (0..41 s); choose a --trigger or --from/--to inside it"),
+    ("20s", "the window 20..50 s runs past the end of session 1 (0..41 s)"),
+])
+def test_a_trigger_outside_the_session_is_explained(run, sample_log, trigger, message):
+    result = run("analyze", sample_log, "--trigger", trigger)
+    assert result.exit_code == 1 and message in result.stderr and result.stdout == ""
+
+
+def test_a_rating_outside_the_session_names_the_line(run, sample_log, tmp_path):
+    ratings = tmp_path / "r.csv"
+    ratings.write_text("time,rating\n35,4\n5000,3\n")
+    result = run("analyze", sample_log, "--ratings", ratings)
+    assert result.exit_code == 1
+    assert f"{ratings}:3: the sample at 5000 s is outside session 1 (0..41 s); choose a sample time inside it" \
+        in result.stderr
+    early = run("analyze", sample_log, "--sample", "10s")
+    assert early.exit_code == 1 and "choose a sample time of 30 s or later" in early.stderr
+
+
+@pytest.mark.parametrize("text, line, message", [
+    ("time,rating\n35,4\n100,3,7\n", 3, "3 fields but the header names 2 (time, rating)"),
+    ("time,rating,x,y\n35,4,1\n", 2, "3 fields but the header names 4"),
+    ("time,rating,x,z\n35,4,1,1\n", 1, "the visitor columns must be x,y or x,y,z"),
+])
+def test_a_ratings_row_that_does_not_match_the_header_names_the_line(run, sample_log, tmp_path, text, line, message):
+    ratings = tmp_path / "r.csv"
+    ratings.write_text(text)
+    result = run("analyze", sample_log, "--ratings", ratings)
+    assert result.exit_code == 1 and f"{ratings}:{line}: {message}" in result.stderr
+
+
+def test_a_floor_position_from_the_ratings_file_with_3d_nodes(run, tmp_path, make_tick):
+    path = tmp_path / "raised.sqlite"
+    graph = {"nodes": [{"name": "X", "cluster": "k", "position": [0, 0, 2.2]}]}
+    with Recorder.create(path, SessionInfo(graph=graph)) as rec:
+        for k in range(41):
+            rec.tick(make_tick(float(k), "X", 0.5))
+    ratings = tmp_path / "r.csv"
+    ratings.write_text("time,rating,x,y\n35,4,3,4\n")
+    result = run("analyze", path, "--ratings", ratings, "--format", "json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["samples"][0]["proximal_average"] == pytest.approx(0.5 / 5)
+    flat = run("analyze", path, "--sample", "35s", "--visitor", "3,4", "--format", "json")
+    assert json.loads(flat.stdout)["samples"][0]["proximal_average"] == pytest.approx(0.5 / 5)
 
 
 def test_a_foreign_file_is_explained_on_stderr(run, tmp_path):

@@ -78,8 +78,9 @@ def test_an_empty_window_is_explained(small_log):
 
 
 def test_proximal_needs_positions(small_log):
-    with pytest.raises(AnalysisError, match="no position for node"):
-        analyze(small_log, start=0, end=4, samples=[Sample(3.5)], visitor=(1, 1), width=0.1)
+    with pytest.raises(AnalysisError, match="no position for node") as exc:
+        analyze(small_log, start=0, end=3.1, samples=[Sample(3.05)], visitor=(1, 1), width=0.1)
+    assert "--positions" not in str(exc.value)  # analyze has no such option
 
 
 def test_metric_functions_directly():
@@ -89,3 +90,48 @@ def test_metric_functions_directly():
     assert metrics.sample_average(levels) == pytest.approx(0.5)
     with pytest.raises(ValueError):
         metrics.inverse_distances(np.zeros((1, 2)), (0, 0))
+
+
+@pytest.mark.parametrize("start, end, message", [
+    (45.0, 75.0, "the window 45..75 s is outside session 1 (0..41 s); choose a --trigger or --from/--to inside it"),
+    (2000.0, 2030.0, "the window 2000..2030 s is outside session 1 (0..41 s)"),
+    (30.0, 60.0, "the window 30..60 s runs past the end of session 1 (0..41 s); end it by 41 s"),
+])
+def test_a_window_outside_the_session_is_refused_not_held_forward(sample_log, start, end, message):
+    with pytest.raises(AnalysisError) as exc:
+        analyze(sample_log, start=start, end=end)
+    assert message in str(exc.value)
+
+
+def test_a_window_up_to_the_end_of_the_last_bin_is_inside(sample_log):
+    r = analyze(sample_log, start=11.0, end=41.0)
+    assert (r.start, r.end) == (11.0, 41.0) and r.times[-1] == 40.0
+
+
+@pytest.mark.parametrize("t", [41.0, 620.0, 5000.0])
+def test_a_sample_after_the_session_is_refused(sample_log, t):
+    with pytest.raises(AnalysisError, match=f"the sample at {t:g} s is outside session 1 \\(0..41 s\\)"):
+        analyze(sample_log, samples=[Sample(40.5), Sample(t)])
+
+
+def test_a_floor_position_is_measured_against_3d_nodes_in_the_floor_plane(sample_log, tmp_path, make_tick):
+    from sculptor.record import Recorder, SessionInfo
+
+    path = tmp_path / "raised.sqlite"
+    graph = {"nodes": [{"name": "X", "cluster": "k", "position": [0, 0, 2.2]},
+                       {"name": "Y", "cluster": "k", "position": [3, 4, 1.0]}]}
+    with Recorder.create(path, SessionInfo(graph=graph)) as rec:
+        for k in range(41):
+            rec.tick(make_tick(float(k), "X", k / 100))
+            rec.tick(make_tick(float(k) + 0.25, "Y", 0.5))
+    raised = analyze(path, samples=[Sample(35.5)], visitor=(6, 8)).samples[0]
+    flat = analyze(sample_log, samples=[Sample(35.5)], visitor=(6, 8)).samples[0]
+    assert raised.proximal_average == pytest.approx(flat.proximal_average)  # distances 10 and 5 on the floor
+    assert raised.proximal_peak == pytest.approx(flat.proximal_peak)
+
+
+def test_a_3d_visitor_against_2d_nodes_names_where_it_came_from(sample_log):
+    with pytest.raises(AnalysisError, match="^r.csv:4: the visitor position has 3 coordinates .* give the visitor as x,y"):
+        analyze(sample_log, samples=[Sample(35.5, 1, (6, 8, 1), "r.csv:4")])
+    with pytest.raises(AnalysisError, match="^--visitor: the visitor position has 3"):
+        analyze(sample_log, samples=[Sample(35.5)], visitor=(6, 8, 1))
