@@ -42,6 +42,7 @@ class TickResult:
     relative_action_value: float    # eq. 3.9 of the latest knowledge-gain estimate
     m_max: float                    # output cap (eq. 3.6); 1.0 unless activation is "sigmoid"
     idle: bool                      # True while in threshold Idle Mode
+    error_region: int | None = None  # id of the region whose prediction `error` scores (None with error)
 
 
 @dataclass(frozen=True)
@@ -116,10 +117,11 @@ class CBLAEngine:
                 raise ValueError(f"CBLA tick: sensor values must be finite numbers, got {s}")
         else:
             s = self._sensors(sensors)
-        if self.pending_region_ is None:
-            return self._act(s, None, None)
+        scored = self.pending_region_
+        if scored is None:
+            return self._act(s, None, None, None)
         error, q = self._learn(s)
-        return self._act(s, error, q)
+        return self._act(s, error, q, scored)
 
     def resume(self, sensors) -> TickResult:
         """Choose an action for `sensors` without learning: the previous transition was not ours.
@@ -128,7 +130,7 @@ class CBLAEngine:
         """
         s = self._sensors(sensors)
         self.pending_region_ = None
-        return self._act(s, None, None)
+        return self._act(s, None, None, None)
 
     def regions(self) -> list[RegionInfo]:
         """The leaf regions, in order of creation."""
@@ -257,7 +259,7 @@ class CBLAEngine:
         return error, q
 
     # -- acting (Algorithm 1, lines 4-7 and 9) ------------------------------------------
-    def _act(self, s: list[float], error: float | None, q: float | None) -> TickResult:
+    def _act(self, s: list[float], error: float | None, q: float | None, scored: int | None) -> TickResult:
         """Activation, candidate scoring, epsilon-greedy choice and the next prediction."""
         rng = self.rng_
         if q is not None:
@@ -349,7 +351,7 @@ class CBLAEngine:
         self.tick_ += 1
         return TickResult(action, prediction, error, region.id, len(tree.leaf_ids),
                           tree.leaf_ql[region_pos], best_action, eps, explored,
-                          rel, m_max, idle)
+                          rel, m_max, idle, scored)
 
     def _draw(self, m_max: float) -> np.ndarray:
         """One uniform sample of the action range under the output cap m_max (a new array)."""

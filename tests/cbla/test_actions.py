@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from sculptor.cbla import CBLAEngine
+from sculptor.cbla import DEFAULTS_BY_KIND, CBLAEngine
+from sculptor.cbla.toy_plants import LightPlant
 
 
 def test_tick_result_fields_and_first_tick_learns_nothing():
@@ -117,3 +118,19 @@ def test_sigmoid_cap_on_a_discrete_list_keeps_only_actions_below_the_cap():
         assert r.m_max < 0.5
         assert r.action[0] <= r.m_max  # 0.0 or 0.25 only, never above the cap
     assert {float(r.action[0]) for r in rs[50:]} <= {0.0, 0.25}
+
+
+def test_the_error_is_attributed_to_the_region_that_made_the_prediction():
+    engine = CBLAEngine(n_sensors=1, seed=0, **{**DEFAULTS_BY_KIND["light"], "model": "linear", "activation": "none"})
+    plant = LightPlant(seed=0)
+    s = plant.initial()
+    previous = engine.tick(s)
+    assert previous.error is None and previous.error_region is None
+    moved = 0
+    for _ in range(1500):
+        s = plant.step(previous.action)
+        r = engine.tick(s)
+        assert r.error_region == previous.region  # the prediction scored now was made in that region
+        moved += r.region != r.error_region
+        previous = r
+    assert moved > 50  # the chosen action's region often differs from the scored one
