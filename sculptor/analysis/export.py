@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 import os
+from collections.abc import Iterable
+from itertools import chain
 from typing import TextIO
 
 from sculptor.record.reader import LogReader
@@ -21,19 +23,39 @@ _SQL = """SELECT t.session, t.time, n.name, n.cluster, t.engine, t.output, t.err
           FROM ticks t JOIN nodes n ON n.id = t.node {where} ORDER BY t.session, t.time"""
 
 
-def export_csv(path: str | os.PathLike, out: TextIO, *, session: int | None = None) -> int:
-    """Write the tick rows of ``session`` (all sessions when None) to ``out``; return the row count."""
+def export_csv(path: str | os.PathLike, out: TextIO | str | os.PathLike, *, session: int | None = None) -> int:
+    """Write the tick rows of ``session`` (all sessions when None) to ``out``; return the row count.
+
+    ``out`` is a text stream or a file path. A path is opened only once the
+    log, the session and the first rows have been read, so a refused log
+    leaves no empty CSV behind; a regular file is removed again if the
+    export fails part way, so no truncated CSV passes for a whole one.
+    """
     with LogReader(path, integrity=False) as log:
         params: tuple = ()
         where = ""
         if session is not None:
             where, params = "WHERE t.session = ?", (log.session(session).id,)
-        writer = csv.writer(out, lineterminator="\n")
-        writer.writerow(COLUMNS)
-        count = 0
-        for rows in log.rows(_SQL.format(where=where), params):
-            writer.writerows(map(_cells, rows))
-            count += len(rows)
+        chunks = log.rows(_SQL.format(where=where), params)
+        first = next(chunks, [])
+        if not isinstance(out, (str, os.PathLike)):
+            return _write(out, chain([first], chunks))
+        with open(out, "w", newline="") as fh:
+            try:
+                return _write(fh, chain([first], chunks))
+            except BaseException:
+                if os.path.isfile(out):
+                    os.unlink(out)
+                raise
+
+
+def _write(out: TextIO, chunks: Iterable[list[tuple]]) -> int:
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(COLUMNS)
+    count = 0
+    for rows in chunks:
+        writer.writerows(map(_cells, rows))
+        count += len(rows)
     return count
 
 

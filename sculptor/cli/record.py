@@ -140,11 +140,7 @@ def plot(file, kind, target, session, nodes):
 def export(file, fmt, target, session):
     """Export the tick rows, one row per node tick."""
     try:
-        if target is None:
-            count = export_csv(file, sys.stdout, session=session)
-        else:
-            with open(target, "w", newline="") as fh:
-                count = export_csv(file, fh, session=session)
+        count = export_csv(file, sys.stdout if target is None else target, session=session)
     except LogFileError as exc:
         _fail(exc)
     except BrokenPipeError:

@@ -152,6 +152,28 @@ def test_export_csv_one_row_per_tick(run, small_log, tmp_path):
     assert stdout.stdout.count("\n") == 11
 
 
+def test_a_refused_log_leaves_no_export_file(run, small_log, tmp_path, make_tick):
+    foreign = tmp_path / "other.db"
+    conn = sqlite3.connect(foreign)
+    conn.execute("CREATE TABLE t (x)")
+    conn.commit()
+    conn.close()
+    damaged = tmp_path / "damaged.sqlite"
+    with Recorder.create(damaged, SessionInfo()) as rec:
+        for i in range(3000):
+            rec.tick(make_tick(i * 0.1, f"c{i % 4}.n{i % 15}", (i % 10) / 10))
+    data = bytearray(damaged.read_bytes())
+    for p in range(2, len(data) // 4096 - 1, 3):
+        data[p * 4096 : p * 4096 + 64] = bytes(range(64))
+    damaged.write_bytes(bytes(data))
+    for args, message in [([foreign], "another program"), ([small_log, "--session", "7"], "has no session 7"),
+                          ([damaged], "corrupted"), ([tmp_path / "missing.sqlite"], "missing.sqlite")]:
+        out = tmp_path / "out.csv"
+        result = run("export", *args, "-o", out)
+        assert result.exit_code == 1 and message in result.stderr, result.output
+        assert not out.exists(), args
+
+
 def test_plot_writes_a_png(run, small_log, tmp_path):
     out = tmp_path / "act.png"
     result = run("plot", small_log, "--kind", "activation", "-o", out)
