@@ -37,8 +37,12 @@ def from_blob(data: bytes) -> list[float]:
     return little("d", data).tolist()
 
 
-def split(data: bytes, lengths: list[int]) -> list[bytes | None]:
-    """Consecutive runs of ``lengths[i]`` float64 values of ``data`` as blobs (None for a length of -1)."""
+def split(data: bytearray, lengths: list[int]) -> list[bytearray | None]:
+    """Consecutive runs of ``lengths[i]`` float64 values of ``data`` as blobs (None for a length of -1).
+
+    Slices of a ``bytearray``: sqlite3 binds those directly, while for ``bytes``
+    it first looks for an adapter (about 0.2 us per value, per row).
+    """
     ends = list(accumulate(8 * k if k > 0 else 0 for k in lengths))
     blobs = list(map(data.__getitem__, map(slice, [0, *ends[:-1]], ends)))
     if -1 in lengths:

@@ -40,8 +40,8 @@ class TickBatch(NamedTuple):
     floats: dict[str, list[float]]
     nodes: list[int]
     engines: list[int]
-    sensors: list[bytes | None]
-    predictions: list[bytes | None]
+    sensors: list[bytearray | None]
+    predictions: list[bytearray | None]
     times: bytes    #: the time row, n little-endian float64 (for tick_blocks)
     outputs: bytes  #: the output row, likewise
 
@@ -71,7 +71,7 @@ def decode_ticks(payload: bytes) -> TickBatch:
     floats = little("d", payload[BATCH.size:f_end]).tolist()
     ints = little("i", payload[f_end:i_end]).tolist()
     columns = {name: floats[k * n:(k + 1) * n] for k, name in enumerate(FLOAT_FIELDS)}
-    blobs = split(payload[i_end:i_end + 8 * m], ints[2 * n:4 * n])
+    blobs = split(bytearray(payload[i_end:i_end + 8 * m]), ints[2 * n:4 * n])
     out = BATCH.size + 8 * n
     return TickBatch(columns, ints[:n], ints[n:2 * n], blobs[:n], blobs[n:],
                      payload[BATCH.size:out], payload[out:out + 8 * n])
