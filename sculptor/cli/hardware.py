@@ -29,6 +29,7 @@ from sculptor.backends.teensy.udev import udev_rules
 from sculptor.cli import main
 from sculptor.cli.console import err, out
 from sculptor.cli.options import DURATION, links_option, profile_option, seed_option
+from sculptor.cli.recording import check_log_options, log_options, open_log
 from sculptor.graph import Graph
 
 EXIT_INTERRUPTED = 130
@@ -204,27 +205,6 @@ def _live_view(state: LiveState) -> Group:
     return Group(head, boards, nodes)
 
 
-def _recorder(file: Path, graph: Graph, seed: int, links: str | None, profile: str | None,
-              log: Path | None, resume: Path | None):
-    """The recorder of the run (same file format as `simulate`) and any CBLA engines resumed, or (None, None)."""
-    from sculptor.cbla import CBLAEngine
-    from sculptor.cli.simulate import default_log
-    from sculptor.record import LogFileError, Recorder, SessionInfo
-
-    info = SessionInfo(source=file.read_text(encoding="utf-8"), graph=graph, seed=seed, links=links,
-                       profile=profile, backend="teensy")
-    try:
-        if resume is not None:
-            rec = Recorder.resume(resume, info)
-            return rec, {name: CBLAEngine.from_state(s.meta, s.arrays) for name, s in rec.snapshots.items()}
-        path = log or default_log(file)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        return Recorder.create(path, info), None
-    except LogFileError as exc:
-        err.print(f"error: {exc}", markup=False)
-        sys.exit(2)
-
-
 @main.command()
 @click.argument("file", type=FILE)
 @links_option
@@ -232,20 +212,16 @@ def _recorder(file: Path, graph: Graph, seed: int, links: str | None, profile: s
 @seed_option
 @click.option("--duration", type=DURATION, help="How long to run, e.g. 15m (default: until Ctrl-C).")
 @click.option("--engine", type=click.Choice(["cbla", "prescribed"]), help="Start every node on this engine.")
-@click.option("--log", "log", type=click.Path(dir_okay=False, path_type=Path),
-              help="Record the run into this SQLite file (default: a new file in the user data folder).")
-@click.option("--no-log", is_flag=True, help="Do not record the run.")
-@click.option("--resume", "resume", type=click.Path(exists=True, dir_okay=False, path_type=Path),
-              help="Continue learning from the newest engine snapshots in this log (a new session in it).")
+@log_options
 @click.option("--live/--no-live", default=True, show_default=True, help="Show the live view on stderr.")
 def run(file: Path, links, profile, seed: int, duration, engine, log: Path | None, no_log: bool,
         resume: Path | None, live: bool) -> None:
     """Run FILE in real time on its boards; Ctrl-C sets every output safe and stops."""
     from sculptor.backends.teensy.backend import TeensyBackend
 
+    check_log_options(log, no_log, resume)
     graph = _compile(file, links, profile)
-    recorder, learners = (None, None) if no_log and resume is None else _recorder(
-        file, graph, seed, links, profile, log, resume)
+    recorder, learners = open_log(file, graph, seed=seed, backend="teensy", log=log, no_log=no_log, resume=resume)
     with _reported():
         try:
             summary = _run(graph, TeensyBackend(), duration, seed, engine, recorder, learners, live)

@@ -8,11 +8,9 @@ and prints the summary table on stdout.
 from __future__ import annotations
 
 import sys
-from datetime import datetime, timezone
 from pathlib import Path
 
 import click
-import platformdirs
 from rich.progress import BarColumn, Progress as Bar, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
@@ -20,6 +18,7 @@ from sculptor.cli import main
 from sculptor.cli.console import err, out
 from sculptor.cli.options import links_option, profile_option, seed_option
 from sculptor.cli.options import DURATION
+from sculptor.cli.recording import check_log_options, log_options, open_log
 from sculptor.runtime.simulate import Progress, RunSummary, SpeedError, parse_speed, simulate as run_simulation
 
 EXIT_INTERRUPTED = 130
@@ -44,12 +43,6 @@ def find_scenario(name: str, sculpt: Path) -> Path:
                              param_hint="'--scenario'")
 
 
-def default_log(sculpt: Path) -> Path:
-    """Where a run is recorded when no --log is given: the user's data folder, one file per run."""
-    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    return platformdirs.user_data_path("sculptor") / "runs" / f"{sculpt.stem}-{stamp}.sqlite"
-
-
 @main.command()
 @click.argument("file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--scenario", "-s", "scenario_name", metavar="S", help="Scenario file or shipped scenario name.")
@@ -60,16 +53,13 @@ def default_log(sculpt: Path) -> Path:
 @profile_option
 @click.option("--engine", type=click.Choice(["cbla", "prescribed"]), help="Start every node on this engine.")
 @click.option("--speed", default="max", show_default=True, help="max, realtime or xN (N times real time).")
-@click.option("--log", "log_path", type=click.Path(dir_okay=False, path_type=Path),
-              help="Record the run into this SQLite file (default: a new file in the user data folder).")
-@click.option("--no-log", is_flag=True, help="Do not record the run.")
-@click.option("--resume", "resume_path", type=click.Path(exists=True, dir_okay=False, path_type=Path),
-              help="Continue learning from the newest snapshots in this log (a new session in it).")
-def simulate(file, scenario_name, duration, steps, seed, links, profile, engine, speed, log_path, no_log, resume_path):
+@log_options
+def simulate(file, scenario_name, duration, steps, seed, links, profile, engine, speed, log, no_log, resume):
     """Run FILE on the simulated sculpture and print a summary."""
     from sculptor.backends.sim import ScenarioError, load_scenario
     from sculptor.lang import compile_file, render_diagnostics
 
+    check_log_options(log, no_log, resume)
     if duration is not None and steps is not None:
         raise click.UsageError("give --duration or --steps, not both")
     if duration is not None and not duration > 0:
@@ -92,7 +82,8 @@ def simulate(file, scenario_name, duration, steps, seed, links, profile, engine,
         except ScenarioError as exc:
             err.print(f"error: {exc}", markup=False)
             sys.exit(2)
-    recorder, learners = _recorder(file, graph, scenario_name, seed, links, profile, log_path, no_log, resume_path)
+    recorder, learners = open_log(file, graph, seed=seed, backend="sim", scenario=scenario_name, log=log,
+                                  no_log=no_log, resume=resume)
     try:
         summary = _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learners)
     except ValueError as exc:  # a graph the runtime refuses, a bad duration ...
@@ -104,33 +95,6 @@ def simulate(file, scenario_name, duration, steps, seed, links, profile, engine,
     _print_summary(summary, recorder)
     if summary.interrupted:
         sys.exit(EXIT_INTERRUPTED)
-
-
-def _recorder(file, graph, scenario_name, seed, links, profile, log_path, no_log, resume_path):
-    """The recorder to write to (or None) and the CBLA engines restored by --resume."""
-    if no_log and resume_path is None:
-        return None, None
-    from sculptor.cbla import CBLAEngine
-    from sculptor.record import LogFileError, Recorder, SessionInfo
-
-    info = SessionInfo(source=file.read_text(encoding="utf-8"), graph=graph, seed=seed, scenario=scenario_name,
-                       links=links, profile=profile, backend="sim")
-    try:
-        if resume_path is not None:
-            rec = Recorder.resume(resume_path, info)
-            names = {n.name for n in graph.nodes}
-            stray = sorted(set(rec.snapshots) - names)
-            if stray:
-                err.print(f"warning: {resume_path} holds engines of nodes this sculpture lacks: {', '.join(stray)}",
-                          markup=False)
-            learners = {n: CBLAEngine.from_state(s.meta, s.arrays) for n, s in rec.snapshots.items() if n in names}
-            return rec, learners
-        path = log_path or default_log(file)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        return Recorder.create(path, info), None
-    except LogFileError as exc:
-        err.print(f"error: {exc}", markup=False)
-        sys.exit(2)
 
 
 def _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learners) -> RunSummary:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import sqlite3
 from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
 from sculptor.cli import main
@@ -114,3 +115,102 @@ def test_resume_with_a_different_sensor_vector_is_refused(tmp_path):
     r = _run(str(other), "--steps", "5", "--resume", str(log))
     assert r.exit_code == 2, (r.stdout, r.stderr)
     assert "learnt from 1 sensors but the node now reads 2" in r.stderr and "Traceback" not in r.stderr
+
+
+LIGHT = EXAMPLES / "single_light.sculpt"
+
+
+def _light_log(tmp_path) -> Path:
+    log = tmp_path / "light.sqlite"
+    r = _run(str(LIGHT), "--steps", "50", "--log", str(log))
+    assert r.exit_code == 0, r.stderr
+    return log
+
+
+def _sessions(log: Path) -> list[tuple]:
+    with sqlite3.connect(f"file:{log}?mode=ro", uri=True) as db:
+        return db.execute("SELECT id, links, profile, resumed_from FROM sessions ORDER BY id").fetchall()
+
+
+def test_an_explicit_log_in_a_missing_folder_is_refused_not_created(tmp_path):
+    r = _run(PRESCRIBED, "--steps", "2", "--log", str(tmp_path / "typo" / "dir" / "x.sqlite"))
+    assert r.exit_code == 2, r.stdout
+    assert "x.sqlite: cannot be created: its folder does not exist" in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "typo").exists()
+
+
+def test_the_default_log_gets_its_folders(tmp_path):
+    r = CliRunner().invoke(main, ["simulate", PRESCRIBED, "--steps", "2"], env={"XDG_DATA_HOME": str(tmp_path / "data")})
+    assert r.exit_code == 0, r.stderr
+    logs = list((tmp_path / "data" / "sculptor" / "runs").glob("prescribed-*.sqlite"))
+    assert len(logs) == 1 and f"log: {logs[0]} (session 1)" in r.stdout
+
+
+@pytest.mark.parametrize("command", ["simulate", "run"])
+@pytest.mark.parametrize("extra, message", [
+    (["--log", "other.sqlite"], "drop --log"),
+    (["--no-log"], "drop --no-log"),
+])
+def test_resume_with_log_or_no_log_is_refused(tmp_path, command, extra, message):
+    log = _light_log(tmp_path)
+    before = log.read_bytes()
+    args = [command, str(LIGHT), "--resume", str(log), *[str(tmp_path / a) if a.endswith(".sqlite") else a
+                                                        for a in extra]]
+    r = CliRunner().invoke(main, args + (["--steps", "5"] if command == "simulate" else ["--no-live"]))
+    assert r.exit_code == 2 and message in r.stderr and "Traceback" not in r.stderr, r.output
+    assert log.read_bytes() == before and not (tmp_path / "other.sqlite").exists()
+
+
+def test_log_with_no_log_is_refused(tmp_path):
+    r = _run(PRESCRIBED, "--steps", "2", "--no-log", "--log", str(tmp_path / "x.sqlite"))
+    assert r.exit_code == 2 and "--no-log and --log contradict each other" in r.stderr
+    assert not (tmp_path / "x.sqlite").exists()
+
+
+def _renamed(tmp_path, text: str, port: str | None = None) -> Path:
+    sculpt = tmp_path / "renamed.sculpt"
+    if port is not None:
+        text = text.replace('serial = "1000001"', f'port = "{port}"')
+    sculpt.write_text(text)
+    return sculpt
+
+
+def test_resuming_another_sculptures_log_is_refused_and_leaves_it_alone(tmp_path):
+    log = _light_log(tmp_path)
+    before = log.read_bytes()
+    other = _renamed(tmp_path, LIGHT.read_text().replace("node light :", "node lamp :"))
+    r = _run(str(other), "--steps", "5", "--resume", str(log))
+    assert r.exit_code == 2, r.stdout
+    assert ("holds engine snapshots of light but of no node of sculpture 'Single Light node (thesis 5.1)'. "
+            "Resume from a log of this sculpture") in r.stderr and "Traceback" not in r.stderr
+    assert log.read_bytes() == before and len(_sessions(log)) == 1
+
+
+def test_run_refuses_another_sculptures_log_before_touching_boards(tmp_path):
+    log = _light_log(tmp_path)
+    before = log.read_bytes()
+    other = _renamed(tmp_path, LIGHT.read_text().replace("node light :", "node lamp :"), port="/dev/sculptor-none")
+    r = CliRunner().invoke(main, ["run", str(other), "--duration", "1s", "--no-live", "--resume", str(log)])
+    assert r.exit_code == 2 and "but of no node of sculpture" in r.stderr, r.output
+    assert log.read_bytes() == before
+
+
+def test_resume_names_the_nodes_that_start_fresh(tmp_path):
+    log = _light_log(tmp_path)
+    text = LIGHT.read_text()
+    second = text[text.index("node light :"):].replace("node light :", "node light2 :")
+    more = _renamed(tmp_path, text.replace("high_power_led led {", 'high_power_led led2 { pin = "pwm1" }\n'
+                                            "high_power_led led {") + second.replace("output = led", "output = led2"))
+    r = _run(str(more), "--steps", "5", "--resume", str(log))
+    assert r.exit_code == 0, r.stderr
+    assert f"note: {log} holds no engine snapshot of light2; these nodes start with new engines" in r.stderr
+    assert [s[3] for s in _sessions(log)] == [None, 1]
+
+
+def test_sessions_store_the_link_set_and_profile_compiled_with(tmp_path):
+    log = tmp_path / "testbed.sqlite"
+    testbed = str(EXAMPLES / "testbed.sculpt")
+    assert _run(testbed, "--duration", "0.5s", "--log", str(log)).exit_code == 0  # the default link set
+    assert _run(testbed, "--duration", "0.5s", "--log", str(log), "--links", "random_mode",
+                "--profile", "low_sensitivity").exit_code == 0
+    assert [s[1:3] for s in _sessions(log)] == [("spatial", None), ("random_mode", "low_sensitivity")]
