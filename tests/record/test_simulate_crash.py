@@ -19,10 +19,13 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sculptor.cbla import CBLAEngine
+from sculptor.lang import compile_file
 from sculptor.record import LogReader, latest_snapshots
+from sculptor.runtime.recording import open_recording
 
 ROOT = Path(__file__).resolve().parents[2]
 SCULPT = ROOT / "examples" / "single_light.sculpt"
@@ -85,18 +88,50 @@ def test_kill_9_of_simulate_then_resume(tmp_path, seed):
 
     snaps = latest_snapshots(log)
     assert set(snaps) == {"light"}, "a snapshot every 120 simulated s should exist by now"
-    saved = CBLAEngine.from_state(snaps["light"].meta, snaps["light"].arrays).regions()
+    _assert_resume_restores_the_snapshots(log, tmp_path / "copy.sqlite", snaps)
+    saved = {n: CBLAEngine.from_state(s.meta, s.arrays).regions() for n, s in snaps.items()}
     resumed = subprocess.run([str(SCULPTOR), "simulate", str(SCULPT), "--resume", str(log), "--seed", "2",
                               "--duration", "2s"], capture_output=True, text=True, timeout=120)
     assert resumed.returncode == 0, resumed.stderr
     assert "session 2" in resumed.stdout
     with LogReader(log) as reader:
         assert reader.session(2).resumed_from == 1
-        (region, regions, value), = reader.query(
-            "SELECT region, regions, action_value FROM ticks WHERE session = 2 ORDER BY time LIMIT 1")
-    by_id = {r.id: r for r in saved}
-    assert regions == len(saved) and region in by_id  # a fresh engine would have one region, id 0
-    assert value == pytest.approx(by_id[region].action_value)
+        for node, regions in saved.items():
+            (region, count, value), = reader.query(
+                "SELECT t.region, t.regions, t.action_value FROM ticks t JOIN nodes n ON n.id = t.node"
+                " WHERE t.session = 2 AND n.name = ? ORDER BY t.time LIMIT 1", (node,))
+            by_id = {r.id: r for r in regions}
+            assert count == len(regions) and region in by_id, node  # a fresh engine would have one region, id 0
+            assert value == pytest.approx(by_id[region].action_value), node
+
+
+def _assert_resume_restores_the_snapshots(log: Path, copy: Path, snaps: dict) -> None:
+    """The engines `--resume` hands the run (the library call `simulate` makes) are those of the last snapshots.
+
+    Checked on a copy, so the resumed run below is still session 2 of the log.
+    """
+    src = sqlite3.connect(log)
+    dst = sqlite3.connect(copy)
+    src.backup(dst)
+    src.close()
+    dst.close()
+    graph = compile_file(str(SCULPT)).graph
+    recording = open_recording(SCULPT, graph, seed=2, backend="sim", resume=copy)
+    recording.recorder.close()
+    assert set(recording.learners) == set(snaps) and recording.fresh == [] and recording.stray == []
+    for node, snap in snaps.items():
+        engine = recording.learners[node]
+        saved = CBLAEngine.from_state(snap.meta, snap.arrays)
+        assert [(r.id, r.n_exemplars, r.mean_error, r.action_value) for r in engine.regions()] == \
+            [(r.id, r.n_exemplars, r.mean_error, r.action_value) for r in saved.regions()], node
+        for mine, theirs in zip(engine.regions(), saved.regions()):
+            np.testing.assert_array_equal(mine.lo, theirs.lo)
+            np.testing.assert_array_equal(mine.hi, theirs.hi)
+        meta, arrays = engine.get_state()
+        assert json.loads(json.dumps(meta)) == snap.meta, node
+        assert set(arrays) == set(snap.arrays), node
+        for name, array in arrays.items():
+            np.testing.assert_array_equal(array, snap.arrays[name], err_msg=f"{node}: {name}")
 
 
 def test_ctrl_c_ends_the_session_cleanly(tmp_path):
