@@ -51,7 +51,8 @@ def _fail(exc: Exception) -> None:
 @click.option("--nodes", "select", help="Only nodes whose name matches this glob (e.g. '*.light*').")
 @click.option("--sample", "sample_times", type=DURATION, multiple=True, help="Sample time for eq. 5.5-5.8 (repeatable).")
 @click.option("--ratings", type=click.Path(dir_okay=False), help="CSV time,rating[,x,y[,z]]: samples with ratings (Pearson r).")
-@click.option("--visitor", type=Point(), help="Visitor position for the proximal metrics (eq. 5.7, 5.8).")
+@click.option("--visitor", type=Point(),
+              help="Visitor position for the proximal metrics (eq. 5.7, 5.8): x,y on the floor or x,y,z.")
 @click.option("--format", "fmt", type=click.Choice(["table", "json", "csv"]), default="table", show_default=True)
 def analyze(file, session, start, end, trigger, window, width, select, sample_times, ratings, visitor, fmt):
     """Activation metrics of a logged run (thesis eq. 5.1-5.8).
