@@ -36,6 +36,10 @@ from sculptor.record.session import SessionInfo
 from sculptor.record.snapshots import Snapshot, read_latest_snapshots
 from sculptor.record.writer import FAILURE
 
+#: Records per batch: a batch's records, with their two vector lists, stay below the garbage
+#: collector's 700 net allocations, so holding them does not trigger a collection every few hundred
+#: ticks (at 512 a test-bed run paid ~230 young and 1-2 full collections, ~50 ms, for nothing).
+BATCH_SIZE = 128
 #: Pipe capacity asked for: with the writer's 4-frame queue, it bounds what is in flight (and so lost by kill -9 of the whole group when the writer is behind) to a few thousand rows.
 _PIPE_BYTES = 1 << 18
 
@@ -88,7 +92,7 @@ class Recorder:
 
     # ------------------------------------------------------------ opening
     @classmethod
-    def create(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = 512,
+    def create(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = BATCH_SIZE,
                batch_age: float = 0.1, commit_interval: float = 0.25) -> Recorder:
         """Start a new session, in a new file or appended to an existing log."""
         path = Path(path)
@@ -98,7 +102,7 @@ class Recorder:
         return cls._start(path, conn, info, {}, None, batch_size, batch_age, commit_interval)
 
     @classmethod
-    def resume(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = 512,
+    def resume(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = BATCH_SIZE,
                batch_age: float = 0.1, commit_interval: float = 0.25) -> Recorder:
         """Start a new session that continues from the newest snapshots in ``path``.
 
