@@ -82,6 +82,8 @@ def errors(ax: Axes, log: LogReader, session: int, node: str | None, window: int
     """Fig. 5.3: mean prediction error per region vs time (running mean of ``window`` ticks in the region)."""
     node = learning_node(log, session, node)
     d = node_series(log, session, node, ("time", "error", "region"))
+    # A row's error scores the prediction of the node's previous tick, made in that tick's region.
+    d["region"] = np.concatenate([[np.nan], d["region"][:-1]])
     ax.set_title(f"{node}: mean prediction error per region (running mean of {window} ticks)")
     for region, t, v in _by_region(d, "error"):
         ax.plot(t, _trailing_mean(v, window), color=region_colour(region), marker=".", markersize=3,

@@ -33,7 +33,7 @@ def node_series(log: LogReader, session: int, node: str, columns: tuple[str, ...
     if bad:
         raise ValueError(f"not a numeric tick column: {bad[0]}")
     nid = log.nodes()[node][0]
-    rows = log.query(f"SELECT {', '.join(columns)} FROM ticks WHERE session = ? AND node = ? ORDER BY time",
+    rows = log.query(f"SELECT {', '.join(columns)} FROM ticks WHERE session = ? AND node = ? ORDER BY time, rowid",
                      (session, nid))
     data = np.array(rows, dtype=float).reshape(len(rows), len(columns))
     return {c: data[:, i] for i, c in enumerate(columns)}

@@ -134,7 +134,9 @@ class NodeRunner:
             self.idle = bool(res.idle)
             self.level = level
             if sink is not None:
-                sink.tick(_cbla_record(t, self.name, sensors, level, res))
+                best = (_first(res.best_action) - self.action_lo) * self.action_scale
+                best = 0.0 if best < 0.0 else 1.0 if best > 1.0 else best
+                sink.tick(_cbla_record(t, self.name, sensors, level, best, res))
             return level
         level = float(self.prescribed.tick(t, raw))
         level = 0.0 if not level > 0.0 else 1.0 if level > 1.0 else level
@@ -154,12 +156,13 @@ def _action_bounds(cbla: Mapping[str, Any] | None) -> tuple[float, float]:
     return (float(lo), float(hi)) if hi > lo else (float(lo), float(lo) + 1.0)
 
 
-def _cbla_record(t: float, name: str, sensors: np.ndarray, level: float, res: Any) -> TickRecord:
-    """The record of one CBLA tick (positional: once per node tick, a keyword call costs twice as much)."""
+def _cbla_record(t: float, name: str, sensors: np.ndarray, level: float, best: float, res: Any) -> TickRecord:
+    """The record of one CBLA tick, ``level`` and ``best`` as output levels 0..1 (positional: once per
+    node tick, a keyword call costs twice as much)."""
     error = res.error
     return TickRecord(t, name, "cbla", sensors.tolist(), level, _flat(res.prediction),
                       None if error is None else float(error), int(res.region), int(res.regions),
-                      float(res.action_value), _first(res.best_action), float(res.epsilon), bool(res.explored),
+                      float(res.action_value), best, float(res.epsilon), bool(res.explored),
                       float(res.relative_action_value), float(res.m_max), bool(res.idle))
 
 

@@ -127,3 +127,22 @@ def test_one_panel_per_node(engine_log, tmp_path):
     assert [ax.get_title().split(":")[0] for ax in fig.axes] == ["c1.light0", "c2.led"]
     assert len(fig.axes[0].lines) >= 2 and not fig.axes[1].lines  # the prescribed node has no action values
     assert imread(out).shape[0] > 700  # two stacked panels
+
+
+def test_each_error_is_drawn_for_the_region_that_made_the_prediction(tmp_path, make_tick):
+    """Rows alternate regions 0, 1, 0, 1 ...; a prediction made in region 0 always errs by 0.1, in 1 by 0.5.
+
+    Row k's error scores row k-1's prediction, so region 0's line must be all 0.1 and region 1's all 0.5
+    (grouping by the row's own region would swap them).
+    """
+    path = tmp_path / "alternating.sqlite"
+    with Recorder.create(path, SessionInfo()) as rec:
+        for k in range(40):
+            previous = (k - 1) % 2
+            rec.tick(make_tick(k * 0.5, "n", 0.5, region=k % 2, regions=2,
+                               error=None if k == 0 else (0.1 if previous == 0 else 0.5)))
+    fig = plot(path, "error", tmp_path / "e.png")
+    lines = {line.get_label(): line.get_ydata() for line in fig.axes[0].lines}
+    assert set(lines) == {"region 0", "region 1"}
+    np.testing.assert_allclose(lines["region 0"], 0.1)
+    np.testing.assert_allclose(lines["region 1"], 0.5)

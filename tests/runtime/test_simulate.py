@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 
 from .graphs import small_graph
 from sculptor.backends.sim import Scenario, SimBackend
 from sculptor.backends.sim.scenario import EngineSwitch, PlacedObject
+from sculptor.lang import compile_source
 from sculptor.runtime import ListSink, TraceHash, simulate
 from sculptor.runtime.clock import NS
 from sculptor.runtime.simulate import SpeedError, parse_speed, run_length
@@ -165,3 +167,19 @@ def test_the_trace_does_not_depend_on_the_process(tmp_path):
         digests.add(subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
                                    check=True, timeout=120).stdout.strip())
     assert len(digests) == 1 and len(next(iter(digests))) == 64
+
+
+def test_best_action_is_recorded_as_an_output_level_like_output():
+    """With actions = range(0.2, 0.6), an unexplored tick's best action is the output level it set."""
+    src = (Path(__file__).resolve().parents[2] / "examples" / "single_light.sculpt").read_text()
+    src = src.replace("actions = range(0, 1, count = 100)", "actions = range(0.2, 0.6, count = 100)")
+    result = compile_source(src, "single_light.sculpt")
+    assert result.ok
+    sink = ListSink()
+    simulate(result.graph, duration=20.0, seed=0, sink=sink)
+    ticks = [r for r in sink.records if r.engine == "cbla"]
+    assert len(ticks) > 300
+    assert all(0.0 <= r.best_action <= 1.0 for r in ticks)
+    greedy = [r for r in ticks if not r.explored]
+    assert max(abs(r.best_action - r.output) for r in greedy) < 1e-12
+    assert max(r.output for r in ticks) > 0.7  # the levels span the range, not the raw 0.2..0.6
