@@ -62,10 +62,16 @@ def header_version(path: Path) -> int:
 
 
 def open_readonly(path: Path, *, integrity: bool = True) -> sqlite3.Connection:
-    """Open a checked log read-only; optionally run ``PRAGMA quick_check``."""
+    """Open a checked log read-only; optionally run ``PRAGMA quick_check``.
+
+    A file in WAL mode with no ``-wal`` file beside it has no writer (a WAL
+    connection keeps that file while open) and nothing to replay, so it is
+    opened immutable: SQLite then creates no ``-wal``/``-shm`` files for it.
+    """
     header_version(path)
+    mode = "ro&immutable=1" if _wal_without_journal(path) else "ro"
     try:
-        conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True, isolation_level=None)
+        conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode={mode}", uri=True, isolation_level=None)
         if integrity:
             problems = [row[0] for row in conn.execute("PRAGMA quick_check(5)")]
             if problems != ["ok"]:
@@ -81,6 +87,12 @@ def open_readonly(path: Path, *, integrity: bool = True) -> sqlite3.Connection:
 def corrupted(path: Path, exc: sqlite3.DatabaseError) -> LogFileError:
     """The error for a file SQLite could not read."""
     return LogFileError(path, f"is corrupted or unreadable ({exc})", "Restore it from a backup; the file was left untouched.")
+
+
+def _wal_without_journal(path: Path) -> bool:
+    with path.open("rb") as fh:
+        head = fh.read(20)
+    return head[18:20] == b"\x02\x02" and not Path(f"{path}-wal").exists()
 
 
 def _signed(value: int) -> int:

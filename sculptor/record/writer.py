@@ -127,7 +127,18 @@ def run(path: str, session: int, interval: float) -> None:
             conn.execute("BEGIN")
             last, dirty = time.monotonic(), False
     conn.execute("COMMIT")
+    _leave_wal(conn)
     conn.close()
+
+
+def _leave_wal(conn: sqlite3.Connection) -> None:
+    """Put the finished log back in rollback-journal mode, so reading it later creates no
+    -wal and -shm files beside it; a reader holding it open keeps it in WAL mode (harmless)."""
+    conn.execute("PRAGMA busy_timeout = 0")
+    try:
+        conn.execute("PRAGMA journal_mode = DELETE")
+    except sqlite3.OperationalError:
+        pass
 
 
 #: Prefix of the one stderr line that tells the recorder why the writer stopped.

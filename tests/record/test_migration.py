@@ -172,11 +172,15 @@ def test_a_corrupted_version_2_file_is_refused_and_not_migrated(tmp_path):
 
 def test_a_new_file_is_built_through_the_migrations(tmp_path):
     path = tmp_path / "new.sqlite"
-    Recorder.create(path, SessionInfo()).close()
+    rec = Recorder.create(path, SessionInfo())
+    rec.flush()
+    with open(path, "rb") as fh:
+        assert fh.read(20)[18:20] == b"\x02\x02"  # WAL while recording (crash safety) ...
+    rec.close()
     conn = sqlite3.connect(path)
     assert conn.execute("PRAGMA user_version").fetchone() == (schema.SCHEMA_VERSION,)
     assert conn.execute("PRAGMA application_id").fetchone() == (schema.APPLICATION_ID,)
-    assert conn.execute("PRAGMA journal_mode").fetchone() == ("wal",)
+    assert conn.execute("PRAGMA journal_mode").fetchone() == ("delete",)  # ... a rollback journal once finished
     assert {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")} == {
         "meta", "sessions", "nodes", "ticks", "events", "snapshots", "snapshot_arrays", "tick_blocks"}
     conn.close()

@@ -24,13 +24,18 @@ def _all_openers(path):
     yield lambda: latest_snapshots(path)
 
 
+def _listing(folder):
+    return sorted(p.name for p in folder.iterdir())
+
+
 def _refused(path, pattern):
-    before = path.read_bytes()
+    before, beside = path.read_bytes(), _listing(path.parent)
     for opener in _all_openers(path):
         with pytest.raises(LogFileError, match=pattern) as info:
             opener()
         assert str(path) in str(info.value) and info.value.hint
     assert path.read_bytes() == before
+    assert _listing(path.parent) == beside  # no -wal or -shm files left beside it either
 
 
 def test_another_programs_sqlite_file(tmp_path):
@@ -72,6 +77,26 @@ def test_corrupted_pages(tmp_path, make_tick):
         data[p * page : p * page + 64] = bytes(range(64))
     path.write_bytes(bytes(data))
     _refused(path, "corrupted")
+
+
+def test_corrupted_pages_of_a_file_in_wal_mode(tmp_path, make_tick):
+    path = _log(tmp_path / "run.sqlite", make_tick)
+    data = bytearray(path.read_bytes())
+    data[18:20] = b"\x02\x02"  # the header says WAL mode (as a copy taken during a run would)
+    for p in range(2, len(data) // 4096 - 1, 3):
+        data[p * 4096 : p * 4096 + 64] = bytes(range(64))
+    path.write_bytes(bytes(data))
+    _refused(path, "corrupted")
+
+
+def test_a_finished_log_is_read_without_side_files(tmp_path, make_tick):
+    path = _log(tmp_path / "run.sqlite", make_tick)
+    assert _listing(tmp_path) == ["run.sqlite"]  # the writer left WAL mode at the end
+    before = path.read_bytes()
+    with LogReader(path) as log:
+        assert log.query("SELECT count(*) FROM ticks")[0][0] == 3000
+    assert latest_snapshots(path) == {}
+    assert _listing(tmp_path) == ["run.sqlite"] and path.read_bytes() == before
 
 
 def test_a_truncated_file(tmp_path, make_tick):
