@@ -6,11 +6,14 @@ Half-Fin-sized node (3 sensors, 1 action) and the test bed's commonest shape,
 a Reflex node with 4 sensors after links (`ReflexPlant`), each with its kind's
 defaults (Lasso, alpha 0.02) and with least squares, and a Light-sized node with the generic
 defaults (tau2 = 0 and a split lock of 1: it splits, merges and retries
-splits far more often, the worst case), over 2,000 and 100,000 ticks. Prints the
+splits far more often, the worst case), and the Light node of thesis 5.1
+(least squares, no output cap: several regions, so all 100 candidates are
+scored every tick; the capped Light cases mostly keep one region, where a
+tick draws a single candidate), over 2,000 and 100,000 ticks. Prints the
 median and spread (10th-90th and 25th-75th percentiles, max) of the
-microseconds per tick, then the peak memory a 2,000-tick run allocates
-(tracemalloc, in a separate run because tracing slows numpy) and the
-engine's state size at the end of the long run.
+microseconds per tick, then the peak memory a run of each length allocates
+(tracemalloc, in separate runs because tracing slows numpy) and the
+engine's state size at the end of the run.
 
 `--testbed` instead replays the real test bed: it simulates
 examples/testbed.sculpt for 900 s once, recording every CBLA engine's
@@ -39,6 +42,8 @@ CASES = {
     "light (lasso)": (LightPlant, {**DEFAULTS_BY_KIND["light"]}),
     "light (linear)": (LightPlant, {**DEFAULTS_BY_KIND["light"], "model": "linear"}),
     "light (generic)": (LightPlant, {**DEFAULTS_BY_KIND["generic"]}),
+    # thesis 5.1's run: no output cap, so the node splits into 4-6 regions and scores all 100 candidates
+    "light 5.1 (linear)": (LightPlant, {**DEFAULTS_BY_KIND["light"], "model": "linear", "activation": "none"}),
     "half_fin (lasso)": (ChangingFinPlant, {**DEFAULTS_BY_KIND["half_fin"]}),
     "half_fin (linear)": (ChangingFinPlant, {**DEFAULTS_BY_KIND["half_fin"], "model": "linear"}),
     "reflex 4 (lasso)": (ReflexPlant, {**DEFAULTS_BY_KIND["reflex"]}),
@@ -65,9 +70,13 @@ def time_ticks(cls, params: dict, n: int, seed: int = 0) -> tuple[np.ndarray, CB
 
 
 def peak_bytes(cls, params: dict, n: int = 2000) -> int:
-    """Peak bytes traced while building an engine and running n ticks."""
+    """Peak bytes traced while building an engine and running n ticks (untimed: no per-tick array)."""
+    plant = _plant(cls, 0)
     tracemalloc.start()
-    time_ticks(cls, params, n)
+    engine = CBLAEngine(n_sensors=plant.n_sensors, n_actions=1, seed=0, **params)
+    s = plant.initial()
+    for _ in range(n):
+        s = plant.step(engine.tick(s).action)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     return peak
@@ -157,7 +166,8 @@ def main() -> None:
             print(f"{name:20} {n:7d} {p50:7.1f} {p25:6.1f}-{p75:6.1f} {p10:6.1f}-{p90:6.1f} {us.max():8.0f}"
                   f"  {state:7.1f} KiB, {len(engine.regions())} regions", flush=True)
     for name, (cls, params) in CASES.items():
-        print(f"peak traced memory, 2,000 ticks, {name}: {peak_bytes(cls, params) / 1024:.0f} KiB")
+        peaks = ", ".join(f"{n:,} ticks {peak_bytes(cls, params, n) / 1024:.0f} KiB" for n in args.ticks)
+        print(f"peak traced memory, {name}: {peaks}", flush=True)
     print(f"process max RSS: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
 
