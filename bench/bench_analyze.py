@@ -3,13 +3,17 @@
 Writes (once; reused when ``--file`` exists) a log of 60 nodes ticking every
 0.925 s for 24 h, about 5.6 million tick rows, through the real Recorder.
 Then times the analysis of the whole day in 1 s bins (eq. 5.1-5.4) and of
-a 30 s trigger window with sample metrics; prints medians and spreads.
+a 30 s trigger window with sample metrics, in this process, and the whole
+`sculptor analyze FILE` command as a user runs it; prints medians and
+spreads (the command's CPU is its own process's, not counted here).
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -73,6 +77,10 @@ def main() -> None:
             "whole day, 1 s bins": lambda: analyze(path, width=1.0),
             "30 s trigger window + 8 samples": lambda: analyze(
                 path, start=43200.0, end=43230.0, samples=[Sample(43200.0 + 150 * i) for i in range(8)]),
+            # what a user waits for: the command, interpreter start and integrity check included
+            "`sculptor analyze FILE` (whole day, the command)": lambda: subprocess.run(
+                [sys.executable, "-c", "from sculptor.cli import main; main()", "analyze", str(path)],
+                check=True, stdout=subprocess.DEVNULL),
         }
         for name, fn in cases.items():
             wall, cpu = timed(fn, args.repeat)
