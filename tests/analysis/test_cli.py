@@ -158,14 +158,7 @@ def test_a_refused_log_leaves_no_export_file(run, small_log, tmp_path, make_tick
     conn.execute("CREATE TABLE t (x)")
     conn.commit()
     conn.close()
-    damaged = tmp_path / "damaged.sqlite"
-    with Recorder.create(damaged, SessionInfo()) as rec:
-        for i in range(3000):
-            rec.tick(make_tick(i * 0.1, f"c{i % 4}.n{i % 15}", (i % 10) / 10))
-    data = bytearray(damaged.read_bytes())
-    for p in range(2, len(data) // 4096 - 1, 3):
-        data[p * 4096 : p * 4096 + 64] = bytes(range(64))
-    damaged.write_bytes(bytes(data))
+    damaged = _damaged_log(tmp_path / "damaged.sqlite", make_tick)
     for args, message in [([foreign], "another program"), ([small_log, "--session", "7"], "has no session 7"),
                           ([damaged], "corrupted"), ([tmp_path / "missing.sqlite"], "missing.sqlite")]:
         out = tmp_path / "out.csv"
@@ -183,10 +176,8 @@ def test_plot_writes_a_png(run, small_log, tmp_path):
     assert bad.exit_code == 1 and "no node 'nope'" in bad.stderr
 
 
-def test_a_corrupted_log_is_explained_and_left_alone(run, tmp_path, make_tick):
-    from sculptor.record import Recorder, SessionInfo
-
-    path = tmp_path / "run.sqlite"
+def _damaged_log(path, make_tick):
+    """A real log of 3,000 ticks with every third page's header scribbled over."""
     with Recorder.create(path, SessionInfo()) as rec:
         for i in range(3000):
             rec.tick(make_tick(i * 0.1, f"c{i % 4}.n{i % 15}", (i % 10) / 10))
@@ -194,10 +185,16 @@ def test_a_corrupted_log_is_explained_and_left_alone(run, tmp_path, make_tick):
     for p in range(2, len(data) // 4096 - 1, 3):
         data[p * 4096 : p * 4096 + 64] = bytes(range(64))
     path.write_bytes(bytes(data))
+    return path
+
+
+def test_a_corrupted_log_is_explained_and_left_alone(run, tmp_path, make_tick):
+    path = _damaged_log(tmp_path / "run.sqlite", make_tick)
+    data = path.read_bytes()
     for command in (["analyze", path], ["export", path], ["plot", path, "--kind", "action", "-o", tmp_path / "p.png"]):
         result = run(*command)
         assert result.exit_code == 1 and "corrupted" in result.stderr and "Traceback" not in result.output
-    assert path.read_bytes() == bytes(data)
+    assert path.read_bytes() == data
 
 
 def test_export_into_a_closed_pipe_stops_quietly(tmp_path, make_tick):
