@@ -77,7 +77,13 @@ bool HostHal::open_port() {
   return true;
 }
 
-uint32_t HostHal::millis() { return static_cast<uint32_t>((now_ns() - start_ns_) / 1000000u); }
+uint32_t HostHal::clock_ms() const { return static_cast<uint32_t>((now_ns() - start_ns_) / 1000000u); }
+
+uint32_t HostHal::millis() {
+  const uint32_t ms = clock_ms();
+  last_ms_ = ms;
+  return ms;
+}
 
 size_t HostHal::serial_read(uint8_t* buf, size_t cap) {
   const ssize_t n = read(master_, buf, cap);
@@ -104,7 +110,7 @@ bool HostHal::serial_write(const uint8_t* buf, size_t n) {
 void HostHal::write_output(uint8_t port, uint16_t value) {
   if (port >= kOutputPorts) return;
   outputs_[port] = value;
-  if (opt_.log_outputs) line("out %u %u %u", millis(), port, value);
+  if (opt_.log_outputs) line("out %u %u %u", last_ms_.load(), port, value);
 }
 
 bool HostHal::read_input(uint8_t port, uint8_t kind, uint16_t* words) {
@@ -148,7 +154,7 @@ void HostHal::watchdog_loop() {
 }
 
 void HostHal::reset() {
-  line("event %u watchdog %u", millis(), watchdog_ms_.load());
+  line("event %u watchdog %u", clock_ms(), watchdog_ms_.load());
   // Re-execute on the same pty master, as a board reboots on the same USB port.
   const std::string fd = std::to_string(master_);
   std::vector<std::string> args = {opt_.self, "--id", opt_.id, "--fd", fd, "--reset-cause", "watchdog"};
@@ -171,8 +177,8 @@ uint16_t HostHal::capabilities() {
 }
 
 void HostHal::note(const char* event, uint32_t detail) {
-  if (strcmp(event, "boot") == 0 && detail < 4) return line("event %u boot %s", millis(), kCauseNames[detail]);
-  line("event %u %s %u", millis(), event, detail);
+  if (strcmp(event, "boot") == 0 && detail < 4) return line("event %u boot %s", clock_ms(), kCauseNames[detail]);
+  line("event %u %s %u", clock_ms(), event, detail);
 }
 
 void HostHal::wait(int timeout_ms) {
@@ -205,17 +211,17 @@ void HostHal::command(const std::string& text) {
   } else if (verb == "hang") {
     hung_ = true;
   } else if (verb == "pins") {
-    std::string s = "pins " + std::to_string(millis());
+    std::string s = "pins " + std::to_string(clock_ms());
     for (uint16_t v : outputs_) s += " " + std::to_string(v);
     line("%s", s.c_str());
   } else if (verb == "in" || verb == "fail") {
     unsigned port = kPortCount;
     in >> port;
-    if (port >= kPortCount) return line("event %u bad_command %u", millis(), port);
+    if (port >= kPortCount) return line("event %u bad_command %u", clock_ms(), port);
     input_ok_[port] = verb == "in";
     for (unsigned k = 0, w; k < 3 && in >> w; ++k) inputs_[port][k] = static_cast<uint16_t>(w);
   } else if (!verb.empty()) {
-    line("event %u bad_command 0", millis());
+    line("event %u bad_command 0", clock_ms());
   }
 }
 

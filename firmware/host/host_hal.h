@@ -56,6 +56,7 @@ class HostHal : public Hal {
   void command(const std::string& line);
   void line(const char* fmt, ...);
   void watchdog_loop();
+  uint32_t clock_ms() const;  // a reading for the log's own lines, which the board never sees
   [[noreturn]] void reset();
 
   HostOptions opt_;
@@ -74,6 +75,10 @@ class HostHal : public Hal {
   std::atomic<uint64_t> feeds_{0};
   clockid_t loop_clock_ = CLOCK_MONOTONIC;
   std::atomic<uint32_t> watchdog_ms_{0};
+  // The board's latest clock reading: "out" lines carry it, so an output's logged time is the
+  // time the board decided it (as on a Teensy, where the write follows within microseconds),
+  // not a later reading after a serial write that waited for the host.
+  std::atomic<uint32_t> last_ms_{0};
 };
 
 }  // namespace sculptor
