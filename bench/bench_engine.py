@@ -54,10 +54,15 @@ def _plant(cls, seed: int):
     return cls(seed=seed, change_at=10**12) if cls is ChangingFinPlant else cls(seed=seed)
 
 
+def _setup(cls, params: dict, seed: int):
+    """A seeded toy plant and a fresh engine of its size."""
+    plant = _plant(cls, seed)
+    return plant, CBLAEngine(n_sensors=plant.n_sensors, n_actions=1, seed=seed, **params)
+
+
 def time_ticks(cls, params: dict, n: int, seed: int = 0) -> tuple[np.ndarray, CBLAEngine]:
     """Nanoseconds of each of n ticks, and the engine afterwards."""
-    plant = _plant(cls, seed)
-    engine = CBLAEngine(n_sensors=plant.n_sensors, n_actions=1, seed=seed, **params)
+    plant, engine = _setup(cls, params, seed)
     s = plant.initial()
     out = np.empty(n)
     clock = time.perf_counter_ns
@@ -71,9 +76,8 @@ def time_ticks(cls, params: dict, n: int, seed: int = 0) -> tuple[np.ndarray, CB
 
 def peak_bytes(cls, params: dict, n: int = 2000) -> int:
     """Peak bytes traced while building an engine and running n ticks (untimed: no per-tick array)."""
-    plant = _plant(cls, 0)
     tracemalloc.start()
-    engine = CBLAEngine(n_sensors=plant.n_sensors, n_actions=1, seed=0, **params)
+    plant, engine = _setup(cls, params, 0)
     s = plant.initial()
     for _ in range(n):
         s = plant.step(engine.tick(s).action)
