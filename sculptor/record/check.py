@@ -27,15 +27,23 @@ def header_version(path: Path) -> int:
         The file is missing, not SQLite, another program's, or newer than
         this sculptor.
     """
+    return _checked_version(path, _head(path))
+
+
+def _head(path: Path) -> bytes:
+    """The file's first 100 bytes; a missing or unreadable file is a LogFileError."""
     try:
         with path.open("rb") as fh:
-            head = fh.read(100)
+            return fh.read(100)
     except FileNotFoundError:
         raise LogFileError(path, "no such log file", "Check the path, or record one with `sculptor simulate --log FILE`.") from None
     except IsADirectoryError:
         raise LogFileError(path, "is a directory, not a log file", "Give the path of a .sqlite log file.") from None
     except PermissionError:
         raise LogFileError(path, "cannot be read (permission denied)", "Check the file's permissions.") from None
+
+
+def _checked_version(path: Path, head: bytes) -> int:
     if len(head) < 100 or not head.startswith(_MAGIC):
         raise LogFileError(
             path,
@@ -68,8 +76,11 @@ def open_readonly(path: Path, *, integrity: bool = True) -> sqlite3.Connection:
     connection keeps that file while open) and nothing to replay, so it is
     opened immutable: SQLite then creates no ``-wal``/``-shm`` files for it.
     """
-    header_version(path)
-    mode = "ro&immutable=1" if _wal_without_journal(path) else "ro"
+    head = _head(path)
+    _checked_version(path, head)
+    # WAL mode (header bytes 18-19) with no -wal file beside it
+    wal_without_journal = head[18:20] == b"\x02\x02" and not Path(f"{path}-wal").exists()
+    mode = "ro&immutable=1" if wal_without_journal else "ro"
     try:
         conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode={mode}", uri=True, isolation_level=None)
         if integrity:
@@ -87,12 +98,6 @@ def open_readonly(path: Path, *, integrity: bool = True) -> sqlite3.Connection:
 def corrupted(path: Path, exc: sqlite3.DatabaseError) -> LogFileError:
     """The error for a file SQLite could not read."""
     return LogFileError(path, f"is corrupted or unreadable ({exc})", "Restore it from a backup; the file was left untouched.")
-
-
-def _wal_without_journal(path: Path) -> bool:
-    with path.open("rb") as fh:
-        head = fh.read(20)
-    return head[18:20] == b"\x02\x02" and not Path(f"{path}-wal").exists()
 
 
 def _signed(value: int) -> int:
