@@ -125,7 +125,11 @@ def test_scaled_wall_clock_never_wakes_a_tick_before_its_scaled_deadline():
     sched.add("a", 0.1, lambda t: woke.append((t, time.perf_counter_ns())))
     clock.start()
     sched.run(1.0, clock)
-    assert [t for t, _ in woke] == pytest.approx([k / 10 for k in range(10)])
+    # on a loaded machine a 5 ms deadline can pass unserved: then it is counted missed, never run early
+    grid = [k / 10 for k in range(10)]
+    ran = [t for t, _ in woke]
+    assert all(any(t == pytest.approx(g) for g in grid) for t in ran) and ran == sorted(ran)
+    assert sched.tasks[0].count == len(grid) == len(ran) + sched.lateness.overruns and ran[0] == 0.0
     assert all(wall >= clock.wall_target(round(t * NS)) for t, wall in woke)  # 0.1 s of run time is 5 ms of wall
     with pytest.raises(ValueError, match="positive"):
         WallClock(speed=0)
