@@ -1,19 +1,22 @@
 """Recording overhead on the tick loop: `python bench/bench_record.py`.
 
-First the real thing: the 900 s simulation of examples/testbed.sculpt
-(60 nodes, ~58,000 node ticks) in three ways, interleaved in every repeat
-(the order rotating): without a sink (as bench_simulate.py and ``--no-log``
-run it: no records are built), with a sink that drops the records (what
-building them costs), and recording every tick through the Recorder
-(including close, i.e. until the last row is on disk). Then a stand-in tick
-loop of the same size whose per-tick work costs about what a simulated node
-tick costs (~31 us), to see the recorder's share without the simulation's
-own variance.
+The 900 s simulation of examples/testbed.sculpt (60 nodes, 58,320 node
+ticks), the benchmark of bench_simulate.py, run four ways in every repeat
+(the order rotating from repeat to repeat):
 
-Prints medians and spreads over repeats of the wall time and of this
-process's CPU time, and the writer process's own CPU time: it runs on the
-other core, where (on this 2-core virtual machine) it still slows the
-simulation down, and on a loaded machine it competes with other work.
+- **no sink**: as bench_simulate.py and ``--no-log`` run it, nothing is packed;
+- **blocks dropped**: every group tick packed into a TickBlock, then dropped;
+- **recording**: every tick recorded through the Recorder, close included
+  (until the last row is committed);
+- **recording + snapshots**: what ``sculptor simulate --log`` does, with every
+  engine's state saved every 120 s and at the end.
+
+This 2-vCPU virtual machine is shared: the same run's wall time moves by
+10-30 % from minute to minute. So each repeat's arms run back to back and
+the overhead is given as the median, over repeats, of each repeat's ratio to
+its own "no sink" run, with the quartiles of those ratios; the ratio of the
+arms' medians is printed beside it. Also: the simulating process's CPU time
+and the writer process's.
 """
 
 from __future__ import annotations
@@ -26,113 +29,81 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 from sculptor.record import Recorder, SessionInfo
-from sculptor.runtime.records import TickRecord
+from sculptor.runtime.records import TickBlock
 
-NODES = [f"c{c}.{kind}{j}" for c in range(1, 5) for j in range(3) for kind in ("light", "hfl", "hfr", "rxm", "rxl")]
-
-
-def _work(rng: np.random.Generator, state: np.ndarray) -> np.ndarray:
-    """About 30 us of numpy and Python, like one node tick of the simulation."""
-    for _ in range(6):
-        state = np.clip(state + 0.01 * rng.standard_normal(state.shape), 0.0, 1.0)
-    return state
+ARMS = ("no sink", "blocks dropped", "recording", "recording + snapshots")
+TESTBED = Path(__file__).resolve().parents[1] / "examples" / "testbed.sculpt"
 
 
-class NullSink:
-    """What a run without a recorder pays: the records are built, then dropped."""
+class DropBlocks:
+    """What a run with a sink pays before the recorder: the blocks are packed, then dropped."""
 
-    def tick(self, record: TickRecord) -> None:
+    def ticks(self, block: TickBlock) -> None:
+        pass
+
+    def event(self, event) -> None:
         pass
 
     def close(self) -> None:
         pass
 
 
-def loop(n_ticks: int, sink) -> tuple[float, float]:
-    """Wall and CPU seconds of this process for ``n_ticks`` node ticks, sink included (closed at the end)."""
-    rng = np.random.default_rng(1)
-    state = np.full(4, 0.5)
-    start, cpu = time.perf_counter(), time.process_time()
-    for i in range(n_ticks):
-        state = _work(rng, state)
-        s = state.tolist()
-        sink.tick(TickRecord(time=i / 60, node=NODES[i % 60], engine="cbla", sensors=s, output=s[0],
-                             prediction=s, error=0.01, region=i % 3, regions=3, action_value=0.001,
-                             best_action=s[1], epsilon=0.3, explored=False, relative_action_value=1.2,
-                             m_max=0.9, idle=False))
-    sink.close()
-    return time.perf_counter() - start, time.process_time() - cpu
-
-
-#: The test bed's three ways to run (see the module docstring).
-ARMS = ("no sink", "records dropped", "recording")
-
-
-def testbed(arm: str, path: Path) -> tuple[float, float, float, int]:
-    """Wall and CPU seconds of the 900 s simulation of examples/testbed.sculpt run as ``arm``,
-    the CPU seconds of the writer process (0 without one), and the node ticks."""
-    from sculptor.lang import compile_file
+def testbed(arm: str, graph, path: Path) -> tuple[float, float, float]:
+    """Wall and CPU seconds of the 900 s test-bed simulation run as ``arm``, and the writer's CPU seconds."""
     from sculptor.runtime.simulate import simulate
 
-    graph = compile_file(Path(__file__).resolve().parents[1] / "examples" / "testbed.sculpt").graph
-    sink = None
-    if arm == "records dropped":
-        sink = NullSink()
-    elif arm == "recording":
+    sink, snapshot = None, None
+    if arm == "blocks dropped":
+        sink = DropBlocks()
+    elif arm.startswith("recording"):
         sink = Recorder.create(path, SessionInfo(graph=graph, seed=0, backend="sim"))
+        if arm.endswith("snapshots"):
+            def snapshot(node, meta, arrays, t, rec=sink):
+                rec.snapshot(node, meta, arrays, time=t)
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
     start, cpu = time.perf_counter(), time.process_time()
-    summary = simulate(graph, duration=900.0, seed=0, sink=sink)
+    summary = simulate(graph, duration=900.0, seed=0, sink=sink, snapshot=snapshot)
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    writer = after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime
-    return wall, cpu, writer, summary.node_ticks
+    assert summary.node_ticks == 58_320, summary.node_ticks
+    return wall, cpu, after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime
 
 
-def _spread(values: list[float]) -> str:
-    return f"median {statistics.median(values):.3f} s  (min {min(values):.3f}, max {max(values):.3f})"
-
-
-def _report(title: str, n: int, runs: dict[str, list[tuple[float, ...]]]) -> None:
-    """Each arm's wall and CPU time, and the last arm's overhead over each earlier one."""
-    print(title)
-    *others, last = runs
-    for i, what in enumerate(("wall", "tick-loop CPU")):
-        print(f"  {what}:")
-        medians = {arm: statistics.median(r[i] for r in rows) for arm, rows in runs.items()}
-        for arm, rows in runs.items():
-            print(f"    {arm:16}: {_spread([r[i] for r in rows])}")
-        for arm in others:
-            d = medians[last] - medians[arm]
-            print(f"    {last} over {arm}: {d / n * 1e6:.2f} us per row, {100 * d / medians[arm]:+.1f} %")
-    if len(runs[last][0]) > 2:
-        print(f"  writer process CPU: {_spread([r[2] for r in runs[last]])}")
+def _quartiles(values: list[float]) -> tuple[float, float]:
+    q = statistics.quantiles(values, n=4) if len(values) > 1 else values * 3
+    return q[0], q[2]
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--ticks", type=int, default=58_000)
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=9)
     args = ap.parse_args()
+    from sculptor.lang import compile_file
+
+    graph = compile_file(TESTBED).graph
     print(f"load average at start: {os.getloadavg()[0]:.2f}")
-    runs: dict[str, list[tuple[float, ...]]] = {arm: [] for arm in ARMS}
+    runs: dict[str, list[tuple[float, float, float]]] = {arm: [] for arm in ARMS}
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeat):
-            order = ARMS[k % 3:] + ARMS[:k % 3]
-            for arm in order:
-                runs[arm].append(testbed(arm, Path(tmp) / f"tb{k}.sqlite"))
-    n = runs["recording"][0][3]
-    _report(f"examples/testbed.sculpt, 900 s simulated, {n} node ticks, {args.repeat} repeats", n, runs)
-    print(f"load average after the test bed: {os.getloadavg()[0]:.2f}")
-    loops: dict[str, list[tuple[float, ...]]] = {"records dropped": [], "recording": []}
-    with tempfile.TemporaryDirectory() as tmp:
-        for k in range(args.repeat):
-            loops["records dropped"].append(loop(args.ticks, NullSink()))
-            loops["recording"].append(loop(args.ticks, Recorder.create(Path(tmp) / f"run{k}.sqlite", SessionInfo())))
-    _report(f"stand-in tick loop, {args.ticks} node ticks, {args.repeat} repeats", args.ticks, loops)
+            for arm in ARMS[k % len(ARMS):] + ARMS[:k % len(ARMS)]:
+                runs[arm].append(testbed(arm, graph, Path(tmp) / f"tb{k}.sqlite"))
+                (Path(tmp) / f"tb{k}.sqlite").unlink(missing_ok=True)
+    base = runs["no sink"]
+    print(f"examples/testbed.sculpt, 900 s simulated, 58,320 node ticks, {args.repeat} repeats")
+    for arm, rows in runs.items():
+        walls = [r[0] for r in rows]
+        line = (f"  {arm:22} wall median {statistics.median(walls):.3f} s (min {min(walls):.3f}, max {max(walls):.3f})"
+                f"  CPU median {statistics.median(r[1] for r in rows):.3f} s")
+        if arm.startswith("recording"):
+            line += f"  writer CPU median {statistics.median(r[2] for r in rows):.3f} s"
+        print(line)
+    for arm in ARMS[1:]:
+        ratios = [100 * (r[0] / b[0] - 1) for r, b in zip(runs[arm], base)]
+        lo, hi = _quartiles(ratios)
+        medians = 100 * (statistics.median(r[0] for r in runs[arm]) / statistics.median(b[0] for b in base) - 1)
+        print(f"  {arm} over no sink: {statistics.median(ratios):+.1f} % median of the repeats' ratios"
+              f" (quartiles {lo:+.1f} to {hi:+.1f} %); ratio of medians {medians:+.1f} %")
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 

@@ -1,9 +1,11 @@
 """The recorder's side of the wire: tick batches and snapshots into frame payloads.
 
-Runs on the tick loop's thread once per batch, so everything here is a few
-C-level passes over the whole batch (attrgetter, zip, numpy from lists) and
-no per-row Python code in the common case. :mod:`sculptor.record.wire`
-describes the layout and decodes it.
+Runs on the tick loop's thread once per batch. A batch of the runtime's
+tick blocks is already packed: :func:`join_blocks` only joins their bytes.
+A batch of records (:meth:`sculptor.record.Recorder.tick`, for callers
+outside the runtime) is packed the same way by :func:`encode_ticks`, in a
+few C-level passes (attrgetter, zip, numpy from lists). The layout is
+described and decoded in :mod:`sculptor.record.wire`.
 """
 
 from __future__ import annotations
@@ -17,10 +19,10 @@ from typing import Any
 import numpy as np
 
 from sculptor.record.arrays import to_npy
-from sculptor.record.wire import BATCH, FLOAT_FIELDS, TICK_FIELDS, json_default
+from sculptor.record.wire import BATCH, ROW_FIELDS, TICK_FIELDS, json_default
 
 _INDEX = {name: i for i, name in enumerate(TICK_FIELDS)}
-_FLOAT_COLUMNS = [_INDEX[name] for name in FLOAT_FIELDS]
+_FLOAT_COLUMNS = [_INDEX[name] for name in ROW_FIELDS[:-2]]  # a row's fields before engine and prediction length
 _get_fields = attrgetter(*TICK_FIELDS)
 
 
@@ -49,15 +51,33 @@ def encode_ticks(cols: Sequence[tuple], node_ids: Sequence[int], engine_ids: Seq
     """
     floats = [cols[k] for k in _FLOAT_COLUMNS]
     try:
-        matrix = np.array(floats, dtype="<f8")
+        matrix = np.array(floats, dtype=float)
     except (TypeError, ValueError):
-        matrix = np.array([_scalar_column(c) for c in floats], dtype="<f8")
+        matrix = np.array([_scalar_column(c) for c in floats], dtype=float)
     if np.isnan(matrix[0]).any():
         raise ValueError("a tick record has no time")
     (ls, fs), (lp, fp) = _vector_column(cols[_INDEX["sensors"]]), _vector_column(cols[_INDEX["prediction"]])
-    ints = np.array([node_ids, engine_ids, ls, lp], dtype="<i4")
-    flat = np.concatenate([fs, fp]).astype("<f8", copy=False)
-    return BATCH.pack(len(node_ids), len(flat)) + matrix.tobytes() + ints.tobytes() + flat.tobytes()
+    rows = np.vstack([matrix, engine_ids, lp]).T  # one row per tick, as the runtime packs them
+    return b"".join([BATCH.pack(len(node_ids), len(fs) + len(fp)), rows.tobytes(), int32(node_ids), int32(ls),
+                     fs.tobytes(), fp.tobytes()])
+
+
+def join_blocks(blocks: Sequence[Any], node_ids: Sequence[bytes], widths: Sequence[bytes]) -> bytes:
+    """A batch of the runtime's tick blocks as one tick-batch payload: their bytes joined, nothing converted.
+
+    ``node_ids[k]`` and ``widths[k]`` are the ids of block ``k``'s nodes and
+    their sensor counts, as :func:`int32` bytes.
+    """
+    rows = b"".join([b.rows for b in blocks])
+    sensors = b"".join([b.sensors for b in blocks])
+    predictions = b"".join([b.predictions for b in blocks])
+    head = BATCH.pack(len(rows) // (8 * len(ROW_FIELDS)), (len(sensors) + len(predictions)) >> 3)
+    return b"".join([head, rows, *node_ids, *widths, sensors, predictions])
+
+
+def int32(values: Sequence[int]) -> bytes:
+    """Integers as the payload's int32 bytes."""
+    return np.array(values, np.intc).tobytes()
 
 
 def encode_snapshot(node: str, time: float, meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> bytes:

@@ -1,8 +1,9 @@
 """The recorder: every tick, event and snapshot of a run into one SQLite file.
 
-The tick loop only appends a record to a batch (no clock, no conversion);
-every ``batch_size`` records the batch becomes raw columns in a few C-level
-calls (:mod:`sculptor.record.encode`; a timer thread sends a batch that
+The tick loop only appends the runtime's tick block (already packed bytes)
+or a record to a batch (no clock, no conversion); every ``batch_size`` rows
+the blocks' bytes are joined, or the records packed in a few C-level calls,
+into one frame (:mod:`sculptor.record.encode`; a timer thread sends a batch that
 waited ``batch_age`` seconds) and goes down a pipe to a writer process
 (:mod:`sculptor.record.writer`), which builds the rows and commits at least
 every ``commit_interval`` seconds, so a ``kill -9`` loses well under a second. The pipe and the writer's queue are
@@ -35,11 +36,16 @@ from sculptor.record.graphinfo import node_clusters
 from sculptor.record.session import SessionInfo
 from sculptor.record.snapshots import Snapshot, read_latest_snapshots
 from sculptor.record.writer import FAILURE
+from sculptor.runtime.records import ENGINE_CODES
 
-#: Records per batch: a batch's records, with their two vector lists, stay below the garbage
-#: collector's 700 net allocations, so holding them does not trigger a collection every few hundred
-#: ticks (at 512 a test-bed run paid ~230 young and 1-2 full collections, ~50 ms, for nothing).
-BATCH_SIZE = 128
+#: Rows per batch of tick blocks: packed bytes, nothing for the garbage collector, so batches are as
+#: large as keeps one frame well inside the pipe (512 rows ~ 90 KB; at 128 the pipe writes cost a
+#: test-bed run ~0.06 s, at 512 ~0.015 s, at 2048 frames outgrow the pipe and wait).
+BATCH_SIZE = 512
+#: Records per batch of :meth:`Recorder.tick` at most: a batch's records, with their two vector lists,
+#: stay below the garbage collector's 700 net allocations, so holding them does not trigger a
+#: collection every few hundred ticks (at 512 a test-bed run paid ~230 young and 1-2 full collections).
+RECORD_BATCH = 128
 #: Pipe capacity asked for: with the writer's 4-frame queue, it bounds what is in flight (and so lost by kill -9 of the whole group when the writer is behind) to a few thousand rows.
 _PIPE_BYTES = 1 << 18
 
@@ -57,7 +63,7 @@ class Recorder:
     Parameters
     ----------
     batch_size : int
-        Records collected before a batch is sent to the writer.
+        Rows collected before a batch is sent to the writer (records: at most :data:`RECORD_BATCH`).
     batch_age : float
         A partly filled batch is sent within twice this many seconds (by a timer thread).
     commit_interval : float
@@ -75,10 +81,14 @@ class Recorder:
         self._clusters = dict(node_clusters(info.graph_json()))
         self._clusters.update(info.clusters)
         self._node_ids = node_ids
-        self._engine_ids: dict[str, int] = {}
-        self._batch: list[Any] = []
+        self._engine_ids: dict[str | None, int] = dict(ENGINE_CODES)  # the codes in the runtime's packed rows
+        self._layouts: dict[Any, tuple[bytes, bytes]] = {}  # a block layout -> its nodes' ids and sensor counts
+        self._batch: list[Any] = []  # records, or tick blocks when _blocks (never both)
+        self._blocks = False
+        self._rows = 0  # rows in the batch of blocks
         self._sent = 0  # batches sent so far: the timer sends only when this has not moved
         self._size = batch_size
+        self._record_size = min(batch_size, RECORD_BATCH)
         self._age = batch_age
         self._lock = threading.Lock()
         self._closed = False
@@ -87,6 +97,7 @@ class Recorder:
             [sys.executable, "-m", "sculptor.record.writer", str(path), str(session), repr(commit_interval)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         _widen(self._proc.stdin)
+        self._send(wire.NAMES, wire.encode_json({"nodes": [], "engines": [[i, e] for e, i in ENGINE_CODES.items()]}))
         self._timer = threading.Thread(target=self._send_stale, name="sculptor-recorder", daemon=True)
         self._timer.start()
 
@@ -140,15 +151,31 @@ class Recorder:
         return cls(path, cur.lastrowid, info, snaps, resumed, nodes, batch_size, batch_age, commit_interval)
 
     # ------------------------------------------------------------ the tick loop's side
+    def ticks(self, block: Any) -> None:
+        """Queue one rate-group tick (a :class:`~sculptor.runtime.records.TickBlock`, kept as it is).
+
+        Blocks while the writer is behind.
+        """
+        with self._lock:
+            if not self._blocks:
+                self._send_batch()  # records queued by tick() go first
+                self._blocks = True
+            self._batch.append(block)
+            self._rows += len(block.layout.nodes)
+            if self._rows >= self._size:
+                self._send_batch()
+
     def tick(self, record: Any) -> None:
         """Queue one node tick (a TickRecord or a mapping with its field names).
 
         Blocks while the writer is behind.
         """
         with self._lock:
+            if self._blocks:
+                self._send_batch()
             batch = self._batch
             batch.append(record)
-            if len(batch) >= self._size:
+            if len(batch) >= self._record_size:
                 self._send_batch()
 
     def event(self, time: Any, kind: str | None = None, source: str | None = None,
@@ -212,15 +239,26 @@ class Recorder:
             return
         self._batch = []
         self._sent += 1
-        cols = encode.batch_columns(batch)
-        new_nodes, new_engines = [], []
-        node_ids = _ids(cols[1], self._node_ids, new_nodes, "node")
-        engine_ids = _ids(cols[2], self._engine_ids, new_engines, None)
+        new_nodes: list[str] = []
+        new_engines: list[str] = []
+        if self._blocks:
+            self._blocks, self._rows = False, 0
+            layouts = self._layouts
+            for layout in {b.layout: None for b in batch if b.layout not in layouts}:
+                ids = _ids(layout.nodes, self._node_ids, new_nodes, "node")
+                layouts[layout] = encode.int32(ids), encode.int32(layout.widths)
+            ids, widths = zip(*[layouts[b.layout] for b in batch])
+            payload = encode.join_blocks(batch, ids, widths)
+        else:
+            cols = encode.batch_columns(batch)
+            node_ids = _ids(cols[1], self._node_ids, new_nodes, "node")
+            engine_ids = _ids(cols[2], self._engine_ids, new_engines, None)
+            payload = encode.encode_ticks(cols, node_ids, engine_ids)
         if new_nodes or new_engines:
             self._send(wire.NAMES, wire.encode_json({
                 "nodes": [[self._node_ids[n], n, self._clusters.get(n)] for n in new_nodes],
                 "engines": [[self._engine_ids[e], e] for e in new_engines]}))
-        self._send(wire.TICKS, encode.encode_ticks(cols, node_ids, engine_ids))
+        self._send(wire.TICKS, payload)
 
     def _send(self, kind: bytes, payload: bytes) -> None:
         started = _time.monotonic()

@@ -1,19 +1,24 @@
 """Frames between a Recorder and its writer process, and how the writer reads them.
 
-A frame is one kind byte, a 4-byte length and a payload. A tick batch is raw
-little-endian columns (see :func:`sculptor.record.encode.encode_ticks`): the
-tick loop fills them with a few numpy calls per batch, and the writer reads
-them with ``array`` alone, so the writer process never imports numpy (it
-starts in a fraction of the time, on a core the run may need). No pickle.
+A frame is one kind byte, a 4-byte length and a payload. A tick batch is
+the runtime's packed rows as they came (:class:`sculptor.runtime.records.TickBlock`,
+whose row layout this module repeats so that the writer imports neither
+numpy nor the runtime): a header (rows n, vector values m), n rows of
+:data:`ROW_FIELDS` float64, n int32 node ids, n int32 sensor-vector lengths
+(-1: none), then m float64: every row's sensors, then every row's
+prediction. Numbers are in the machine's byte order (both processes run on
+it); the writer stores vectors little-endian. No pickle.
 """
 
 from __future__ import annotations
 
 import json
 import struct
+import sys
+from array import array
 from typing import Any, BinaryIO, NamedTuple
 
-from sculptor.record.vectors import little, split
+from sculptor.record.vectors import split
 
 #: Field names of a tick record (docs/contracts.md "Tick records").
 TICK_FIELDS = (
@@ -21,29 +26,25 @@ TICK_FIELDS = (
     "regions", "action_value", "best_action", "epsilon", "explored",
     "relative_action_value", "m_max", "idle",
 )
-#: The float64 rows of a tick batch, in payload order: None travels as NaN, which SQLite binds as NULL,
-#: and whole floats in the INTEGER columns are stored as integers (column affinity).
-FLOAT_FIELDS = ("time", "output", "error", "region", "regions", "action_value", "best_action", "epsilon",
-                "explored", "relative_action_value", "m_max", "idle")
-#: The int32 rows after them: node id, engine id (0 for None), sensor and prediction lengths (-1 for None).
-INT_ROWS = 4
+#: The float64 fields of a row (sculptor.runtime.records.ROW_FIELDS): None travels as NaN, which
+#: SQLite binds as NULL, and whole floats in the INTEGER columns are stored as integers (column affinity).
+ROW_FIELDS = ("time", "output", "error", "region", "regions", "action_value", "best_action", "epsilon",
+              "explored", "relative_action_value", "m_max", "idle", "engine", "prediction_length")
 #: A tick batch's header: rows, vector values.
-BATCH = struct.Struct("<II")
+BATCH = struct.Struct("=II")
 _HEAD = struct.Struct("<cI")
 
 TICKS, NAMES, EVENT, SNAPSHOT, FLUSH, END = b"T", b"N", b"E", b"S", b"F", b"X"
 
 
 class TickBatch(NamedTuple):
-    """A decoded tick batch, ready to bind: floats (NaN for None), ids, vectors as float64 blobs."""
+    """A decoded tick batch, ready to bind: fields (NaN for None), ids, vectors as little-endian float64 blobs."""
 
     floats: dict[str, list[float]]
     nodes: list[int]
     engines: list[int]
     sensors: list[bytearray | None]
     predictions: list[bytearray | None]
-    times: bytes    #: the time row, n little-endian float64 (for tick_blocks)
-    outputs: bytes  #: the output row, likewise
 
 
 def frame(kind: bytes, payload: bytes) -> bytes:
@@ -64,17 +65,26 @@ def read_frame(stream: BinaryIO) -> tuple[bytes, bytes] | None:
 
 
 def decode_ticks(payload: bytes) -> TickBatch:
-    """A tick batch's columns (one C-level conversion per column; the vectors sliced out as blobs)."""
+    """A tick batch's columns (one C-level conversion for all rows; the vectors sliced out as blobs)."""
     n, m = BATCH.unpack_from(payload)
-    f_end = BATCH.size + 8 * n * len(FLOAT_FIELDS)
-    i_end = f_end + 4 * n * INT_ROWS
-    floats = little("d", payload[BATCH.size:f_end]).tolist()
-    ints = little("i", payload[f_end:i_end]).tolist()
-    columns = {name: floats[k * n:(k + 1) * n] for k, name in enumerate(FLOAT_FIELDS)}
-    blobs = split(bytearray(payload[i_end:i_end + 8 * m]), ints[2 * n:4 * n])
-    out = BATCH.size + 8 * n
-    return TickBatch(columns, ints[:n], ints[n:2 * n], blobs[:n], blobs[n:],
-                     payload[BATCH.size:out], payload[out:out + 8 * n])
+    width = len(ROW_FIELDS)
+    f_end = BATCH.size + 8 * n * width
+    i_end = f_end + 8 * n
+    values = array("d")
+    values.frombytes(payload[BATCH.size:f_end])
+    rows = values.tolist()
+    floats = {name: rows[k::width] for k, name in enumerate(ROW_FIELDS)}
+    ints = array("i")
+    ints.frombytes(payload[f_end:i_end])
+    vectors = bytearray(payload[i_end:i_end + 8 * m])
+    if sys.byteorder == "big":  # stored little-endian (docs/data.md)
+        swapped = array("d")
+        swapped.frombytes(vectors)
+        swapped.byteswap()
+        vectors = bytearray(swapped.tobytes())
+    lengths = [*ints[n:].tolist(), *map(int, floats.pop("prediction_length"))]
+    blobs = split(vectors, lengths)
+    return TickBatch(floats, ints[:n].tolist(), list(map(int, floats.pop("engine"))), blobs[:n], blobs[n:])
 
 
 def encode_json(value: Any) -> bytes:

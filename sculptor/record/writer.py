@@ -68,7 +68,7 @@ class Writer:
             f["output"], batch.predictions, f["error"], f["region"], f["regions"], f["action_value"],
             f["best_action"], f["epsilon"], f["explored"], f["relative_action_value"], f["m_max"], f["idle"]))
         self.conn.execute(_INSERT_BLOCK, (self.session, min(f["time"]), max(f["time"]), len(nodes),
-                                          to_little("i", nodes), batch.times, batch.outputs))
+                                          to_little("i", nodes), to_little("d", f["time"]), to_little("d", f["output"])))
 
     def _snapshot(self, node: str, t: float, meta: str, arrays: list[tuple[str, bytes]]) -> None:
         nid = self._node_id(node, None)

@@ -16,10 +16,8 @@ import numpy as np
 
 from sculptor.runtime.backend import Event
 from sculptor.runtime.plan import NodePlan
-from sculptor.runtime.records import Sink, TickRecord
+from sculptor.runtime.records import BlockLayout, Sink, TickBlock
 from sculptor.runtime.switching import EngineName
-
-_FLOAT = np.dtype(float)
 
 class Learner(Protocol):
     """The CBLA engine as the runtime uses it (docs/contracts.md "CBLA engine")."""
@@ -54,22 +52,6 @@ class ValueView(Mapping[str, float]):
         return len(self._slot)
 
 
-def _first(x: Any) -> float | None:
-    """A scalar from an engine field that may be an array of one action."""
-    if x is None:
-        return None
-    if type(x) is np.ndarray and x.size:  # the engine's case, without a conversion
-        return float(x.item(0))
-    return float(np.asarray(x, dtype=float).reshape(-1)[0])
-
-
-def _flat(x: Any) -> list[float]:
-    """An engine's vector as a flat list of floats."""
-    if type(x) is np.ndarray and x.dtype is _FLOAT:
-        return x.ravel().tolist()
-    return np.asarray(x, dtype=float).reshape(-1).tolist()
-
-
 class NodeRunner:
     """One behaviour node: its engines, which one runs, and where it writes.
 
@@ -85,7 +67,7 @@ class NodeRunner:
 
     __slots__ = (
         "name", "cluster", "plan", "cbla", "prescribed", "engine", "resume_pending",
-        "action_lo", "action_scale", "output_index", "virtual_index", "idle", "ticks", "level",
+        "action_lo", "action_scale", "output_index", "virtual_index", "idle", "ticks", "level", "result",
     )
 
     def __init__(self, plan: NodePlan, cbla: Learner | None, prescribed: RuleEngine | None, engine: EngineName):
@@ -104,6 +86,7 @@ class NodeRunner:
         self.idle = False
         self.ticks = 0
         self.level = 0.0
+        self.result: Any = None  # the CBLA engine's last tick result; None after a prescribed tick
 
     def has(self, engine: EngineName) -> bool:
         return (self.cbla if engine == "cbla" else self.prescribed) is not None
@@ -120,7 +103,7 @@ class NodeRunner:
         self.idle = False
         return True
 
-    def tick(self, t: float, sensors: np.ndarray, raw: ValueView, sink: Sink | None) -> float:
+    def tick(self, t: float, sensors: np.ndarray, raw: ValueView) -> float:
         """One node tick: returns the output level 0..1 for the node's channel."""
         self.ticks += 1
         if self.engine == "cbla":
@@ -133,17 +116,13 @@ class NodeRunner:
             level = 0.0 if level < 0.0 else 1.0 if level > 1.0 else level
             self.idle = bool(res.idle)
             self.level = level
-            if sink is not None:
-                best = (_first(res.best_action) - self.action_lo) * self.action_scale
-                best = 0.0 if best < 0.0 else 1.0 if best > 1.0 else best
-                sink.tick(_cbla_record(t, self.name, sensors, level, best, res))
+            self.result = res
             return level
         level = float(self.prescribed.tick(t, raw))
         level = 0.0 if not level > 0.0 else 1.0 if level > 1.0 else level
         self.idle = level == 0.0
         self.level = level
-        if sink is not None:
-            sink.tick(TickRecord(t, self.name, "prescribed", sensors.tolist(), level))
+        self.result = None
         return level
 
 
@@ -154,16 +133,6 @@ def _action_bounds(cbla: Mapping[str, Any] | None) -> tuple[float, float]:
     actions = cbla.get("actions")
     lo, hi = (min(actions), max(actions)) if actions else cbla.get("action_range", (0.0, 1.0))
     return (float(lo), float(hi)) if hi > lo else (float(lo), float(lo) + 1.0)
-
-
-def _cbla_record(t: float, name: str, sensors: np.ndarray, level: float, best: float, res: Any) -> TickRecord:
-    """The record of one CBLA tick, ``level`` and ``best`` as output levels 0..1 (positional: once per
-    node tick, a keyword call costs twice as much)."""
-    error = res.error
-    return TickRecord(t, name, "cbla", sensors.tolist(), level, _flat(res.prediction),
-                      None if error is None else float(error), int(res.region), int(res.regions),
-                      float(res.action_value), best, float(res.epsilon), bool(res.explored),
-                      float(res.relative_action_value), float(res.m_max), bool(res.idle))
 
 
 class RateGroup:
@@ -205,6 +174,8 @@ class RateGroup:
         self._skip = False
         bounds = np.cumsum([0] + [len(r.plan.sensor_index) for r in runners])
         self._views = [self._norm[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+        self.layout = BlockLayout(tuple(r.name for r in runners), tuple(np.diff(bounds).tolist()),
+                                  tuple(r.action_lo for r in runners), tuple(r.action_scale for r in runners))
         self._steps: list | None = None
 
     def sample(self) -> None:
@@ -228,14 +199,18 @@ class RateGroup:
         norm -= self.lo
         norm *= self.inv_span
         np.clip(norm, 0.0, 1.0, out=norm)
-        targets, values, raw, sink = self.targets, self.values, self.raw, self.sink
+        targets, values, raw = self.targets, self.values, self.raw
         if self._steps is None:  # each node's bound tick and slots, looked up once
             self._steps = [(r.tick, r.output_index, r.virtual_index, v) for r, v in zip(self.runners, self._views)]
         for tick, output, virtual, sensors in self._steps:
-            level = tick(t, sensors, raw, sink)
+            level = tick(t, sensors, raw)
             targets[output] = level
             values[virtual] = level
         self._skip = True
+        if self.sink is not None:
+            runners = self.runners
+            self.sink.ticks(TickBlock.pack(t, self.layout, [r.level for r in runners],
+                                           [r.result for r in runners], norm))
 
 
 class Samples:

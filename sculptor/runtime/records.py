@@ -1,8 +1,13 @@
-"""What a run emits: one TickRecord per node tick, events, and the sinks that take them.
+"""What a run emits: one TickBlock per rate-group tick, events, and the sinks that take them.
 
-The recorder (sculptor/record/) implements :class:`Sink`; the runtime only
-knows this protocol, so a run without a recorder costs nothing and a test
-can hash the trace instead of writing it.
+A group tick hands the sink one :class:`TickBlock`: every node's tick of
+that group packed into bytes while the engines' results are fresh (about
+half a microsecond per node, no Python object kept per tick, so nothing for
+the garbage collector). The recorder (sculptor/record/) sends the bytes on
+as they are; a sink that wants one object per node tick asks the block for
+its :meth:`~TickBlock.records`. The runtime only knows the :class:`Sink`
+protocol, so a run without a recorder packs nothing and a test can hash the
+trace instead of writing it.
 """
 
 from __future__ import annotations
@@ -10,8 +15,11 @@ from __future__ import annotations
 import hashlib
 import json
 import struct
+from array import array
 from dataclasses import astuple, dataclass
-from typing import Protocol
+from typing import Any, Protocol
+
+import numpy as np
 
 from sculptor.runtime.backend import Event
 
@@ -43,11 +51,123 @@ class TickRecord:
     idle: bool | None = None
 
 
-class Sink(Protocol):
-    """Where tick records and events go (the recorder implements this)."""
+#: The float64 fields of a packed tick row, in order (docs/contracts.md "Tick records"): the
+#: record's scalars (NaN for None), then the engine's code and the prediction's length (-1: none).
+ROW_FIELDS = ("time", "output", "error", "region", "regions", "action_value", "best_action", "epsilon",
+              "explored", "relative_action_value", "m_max", "idle", "engine", "prediction_length")
+#: One packed row, in the machine's byte order (a block goes from the run to its recorder's writer on this machine).
+ROW = struct.Struct(f"={len(ROW_FIELDS)}d")
+#: The engine codes of packed rows.
+ENGINE_CODES = {"cbla": 1, "prescribed": 2}
+_ENGINE_NAMES = {code: name for name, code in ENGINE_CODES.items()}
+_CBLA, _PRESCRIBED = float(ENGINE_CODES["cbla"]), float(ENGINE_CODES["prescribed"])
+_NAN = float("nan")
+_INT_FIELDS = {"region", "regions"}
+_BOOL_FIELDS = {"explored", "idle"}
 
-    def tick(self, record: TickRecord) -> None:
-        """Take one node tick."""
+
+@dataclass(frozen=True, eq=False)
+class BlockLayout:
+    """What every block of one rate group shares (one object per group, compared by identity).
+
+    ``widths`` are the nodes' numbers of sensors; ``action_lo`` and
+    ``action_scale`` map an engine's first action component onto the node's
+    output level 0..1.
+    """
+
+    nodes: tuple[str, ...]
+    widths: tuple[int, ...]
+    action_lo: tuple[float, ...]
+    action_scale: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class TickBlock:
+    """One rate-group tick: every node of ``layout`` ticked at ``time`` (docs/contracts.md "Tick records").
+
+    ``rows`` holds one :data:`ROW` per node, in layout order; ``sensors`` the
+    nodes' normalised sensor vectors end to end and ``predictions`` the
+    learning nodes' predictions end to end (float64, the machine's byte order).
+    """
+
+    time: float
+    layout: BlockLayout
+    rows: bytes
+    sensors: bytes
+    predictions: bytes
+
+    @classmethod
+    def pack(cls, time: float, layout: BlockLayout, levels: list[float], results: list[Any],
+             sensors: np.ndarray) -> TickBlock:
+        """The block of one group tick: each node's output level and its engine's tick result
+        (None for a prescribed tick; ``best_action`` becomes an output level like ``output``)."""
+        rows, predictions, pack = [], [], ROW.pack
+        for level, res, lo, scale in zip(levels, results, layout.action_lo, layout.action_scale):
+            if res is None:
+                rows.append(pack(time, level, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _PRESCRIBED,
+                                 -1.0))
+                continue
+            prediction = _float64_bytes(res.prediction)
+            predictions.append(prediction)
+            best = (_first(res.best_action) - lo) * scale
+            error = res.error
+            rows.append(pack(time, level, _NAN if error is None else error, res.region, res.regions,
+                             res.action_value, 0.0 if best < 0.0 else 1.0 if best > 1.0 else best, res.epsilon,
+                             res.explored, res.relative_action_value, res.m_max, res.idle, _CBLA,
+                             len(prediction) >> 3))
+        return cls(time, layout, b"".join(rows), _float64_bytes(sensors), b"".join(predictions))
+
+    def records(self) -> list[TickRecord]:
+        """One :class:`TickRecord` per node tick, in the group's node order."""
+        sensors, predictions = _floats(self.sensors), _floats(self.predictions)
+        out, s, p = [], 0, 0
+        for node, width, row in zip(self.layout.nodes, self.layout.widths, ROW.iter_unpack(self.rows)):
+            fields = dict(zip(ROW_FIELDS, row))
+            engine, length = _ENGINE_NAMES[int(fields.pop("engine"))], int(fields.pop("prediction_length"))
+            seen, s = sensors[s:s + width], s + width
+            if engine == "prescribed":
+                out.append(TickRecord(fields["time"], node, engine, seen, fields["output"]))
+                continue
+            fields["prediction"], p = predictions[p:p + length], p + length
+            for name, value in fields.items():
+                if value != value:  # NaN: not measured
+                    fields[name] = None
+                elif name in _INT_FIELDS:
+                    fields[name] = int(value)
+                elif name in _BOOL_FIELDS:
+                    fields[name] = bool(value)
+            out.append(TickRecord(node=node, engine=engine, sensors=seen, **fields))
+        return out
+
+
+def _first(x: Any) -> float:
+    """A scalar from an engine field that may be an array of actions (its first)."""
+    if type(x) is np.ndarray:
+        return x.item(0)
+    return float(np.asarray(x, dtype=float).reshape(-1)[0])
+
+
+_F8 = np.dtype(float)
+
+
+def _float64_bytes(x: Any) -> bytes:
+    """An engine's vector as float64 bytes (no conversion for the engine's own arrays)."""
+    if type(x) is np.ndarray and x.dtype is _F8:
+        return x.tobytes()
+    return np.asarray(x, dtype=float).tobytes()
+
+
+def _floats(data: bytes) -> list[float]:
+    a = array("d")
+    a.frombytes(data)
+    return a.tolist()
+
+
+class Sink(Protocol):
+    """Where tick blocks and events go (the recorder implements this)."""
+
+    def ticks(self, block: TickBlock) -> None:
+        """Take one rate-group tick (the sink may keep the block: nothing in it changes later)."""
 
     def event(self, event: Event) -> None:
         """Take one event (switch, trigger, fault, overrun ...)."""
@@ -70,12 +190,13 @@ class TraceHash:
 
     def __init__(self) -> None:
         self._h = hashlib.sha256()
-        self.ticks = 0
+        self.node_ticks = 0
         self.events = 0
 
-    def tick(self, record: TickRecord) -> None:
-        self.ticks += 1
-        self._h.update(_canonical([_plain(v) for v in astuple(record)]))
+    def ticks(self, block: TickBlock) -> None:
+        for record in block.records():
+            self.node_ticks += 1
+            self._h.update(_canonical([_plain(v) for v in astuple(record)]))
 
     def event(self, event: Event) -> None:
         self.events += 1
@@ -97,8 +218,8 @@ class ListSink:
         self.events: list[Event] = []
         self.closed = False
 
-    def tick(self, record: TickRecord) -> None:
-        self.records.append(record)
+    def ticks(self, block: TickBlock) -> None:
+        self.records.extend(block.records())
 
     def event(self, event: Event) -> None:
         self.events.append(event)
@@ -113,9 +234,9 @@ class Fanout:
     def __init__(self, *sinks: Sink) -> None:
         self.sinks = sinks
 
-    def tick(self, record: TickRecord) -> None:
+    def ticks(self, block: TickBlock) -> None:
         for s in self.sinks:
-            s.tick(record)
+            s.ticks(block)
 
     def event(self, event: Event) -> None:
         for s in self.sinks:

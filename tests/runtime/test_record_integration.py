@@ -11,8 +11,8 @@ from sculptor.cbla import CBLAEngine
 from sculptor.graph import ClusterActivity
 from sculptor.prescribed import activation_probability
 from sculptor.record import Recorder, SessionInfo
-from sculptor.runtime import ListSink, Runtime, VirtualClock, simulate
-from sculptor.runtime.records import Fanout
+from sculptor.runtime import ListSink, Runtime, Switch, VirtualClock, simulate
+from sculptor.runtime.records import BlockLayout, Fanout, TickBlock, TickRecord
 from sculptor.backends.sim import Scenario, SimBackend
 from sculptor.backends.sim.scenario import PlacedObject
 
@@ -63,3 +63,43 @@ def test_cluster_activity_probability_follows_the_count_of_active_outputs():
         assert rt.values[slot] == activation_probability(n, 0.5, 1.0, 0.9, (0.0, 0.5))
     rt.close()
     assert 0 in seen and 1 in seen  # the LED came on: the count moved
+
+
+def _ticks(path):
+    with sqlite3.connect(path) as db:
+        names = dict(db.execute("SELECT id, name FROM nodes"))
+        rows = db.execute("SELECT * FROM ticks ORDER BY rowid").fetchall()
+    return [(r[1], names[r[2]], *r[3:]) for r in rows]  # without the session; the node by name
+
+
+def test_tick_blocks_store_the_same_rows_as_their_records(tmp_path):
+    """The runtime's packed blocks and the records they stand for give identical rows, in the same order,
+    also when a group runs both engines (c1 switches to its rules at 10 s and back at 20 s)."""
+    g = small_graph(clusters=2)
+    info = SessionInfo(graph=g, seed=3, backend="sim")
+    sink = ListSink()
+    with Recorder.create(tmp_path / "blocks.sqlite", info) as rec:
+        simulate(g, duration=30.0, seed=3, sink=Fanout(rec, sink),
+                 switches=[Switch(10.0, "prescribed", "c1"), Switch(20.0, "cbla", "c1")])
+    with Recorder.create(tmp_path / "records.sqlite", info) as rec:
+        for record in sink.records:
+            rec.tick(record)
+    rows = _ticks(tmp_path / "blocks.sqlite")
+    assert rows == _ticks(tmp_path / "records.sqlite")
+    assert len(rows) == len(sink.records) > 0
+    engines = {(row[0], row[1]): row[2] for row in rows}
+    assert engines[(15.0, "c1.l0.light")] == "prescribed" and engines[(15.0, "c2.l0.light")] == "cbla"
+
+
+def test_records_and_blocks_given_in_turn_are_stored_in_that_order(tmp_path):
+    g = small_graph()
+    sink = ListSink()
+    simulate(g, duration=3.0, seed=1, sink=sink)
+    first, *rest = sink.records
+    block = TickBlock.pack(5.0, BlockLayout(("c1.l0.light",), (len(first.sensors),), (0.0,), (1.0,)),
+                           [0.5], [None], np.array(first.sensors))
+    with Recorder.create(tmp_path / "mixed.sqlite", SessionInfo(graph=g, backend="sim")) as rec:
+        rec.tick(first)
+        rec.ticks(block)
+        rec.tick(TickRecord(**{**first.__dict__, "time": 6.0}))
+    assert [row[0] for row in _ticks(tmp_path / "mixed.sqlite")] == [first.time, 5.0, 6.0]

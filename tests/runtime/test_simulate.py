@@ -19,7 +19,7 @@ from sculptor.runtime.simulate import SpeedError, parse_speed, run_length
 def _trace(graph, scenario, seed, duration=60.0):
     h = TraceHash()
     simulate(graph, scenario, duration=duration, seed=seed, sink=h)
-    return h.hexdigest(), h.ticks
+    return h.hexdigest(), h.node_ticks
 
 
 def test_same_file_scenario_and_seed_give_an_identical_trace():
@@ -43,7 +43,7 @@ def test_the_batched_exchange_gives_the_trace_of_one_exchange_per_board():
     each, batched = TraceHash(), TraceHash()
     simulate(g, sc, duration=60.0, seed=5, sink=each, backend=PerBoard(sc))
     simulate(g, sc, duration=60.0, seed=5, sink=batched)
-    assert each.hexdigest() == batched.hexdigest() and each.ticks == batched.ticks > 0
+    assert each.hexdigest() == batched.hexdigest() and each.node_ticks == batched.node_ticks > 0
 
 
 def test_the_test_bed_file_with_a_scenario_and_seed_replays_bit_for_bit():
@@ -59,7 +59,7 @@ def test_the_test_bed_file_with_a_scenario_and_seed_replays_bit_for_bit():
     for seed in (11, 11, 12):
         h = TraceHash()
         simulate(graph, sc, duration=20.0, seed=seed, sink=h)
-        runs.append((h.hexdigest(), h.ticks))
+        runs.append((h.hexdigest(), h.node_ticks))
     assert runs[0] == runs[1] and runs[0][1] == 24 * 40 + 12 * 20 + 24 * 4  # Reflex 0.5 s, Light 1 s, Half-Fin 5 s
     assert runs[2][0] != runs[0][0]
 

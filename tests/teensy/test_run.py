@@ -107,10 +107,10 @@ def test_an_unplugged_board_goes_stale_and_the_other_runs_on(boards, tmp_path):
 class FailingSink(ListSink):
     """A recorder that breaks half a second into the run (a full disk, say)."""
 
-    def tick(self, record):
-        if record.time >= 0.5:
+    def ticks(self, block):
+        if block.time >= 0.5:
             raise RuntimeError("disk full")
-        super().tick(record)
+        super().ticks(block)
 
 
 def test_a_fatal_error_sets_every_output_safe_before_it_surfaces(board):

@@ -1,0 +1,48 @@
+"""A rate group's tick travels as one packed TickBlock; its records are the node ticks it packed."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sculptor.cbla.engine import TickResult
+from sculptor.record import wire
+from sculptor.runtime.records import ROW_FIELDS, BlockLayout, TickBlock, TickRecord
+
+# three nodes: a light (one sensor, actions 0..1), a fin with two sensors whose actions span
+# 0.2..0.6 (level = (a - 0.2) / 0.4), and a prescribed node with one sensor
+LAYOUT = BlockLayout(("c.light", "c.fin", "c.rule"), (1, 2, 1), (0.0, 0.2, 0.0), (1.0, 2.5, 1.0))
+
+
+def _result(prediction, best, error, explored=False, idle=False):
+    return TickResult(action=np.array([0.4]), prediction=np.array(prediction), error=error, region=3, regions=5,
+                      action_value=0.0125, best_action=np.array(best), epsilon=0.3, explored=explored,
+                      relative_action_value=1.5, m_max=0.9, idle=idle, error_region=2)
+
+
+def test_a_block_unpacks_into_the_records_of_its_node_ticks():
+    sensors = np.array([0.1, 0.2, 0.3, 0.4])
+    results = [_result([0.5], [0.7], 0.02), _result([0.6, 0.8], [0.9], None, explored=True, idle=True), None]
+    block = TickBlock.pack(12.5, LAYOUT, [0.25, 0.5, 1.0], results, sensors)
+    sensors[:] = 0.0  # the group's vector is reused by the next tick: the block has its own copy
+    assert block.records() == [
+        TickRecord(12.5, "c.light", "cbla", [0.1], 0.25, [0.5], 0.02, 3, 5, 0.0125, 0.7, 0.3, False, 1.5, 0.9, False),
+        # best action 0.9 lies above the fin's range: as an output level it is clipped to 1
+        TickRecord(12.5, "c.fin", "cbla", [0.2, 0.3], 0.5, [0.6, 0.8], None, 3, 5, 0.0125, 1.0, 0.3, True, 1.5, 0.9,
+                   True),
+        TickRecord(12.5, "c.rule", "prescribed", [0.4], 1.0),
+    ]
+    r = block.records()[0]
+    assert type(r.region) is int and type(r.explored) is bool and type(r.error) is float
+
+
+def test_best_action_becomes_an_output_level_like_output():
+    block = TickBlock.pack(0.0, LAYOUT, [0.0, 0.0, 0.0], [None, _result([0.5, 0.5], [0.3], 0.1), None],
+                           np.zeros(4))
+    assert math.isclose(block.records()[1].best_action, (0.3 - 0.2) * 2.5)
+
+
+def test_the_writer_reads_the_row_layout_the_runtime_packs():
+    """The writer keeps its own copy of the layout (it imports neither numpy nor the runtime)."""
+    assert wire.ROW_FIELDS == ROW_FIELDS
