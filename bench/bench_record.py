@@ -70,6 +70,29 @@ def testbed(arm: str, graph, path: Path) -> tuple[float, float, float]:
     return wall, cpu, after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime
 
 
+def pack_cost(graph) -> float:
+    """Seconds spent in TickBlock.pack during one test-bed run (the runtime's share of recording)."""
+    from sculptor.runtime import nodes
+    from sculptor.runtime.simulate import simulate
+
+    spent = [0.0]
+
+    class TimedBlock(TickBlock):
+        @classmethod
+        def pack(cls, *args):
+            start = time.perf_counter()
+            block = TickBlock.pack(*args)
+            spent[0] += time.perf_counter() - start
+            return block
+
+    nodes.TickBlock = TimedBlock
+    try:
+        simulate(graph, duration=900.0, seed=0, sink=DropBlocks())
+    finally:
+        nodes.TickBlock = TickBlock
+    return spent[0]
+
+
 def _quartiles(values: list[float]) -> tuple[float, float]:
     q = statistics.quantiles(values, n=4) if len(values) > 1 else values * 3
     return q[0], q[2]
@@ -104,6 +127,9 @@ def main() -> None:
         medians = 100 * (statistics.median(r[0] for r in runs[arm]) / statistics.median(b[0] for b in base) - 1)
         print(f"  {arm} over no sink: {statistics.median(ratios):+.1f} % median of the repeats' ratios"
               f" (quartiles {lo:+.1f} to {hi:+.1f} %); ratio of medians {medians:+.1f} %")
+    packs = [pack_cost(graph) for _ in range(3)]
+    print(f"  TickBlock.pack: {statistics.median(packs):.3f} s per run (min {min(packs):.3f}),"
+          f" {statistics.median(packs) / 58_320 * 1e6:.2f} us per node tick")
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 

@@ -46,8 +46,9 @@ BATCH_SIZE = 512
 #: stay below the garbage collector's 700 net allocations, so holding them does not trigger a
 #: collection every few hundred ticks (at 512 a test-bed run paid ~230 young and 1-2 full collections).
 RECORD_BATCH = 128
-#: Pipe capacity asked for: with the writer's 4-frame queue, it bounds what is in flight (and so lost by kill -9 of the whole group when the writer is behind) to a few thousand rows.
-_PIPE_BYTES = 1 << 18
+#: Pipe capacity asked for: with the writer's 8-frame queue it absorbs the writer's pauses (a commit, a busy
+#: core) without stalling the run, and bounds what is in flight (lost by kill -9 of the whole group) to ~10,000 rows.
+_PIPE_BYTES = 1 << 20
 
 
 class RecorderError(RuntimeError):
@@ -315,7 +316,7 @@ def _ids(names: tuple, ids: dict, new: list, required: str | None) -> list[int]:
 
 
 def _widen(pipe: Any) -> None:
-    """Give the pipe to the writer 256 KiB (Linux): batches rarely wait, yet little is in flight."""
+    """Give the pipe to the writer 1 MiB (Linux's limit for unprivileged users): batches rarely wait, yet little is in flight."""
     try:
         import fcntl
 

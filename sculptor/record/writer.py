@@ -93,13 +93,41 @@ def _reader(stream, frames: queue.Queue) -> None:
     frames.put(None)
 
 
+class Checkpointer:
+    """Copies the WAL into the database every ``every`` seconds, on its own connection and thread.
+
+    SQLite's automatic checkpoint runs inside the commit that fills the WAL
+    and waits for its fsync: 20-95 ms on this machine's disk, long enough
+    for the pipe to fill and the run to stall (docs/benchmarks.md, ``## record``).
+    A passive checkpoint here never blocks the writer, which goes on appending.
+    """
+
+    def __init__(self, path: str, every: float = 1.0) -> None:
+        self._conn = sqlite3.connect(path, isolation_level=None, check_same_thread=False)
+        self._every = every
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="sculptor-checkpoint", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while not self._stop.wait(self._every):
+            self._conn.execute("PRAGMA wal_checkpoint(PASSIVE)")
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join()
+        self._conn.close()
+
+
 def run(path: str, session: int, interval: float) -> None:
     """Write frames from stdin into ``path`` until stdin ends."""
     conn = sqlite3.connect(path, isolation_level=None)
     conn.execute("PRAGMA busy_timeout = 5000")
     conn.execute("PRAGMA synchronous = NORMAL")
+    conn.execute("PRAGMA wal_autocheckpoint = 0")  # the Checkpointer's thread does it
+    checkpointer = Checkpointer(path)
     writer = Writer(conn, session)
-    frames: queue.Queue = queue.Queue(maxsize=4)  # bounded: the pipe fills and the recorder waits
+    frames: queue.Queue = queue.Queue(maxsize=8)  # bounded: the pipe fills and the recorder waits
     threading.Thread(target=_reader, args=(sys.stdin.buffer, frames), daemon=True).start()
     conn.execute("BEGIN")
     last = time.monotonic()
@@ -127,6 +155,7 @@ def run(path: str, session: int, interval: float) -> None:
             conn.execute("BEGIN")
             last, dirty = time.monotonic(), False
     conn.execute("COMMIT")
+    checkpointer.close()
     _leave_wal(conn)
     conn.close()
 

@@ -107,9 +107,11 @@ class TickBlock:
                 rows.append(pack(time, level, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _PRESCRIBED,
                                  -1.0))
                 continue
-            prediction = _float64_bytes(res.prediction)
+            prediction, best = res.prediction, res.best_action  # the engine's own arrays, inline:
+            prediction = prediction.tobytes() if type(prediction) is _ARRAY and prediction.dtype is _F8 \
+                else _float64_bytes(prediction)
             predictions.append(prediction)
-            best = (_first(res.best_action) - lo) * scale
+            best = ((best.item(0) if type(best) is _ARRAY else _first(best)) - lo) * scale
             error = res.error
             rows.append(pack(time, level, _NAN if error is None else error, res.region, res.regions,
                              res.action_value, 0.0 if best < 0.0 else 1.0 if best > 1.0 else best, res.epsilon,
@@ -140,21 +142,17 @@ class TickBlock:
         return out
 
 
+_ARRAY, _F8 = np.ndarray, np.dtype(float)
+
+
 def _first(x: Any) -> float:
-    """A scalar from an engine field that may be an array of actions (its first)."""
-    if type(x) is np.ndarray:
-        return x.item(0)
+    """A scalar from an engine field that may be a sequence of actions (its first)."""
     return float(np.asarray(x, dtype=float).reshape(-1)[0])
 
 
-_F8 = np.dtype(float)
-
-
 def _float64_bytes(x: Any) -> bytes:
-    """An engine's vector as float64 bytes (no conversion for the engine's own arrays)."""
-    if type(x) is np.ndarray and x.dtype is _F8:
-        return x.tobytes()
-    return np.asarray(x, dtype=float).tobytes()
+    """A vector as float64 bytes."""
+    return np.ascontiguousarray(x, dtype=float).tobytes()
 
 
 def _floats(data: bytes) -> list[float]:

@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from sculptor.record import LogReader
+from sculptor.record.writer import Checkpointer
 
 WRITER = Path(__file__).with_name("crash_writer.py")
 
@@ -64,3 +65,36 @@ def test_kill_9_loses_at_most_the_last_second(tmp_path, seed):
         assert log.query("SELECT count(*) FROM ticks WHERE time <= ?", (must_have * 0.01 + 1e-9,)) == [(must_have + 1,)]
         assert log.session().ended is None  # the crash left it open
         assert log.latest_snapshots()
+
+
+def _append_commits(path, commits: int, pause: float) -> int:
+    """Append ``commits`` transactions of ~200 KB to a WAL-mode file with automatic checkpoints off;
+    the -wal file's largest size seen."""
+    conn = sqlite3.connect(path, isolation_level=None)
+    conn.execute("PRAGMA journal_mode = WAL")
+    conn.execute("PRAGMA wal_autocheckpoint = 0")
+    conn.execute("CREATE TABLE IF NOT EXISTS t (b BLOB)")
+    largest = 0
+    for _ in range(commits):
+        conn.execute("BEGIN")
+        conn.executemany("INSERT INTO t VALUES (?)", [(os.urandom(2000),)] * 100)
+        conn.execute("COMMIT")
+        largest = max(largest, os.path.getsize(f"{path}-wal"))
+        time.sleep(pause)
+    conn.close()
+    return largest
+
+
+def test_the_writers_checkpoints_keep_the_wal_small_without_waiting_in_a_commit(tmp_path):
+    """The writer turns SQLite's in-commit checkpoints off; its Checkpointer thread must still copy
+    the WAL into the database, or the WAL would grow as large as the log (4 MB here)."""
+    unchecked = _append_commits(tmp_path / "alone.sqlite", 20, 0.03)
+    checkpointer = Checkpointer(str(tmp_path / "checked.sqlite"), every=0.02)
+    try:
+        checked = _append_commits(tmp_path / "checked.sqlite", 20, 0.03)
+    finally:
+        checkpointer.close()
+    assert unchecked > 4_000_000 and checked < unchecked / 4
+    with sqlite3.connect(tmp_path / "checked.sqlite") as db:
+        assert db.execute("SELECT count(*) FROM t").fetchone()[0] == 2000
+        assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
