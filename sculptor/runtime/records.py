@@ -209,15 +209,29 @@ class TraceHash:
 
 
 class ListSink:
-    """A sink that keeps everything in memory (tests, notebooks, short runs)."""
+    """A sink that keeps everything in memory (tests, notebooks, short runs).
+
+    It keeps the blocks and unpacks them into :attr:`records` when asked, so
+    a run on the wall clock does not spend its ticks unpacking.
+    """
 
     def __init__(self) -> None:
-        self.records: list[TickRecord] = []
+        self.blocks: list[TickBlock] = []
         self.events: list[Event] = []
         self.closed = False
+        self._records: list[TickRecord] = []
+        self._unpacked = 0  # blocks already in _records
+
+    @property
+    def records(self) -> list[TickRecord]:
+        """Every node tick so far, in the order they ran."""
+        for block in self.blocks[self._unpacked:]:
+            self._records.extend(block.records())
+        self._unpacked = len(self.blocks)
+        return self._records
 
     def ticks(self, block: TickBlock) -> None:
-        self.records.extend(block.records())
+        self.blocks.append(block)
 
     def event(self, event: Event) -> None:
         self.events.append(event)
