@@ -111,7 +111,10 @@ class Checkpointer:
 
     def _run(self) -> None:
         while not self._stop.wait(self._every):
-            self._conn.execute("PRAGMA wal_checkpoint(PASSIVE)")
+            try:
+                self._conn.execute("PRAGMA wal_checkpoint(PASSIVE)")
+            except sqlite3.OperationalError:
+                pass  # tried again next time; the writer's last act checkpoints everything (_leave_wal)
 
     def close(self) -> None:
         self._stop.set()
