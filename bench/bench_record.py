@@ -101,15 +101,19 @@ def _quartiles(values: list[float]) -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=9)
+    ap.add_argument("--arms", default=",".join(ARMS),
+                    help="comma-separated arms to run (\"no sink\" always runs): fewer arms, more repeats in the same time")
+    ap.add_argument("--no-pack", action="store_true", help="skip timing TickBlock.pack")
     args = ap.parse_args()
+    arms = ("no sink", *(a for a in ARMS[1:] if a in args.arms.split(",")))
     from sculptor.lang import compile_file
 
     graph = compile_file(TESTBED).graph
     print(f"load average at start: {os.getloadavg()[0]:.2f}")
-    runs: dict[str, list[tuple[float, float, float]]] = {arm: [] for arm in ARMS}
+    runs: dict[str, list[tuple[float, float, float]]] = {arm: [] for arm in arms}
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeat):
-            for arm in ARMS[k % len(ARMS):] + ARMS[:k % len(ARMS)]:
+            for arm in arms[k % len(arms):] + arms[:k % len(arms)]:
                 runs[arm].append(testbed(arm, graph, Path(tmp) / f"tb{k}.sqlite"))
                 (Path(tmp) / f"tb{k}.sqlite").unlink(missing_ok=True)
     base = runs["no sink"]
@@ -121,15 +125,16 @@ def main() -> None:
         if arm.startswith("recording"):
             line += f"  writer CPU median {statistics.median(r[2] for r in rows):.3f} s"
         print(line)
-    for arm in ARMS[1:]:
+    for arm in arms[1:]:
         ratios = [100 * (r[0] / b[0] - 1) for r, b in zip(runs[arm], base)]
         lo, hi = _quartiles(ratios)
         medians = 100 * (statistics.median(r[0] for r in runs[arm]) / statistics.median(b[0] for b in base) - 1)
         print(f"  {arm} over no sink: {statistics.median(ratios):+.1f} % median of the repeats' ratios"
               f" (quartiles {lo:+.1f} to {hi:+.1f} %); ratio of medians {medians:+.1f} %")
-    packs = [pack_cost(graph) for _ in range(3)]
-    print(f"  TickBlock.pack: {statistics.median(packs):.3f} s per run (min {min(packs):.3f}),"
-          f" {statistics.median(packs) / 58_320 * 1e6:.2f} us per node tick")
+    if not args.no_pack:
+        packs = [pack_cost(graph) for _ in range(3)]
+        print(f"  TickBlock.pack: {statistics.median(packs):.3f} s per run (min {min(packs):.3f}),"
+              f" {statistics.median(packs) / 58_320 * 1e6:.2f} us per node tick")
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 
