@@ -1,8 +1,8 @@
 """What a run emits: one TickBlock per rate-group tick, events, and the sinks that take them.
 
 A group tick hands the sink one :class:`TickBlock`: every node's tick of
-that group packed into bytes while the engines' results are fresh (about
-half a microsecond per node, no Python object kept per tick, so nothing for
+that group packed into bytes while the engines' results are fresh (about a
+microsecond per node tick, no Python object kept per tick, so nothing for
 the garbage collector). The recorder (sculptor/record/) sends the bytes on
 as they are; a sink that wants one object per node tick asks the block for
 its :meth:`~TickBlock.records`. The runtime only knows the :class:`Sink`
@@ -64,6 +64,7 @@ _CBLA, _PRESCRIBED = float(ENGINE_CODES["cbla"]), float(ENGINE_CODES["prescribed
 _NAN = float("nan")
 _INT_FIELDS = {"region", "regions"}
 _BOOL_FIELDS = {"explored", "idle"}
+_ARRAY, _F8 = np.ndarray, np.dtype(float)
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,9 +141,6 @@ class TickBlock:
                     fields[name] = bool(value)
             out.append(TickRecord(node=node, engine=engine, sensors=seen, **fields))
         return out
-
-
-_ARRAY, _F8 = np.ndarray, np.dtype(float)
 
 
 def _first(x: Any) -> float:
