@@ -8,6 +8,7 @@ backend and sink closed, also on Ctrl-C.
 
 from __future__ import annotations
 
+import math
 import re
 import time
 from collections.abc import Callable, Iterable, Mapping
@@ -26,6 +27,11 @@ SnapshotHandler = Callable[[str, dict, dict, float], None]
 
 DEFAULT_DURATION = 900.0
 """Seconds simulated when neither the caller nor the scenario says (the thesis' 5.3 runs)."""
+#: Wall seconds between periodic snapshot rounds of a simulation at least. Saving state every
+#: 120 s of run time (the thesis' ~2 min) bounds what a crash loses in real time; a simulation far
+#: faster than real time would otherwise save every engine many times a second (8 rounds, 29 MB,
+#: in a 2 s test-bed run; 720 in a simulated day).
+SNAPSHOT_WALL = 10.0
 
 _SPEED = re.compile(r"^x?([0-9]*\.?[0-9]+)x?$")
 
@@ -154,6 +160,7 @@ def simulate(
     chunk: float | None = None,
     snapshot: SnapshotHandler | None = None,
     snapshot_every: float = 120.0,
+    snapshot_wall: float = SNAPSHOT_WALL,
     **runtime_options: Any,
 ) -> RunSummary:
     """Run ``graph`` against the simulated sculpture (or ``backend``) and summarise.
@@ -184,7 +191,8 @@ def simulate(
     snapshot : callable, optional
         ``snapshot(node, meta, arrays, t)`` with every CBLA engine's state
         every ``snapshot_every`` seconds and once at the end (``--resume``
-        continues from the newest).
+        continues from the newest), but not again within ``snapshot_wall``
+        wall seconds.
 
     Returns
     -------
@@ -221,7 +229,7 @@ def simulate(
         if progress is not None:
             progress(Progress(t, length, rt.node_ticks(), wall, rt.active_nodes(), len(rt.runners)))
 
-    return drive(rt, clock, length, chunk, report, snapshot, snapshot_every)
+    return drive(rt, clock, length, chunk, report, snapshot, snapshot_every, snapshot_wall)
 
 
 def drive(
@@ -232,22 +240,32 @@ def drive(
     after_chunk: Callable[[float, float], None] | None = None,
     snapshot: SnapshotHandler | None = None,
     snapshot_every: float = 120.0,
+    snapshot_wall: float = 0.0,
 ) -> RunSummary:
     """Start ``rt``, run it on ``clock`` until ``length`` (None: until Ctrl-C), then close it.
 
     The one run loop of `simulate` and `sculptor run`: it runs in chunks of
     ``chunk`` seconds, calls ``after_chunk(t, wall_seconds)`` after each,
     hands every engine's state to ``snapshot`` every ``snapshot_every``
-    seconds and once at the end (also after Ctrl-C), and always closes the
-    runtime, which puts every output in its safe state.
+    seconds (skipping a round that comes within ``snapshot_wall`` wall
+    seconds of the last) and once at the end (also after Ctrl-C), and always
+    closes the runtime, which puts every output in its safe state.
     """
     interrupted = False
     wall0 = time.perf_counter()
+    last_round = -math.inf
+
+    def periodic_snapshot(t: float) -> None:
+        nonlocal last_round
+        now = time.perf_counter()
+        if now - last_round >= snapshot_wall:
+            last_round = now
+            snapshot_engines(rt, snapshot, t)
+
     try:
         rt.start()
         if snapshot is not None:
-            rt.scheduler.add("snapshot", snapshot_every, lambda t: snapshot_engines(rt, snapshot, t),
-                             phase=snapshot_every, priority=2)
+            rt.scheduler.add("snapshot", snapshot_every, periodic_snapshot, phase=snapshot_every, priority=2)
         clock.start()
         t = 0.0
         while length is None or t < length:

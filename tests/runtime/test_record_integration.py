@@ -103,3 +103,16 @@ def test_records_and_blocks_given_in_turn_are_stored_in_that_order(tmp_path):
         rec.ticks(block)
         rec.tick(TickRecord(**{**first.__dict__, "time": 6.0}))
     assert [row[0] for row in _ticks(tmp_path / "mixed.sqlite")] == [first.time, 5.0, 6.0]
+
+
+def test_a_fast_simulation_does_not_repeat_its_periodic_snapshots_within_the_wall_interval():
+    """Every 10 s of run time, but not again within ``snapshot_wall`` wall seconds; the end always."""
+    g = small_graph()
+    rounds = {}
+    for wall in (0.0, 1e9):
+        times = []
+        simulate(g, duration=60.0, seed=1, snapshot=lambda node, meta, arrays, t: times.append(t),
+                 snapshot_every=10.0, snapshot_wall=wall)
+        rounds[wall] = sorted(set(times))
+    assert rounds[0.0] == [10.0, 20.0, 30.0, 40.0, 50.0, 60.0]
+    assert rounds[1e9] == [10.0, 60.0]  # the first periodic round, then only the one at the end
