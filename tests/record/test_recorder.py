@@ -107,15 +107,15 @@ def test_resume_without_snapshots_is_refused(tmp_path, make_tick):
         Recorder.resume(path, SessionInfo())
 
 
-def test_a_stalled_writer_blocks_the_tick_loop_and_loses_nothing(tmp_path, make_tick):
+def test_a_stalled_writer_blocks_the_tick_loop_and_loses_nothing(tmp_path, send_ticks):
     path = tmp_path / "run.sqlite"
     rec = Recorder.create(path, SessionInfo())
     os.kill(rec._proc.pid, signal.SIGSTOP)  # the disk "falls behind" completely
     submitted = []
 
     def loop():
-        for i in range(60_000):
-            rec.tick(make_tick(i * 0.01, f"c1.n{i % 7}", (i % 10) / 10))
+        for i in range(0, 60_000, 600):
+            send_ticks(rec, 600, start=i)
             submitted.append(i)
 
     worker = threading.Thread(target=loop)
@@ -124,14 +124,14 @@ def test_a_stalled_writer_blocks_the_tick_loop_and_loses_nothing(tmp_path, make_
         time.sleep(1.5)
         stuck = len(submitted)
         time.sleep(0.5)
-        assert len(submitted) == stuck < 60_000, "the tick loop should wait, not run ahead of the writer"
+        assert len(submitted) == stuck < 100, "the tick loop should wait, not run ahead of the writer"
     finally:
         os.kill(rec._proc.pid, signal.SIGCONT)
     worker.join()
     rec.close()
     assert rec.stalls > 0
     with LogReader(path) as log:
-        assert log.query("SELECT count(*), count(DISTINCT time) FROM ticks") == [(60_000, 60_000)]
+        assert log.query("SELECT count(*), count(DISTINCT time || ' ' || node) FROM ticks") == [(60_000, 60_000)]
 
 
 def test_flush_commits_for_other_readers(tmp_path, make_tick):
@@ -168,17 +168,16 @@ def test_a_record_without_node_is_refused(tmp_path):
             rec.flush()
 
 
-def test_a_partly_filled_batch_reaches_the_file_while_the_loop_is_idle(tmp_path, make_tick):
+def test_a_partly_filled_batch_reaches_the_file_while_the_loop_is_idle(tmp_path, send_ticks):
     """The timer thread sends what waits, and the writer commits it, without another tick, flush or close."""
     path = tmp_path / "run.sqlite"
     with Recorder.create(path, SessionInfo()) as rec:
-        for i in range(3):
-            rec.tick(make_tick(i * 0.1, "c1.n", 0.5))
+        send_ticks(rec, 12)
         deadline = time.monotonic() + 30  # generous: only "eventually, without help" is asserted
         count = 0
-        while count < 3 and time.monotonic() < deadline:
+        while count < 12 and time.monotonic() < deadline:
             time.sleep(0.05)
             other = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
             (count,), = other.execute("SELECT count(*) FROM ticks").fetchall()
             other.close()
-        assert count == 3
+        assert count == 12
