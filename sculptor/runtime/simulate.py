@@ -240,7 +240,7 @@ def drive(
     after_chunk: Callable[[float, float], None] | None = None,
     snapshot: SnapshotHandler | None = None,
     snapshot_every: float = 120.0,
-    snapshot_wall: float = 0.0,
+    snapshot_wall: float = SNAPSHOT_WALL,
 ) -> RunSummary:
     """Start ``rt``, run it on ``clock`` until ``length`` (None: until Ctrl-C), then close it.
 
