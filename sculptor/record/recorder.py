@@ -159,7 +159,8 @@ class Recorder:
         """
         with self._lock:
             if not self._blocks:
-                self._send_batch()  # records queued by tick() go first
+                if self._batch:
+                    self._send_batch()  # records queued by tick() go first
                 self._blocks = True
             self._batch.append(block)
             self._rows += len(block.layout.nodes)

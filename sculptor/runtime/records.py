@@ -108,17 +108,16 @@ class TickBlock:
                 rows.append(pack(time, level, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _PRESCRIBED,
                                  -1.0))
                 continue
-            prediction, best = res.prediction, res.best_action  # the engine's own arrays, inline:
-            prediction = prediction.tobytes() if type(prediction) is _ARRAY and prediction.dtype is _F8 \
-                else _float64_bytes(prediction)
-            predictions.append(prediction)
+            prediction, best, error = res.prediction, res.best_action, res.error  # the engine's own arrays, inline:
+            if type(prediction) is not _ARRAY or prediction.dtype is not _F8:
+                prediction = np.asarray(prediction, dtype=float)
+            predictions.append(prediction)  # joined below through the buffer protocol, no bytes per node
             best = ((best.item(0) if type(best) is _ARRAY else _first(best)) - lo) * scale
-            error = res.error
             rows.append(pack(time, level, _NAN if error is None else error, res.region, res.regions,
                              res.action_value, 0.0 if best < 0.0 else 1.0 if best > 1.0 else best, res.epsilon,
-                             res.explored, res.relative_action_value, res.m_max, res.idle, _CBLA,
-                             len(prediction) >> 3))
-        return cls(time, layout, b"".join(rows), _float64_bytes(sensors), b"".join(predictions))
+                             res.explored, res.relative_action_value, res.m_max, res.idle, _CBLA, prediction.size))
+        sensors = sensors.tobytes() if type(sensors) is _ARRAY and sensors.dtype is _F8 else _float64_bytes(sensors)
+        return cls(time, layout, b"".join(rows), sensors, _join_floats(predictions))
 
     def records(self) -> list[TickRecord]:
         """One :class:`TickRecord` per node tick, in the group's node order."""
@@ -146,6 +145,14 @@ class TickBlock:
 def _first(x: Any) -> float:
     """A scalar from an engine field that may be a sequence of actions (its first)."""
     return float(np.asarray(x, dtype=float).reshape(-1)[0])
+
+
+def _join_floats(arrays: list[np.ndarray]) -> bytes:
+    """float64 arrays end to end (a non-contiguous one is copied first)."""
+    try:
+        return b"".join(arrays)
+    except TypeError:  # bytes.join takes only contiguous buffers
+        return b"".join([np.ascontiguousarray(a).tobytes() for a in arrays])
 
 
 def _float64_bytes(x: Any) -> bytes:

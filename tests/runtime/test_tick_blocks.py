@@ -46,3 +46,15 @@ def test_best_action_becomes_an_output_level_like_output():
 def test_the_writer_reads_the_row_layout_the_runtime_packs():
     """The writer keeps its own copy of the layout (it imports neither numpy nor the runtime)."""
     assert wire.ROW_FIELDS == ROW_FIELDS
+
+
+def test_predictions_of_any_layout_pack_as_their_float64_values():
+    """An engine may hand a strided view, an integer array or a list: the block holds the same floats."""
+    strided = np.arange(6.0)[::3]  # [0.0, 3.0], not contiguous
+    results = [_result([0.5], [0.1], 0.0), _result([0.5, 0.5], [0.3], 0.1), None]
+    results[0].prediction = np.array([1], dtype=np.int64)
+    results[1].prediction = strided
+    block = TickBlock.pack(1.0, LAYOUT, [0.0, 0.0, 0.0], results, np.arange(8.0)[::2])
+    light, fin, rule = block.records()
+    assert light.prediction == [1.0] and fin.prediction == [0.0, 3.0] and rule.prediction is None
+    assert (light.sensors, fin.sensors, rule.sensors) == ([0.0], [2.0, 4.0], [6.0])
