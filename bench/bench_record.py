@@ -9,20 +9,26 @@ ticks), the benchmark of bench_simulate.py, run four ways in every repeat
 - **recording**: every tick recorded through the Recorder, close included
   (until the last row is committed);
 - **recording + snapshots**: what ``sculptor simulate --log`` does, with every
-  engine's state saved every 120 s and at the end.
+  engine's state saved every 120 s and at the end;
+- **writer discarding** (with ``--arms``, a diagnosis): recording as above, but
+  the writer process replaced by ``cat > /dev/null``, which costs next to no
+  CPU: what the simulating side pays, without the writer running beside it.
 
 This 2-vCPU virtual machine is shared: the same run's wall time moves by
 10-30 % from minute to minute. So each repeat's arms run back to back and
 the overhead is given as the median, over repeats, of each repeat's ratio to
-its own "no sink" run, with the quartiles of those ratios; the ratio of the
-arms' medians is printed beside it. Also: the simulating process's CPU time
-and the writer process's.
+its own "no sink" run, with the quartiles of those ratios; beside it the
+geometric mean of the ratios with a 95 % bootstrap confidence interval
+(10,000 resamples of the repeats, seeded) and the ratio of the arms'
+medians. Also: the simulating process's CPU time and the writer process's.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
+import random
 import resource
 import statistics
 import tempfile
@@ -32,7 +38,8 @@ from pathlib import Path
 from sculptor.record import Recorder, SessionInfo
 from sculptor.runtime.records import TickBlock
 
-ARMS = ("no sink", "blocks dropped", "recording", "recording + snapshots")
+ARMS = ("no sink", "blocks dropped", "recording", "recording + snapshots", "writer discarding")
+DEFAULT_ARMS = ARMS[:4]
 TESTBED = Path(__file__).resolve().parents[1] / "examples" / "testbed.sculpt"
 
 
@@ -56,6 +63,8 @@ def testbed(arm: str, graph, path: Path) -> tuple[float, float, float]:
     sink, snapshot = None, None
     if arm == "blocks dropped":
         sink = DropBlocks()
+    elif arm == "writer discarding":
+        sink = discarding_recorder(path, graph)
     elif arm.startswith("recording"):
         sink = Recorder.create(path, SessionInfo(graph=graph, seed=0, backend="sim"))
         if arm.endswith("snapshots"):
@@ -68,6 +77,18 @@ def testbed(arm: str, graph, path: Path) -> tuple[float, float, float]:
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     assert summary.node_ticks == 58_320, summary.node_ticks
     return wall, cpu, after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime
+
+
+def discarding_recorder(path: Path, graph) -> Recorder:
+    """A Recorder whose writer process is ``cat > /dev/null``: every frame is sent, none is written."""
+    from sculptor.record import recorder
+
+    popen = recorder.subprocess.Popen
+    recorder.subprocess.Popen = lambda cmd, **kw: popen(["sh", "-c", "cat > /dev/null"], **kw)
+    try:
+        return Recorder.create(path, SessionInfo(graph=graph, seed=0, backend="sim"))
+    finally:
+        recorder.subprocess.Popen = popen
 
 
 def pack_cost(graph) -> float:
@@ -98,14 +119,27 @@ def _quartiles(values: list[float]) -> tuple[float, float]:
     return q[0], q[2]
 
 
+def geometric_mean_ci(ratios: list[float], resamples: int = 10_000) -> tuple[float, float, float]:
+    """The geometric mean of wall-time ratios, in per cent over 1, and its 95 % bootstrap interval."""
+    logs = [math.log(r) for r in ratios]
+    rng = random.Random(0)
+    means = sorted(statistics.fmean(rng.choices(logs, k=len(logs))) for _ in range(resamples))
+    low, mean, high = means[int(0.025 * resamples)], statistics.fmean(logs), means[int(0.975 * resamples)]
+    return tuple(100 * (math.exp(x) - 1) for x in (mean, low, high))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=9)
-    ap.add_argument("--arms", default=",".join(ARMS),
-                    help="comma-separated arms to run (\"no sink\" always runs): fewer arms, more repeats in the same time")
+    ap.add_argument("--arms", default=",".join(DEFAULT_ARMS),
+                    help=f"comma-separated arms to run, of: {', '.join(ARMS)} (\"no sink\" always runs)")
     ap.add_argument("--no-pack", action="store_true", help="skip timing TickBlock.pack")
     args = ap.parse_args()
-    arms = ("no sink", *(a for a in ARMS[1:] if a in args.arms.split(",")))
+    chosen = [a.strip() for a in args.arms.split(",")]
+    unknown = [a for a in chosen if a not in ARMS]
+    if unknown:
+        ap.error(f"unknown arm(s) {', '.join(unknown)}; the arms are: {', '.join(ARMS)}")
+    arms = ("no sink", *(a for a in ARMS[1:] if a in chosen))
     from sculptor.lang import compile_file
 
     graph = compile_file(TESTBED).graph
@@ -122,15 +156,17 @@ def main() -> None:
         walls = [r[0] for r in rows]
         line = (f"  {arm:22} wall median {statistics.median(walls):.3f} s (min {min(walls):.3f}, max {max(walls):.3f})"
                 f"  CPU median {statistics.median(r[1] for r in rows):.3f} s")
-        if arm.startswith("recording"):
+        if arm != "no sink" and arm != "blocks dropped":
             line += f"  writer CPU median {statistics.median(r[2] for r in rows):.3f} s"
         print(line)
     for arm in arms[1:]:
-        ratios = [100 * (r[0] / b[0] - 1) for r, b in zip(runs[arm], base)]
-        lo, hi = _quartiles(ratios)
+        ratios = [r[0] / b[0] for r, b in zip(runs[arm], base)]
+        lo, hi = _quartiles([100 * (r - 1) for r in ratios])
+        mean, ci_lo, ci_hi = geometric_mean_ci(ratios)
         medians = 100 * (statistics.median(r[0] for r in runs[arm]) / statistics.median(b[0] for b in base) - 1)
-        print(f"  {arm} over no sink: {statistics.median(ratios):+.1f} % median of the repeats' ratios"
-              f" (quartiles {lo:+.1f} to {hi:+.1f} %); ratio of medians {medians:+.1f} %")
+        print(f"  {arm} over no sink: {100 * (statistics.median(ratios) - 1):+.1f} % median of the repeats' ratios"
+              f" (quartiles {lo:+.1f} to {hi:+.1f} %); geometric mean {mean:+.1f} % (95 % CI {ci_lo:+.1f} to"
+              f" {ci_hi:+.1f} %); ratio of medians {medians:+.1f} %")
     if not args.no_pack:
         packs = [pack_cost(graph) for _ in range(3)]
         print(f"  TickBlock.pack: {statistics.median(packs):.3f} s per run (min {min(packs):.3f}),"
