@@ -187,3 +187,6 @@ if __name__ == "__main__":
         sys.stderr.write(f"{FAILURE}{type(exc).__name__}: {exc}\n")
         sys.stderr.flush()
         os._exit(1)  # without waiting for the pipe-reader thread
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)  # the log is closed; the interpreter's teardown would delay the recorder's close by ~9 ms

@@ -10,6 +10,7 @@ engine's own.
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
+from operator import attrgetter
 from typing import Any, Protocol
 
 import numpy as np
@@ -18,6 +19,8 @@ from sculptor.runtime.backend import Event
 from sculptor.runtime.plan import NodePlan
 from sculptor.runtime.records import BlockLayout, Sink, TickBlock
 from sculptor.runtime.switching import EngineName
+
+_LEVEL, _RESULT = attrgetter("level"), attrgetter("result")  # what a group's block packs of each runner
 
 class Learner(Protocol):
     """The CBLA engine as the runtime uses it (docs/contracts.md "CBLA engine")."""
@@ -209,8 +212,7 @@ class RateGroup:
         self._skip = True
         if self.sink is not None:
             runners = self.runners
-            self.sink.ticks(TickBlock.pack(t, self.layout, [r.level for r in runners],
-                                           [r.result for r in runners], norm))
+            self.sink.ticks(TickBlock.pack(t, self.layout, map(_LEVEL, runners), map(_RESULT, runners), norm))
 
 
 class Samples:

@@ -16,6 +16,7 @@ import hashlib
 import json
 import struct
 from array import array
+from collections.abc import Iterable
 from dataclasses import astuple, dataclass
 from typing import Any, Protocol
 
@@ -98,7 +99,7 @@ class TickBlock:
     predictions: bytes
 
     @classmethod
-    def pack(cls, time: float, layout: BlockLayout, levels: list[float], results: list[Any],
+    def pack(cls, time: float, layout: BlockLayout, levels: Iterable[float], results: Iterable[Any],
              sensors: np.ndarray) -> TickBlock:
         """The block of one group tick: each node's output level and its engine's tick result
         (None for a prescribed tick; ``best_action`` becomes an output level like ``output``)."""
