@@ -22,6 +22,7 @@ from sculptor.runtime.switching import EngineName
 
 _LEVEL, _RESULT = attrgetter("level"), attrgetter("result")  # what a group's block packs of each runner
 
+
 class Learner(Protocol):
     """The CBLA engine as the runtime uses it (docs/contracts.md "CBLA engine")."""
 
