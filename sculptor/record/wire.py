@@ -18,7 +18,7 @@ import sys
 from array import array
 from typing import Any, BinaryIO, NamedTuple
 
-from sculptor.record.vectors import split
+from sculptor.record.vectors import little, split
 
 #: Field names of a tick record (docs/contracts.md "Tick records").
 TICK_FIELDS = (
@@ -77,11 +77,8 @@ def decode_ticks(payload: bytes) -> TickBatch:
     ints = array("i")
     ints.frombytes(payload[f_end:i_end])
     vectors = bytearray(payload[i_end:i_end + 8 * m])
-    if sys.byteorder == "big":  # stored little-endian (docs/data.md)
-        swapped = array("d")
-        swapped.frombytes(vectors)
-        swapped.byteswap()
-        vectors = bytearray(swapped.tobytes())
+    if sys.byteorder == "big":  # stored little-endian (docs/data.md): the same swap as reading them back
+        vectors = bytearray(little("d", vectors).tobytes())
     lengths = [*ints[n:].tolist(), *map(int, floats.pop("prediction_length"))]
     blobs = split(vectors, lengths)
     return TickBatch(floats, ints[:n].tolist(), list(map(int, floats.pop("engine"))), blobs[:n], blobs[n:])

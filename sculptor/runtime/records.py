@@ -117,8 +117,7 @@ class TickBlock:
             rows.append(pack(time, level, _NAN if error is None else error, res.region, res.regions,
                              res.action_value, 0.0 if best < 0.0 else 1.0 if best > 1.0 else best, res.epsilon,
                              res.explored, res.relative_action_value, res.m_max, res.idle, _CBLA, prediction.size))
-        sensors = sensors.tobytes() if type(sensors) is _ARRAY and sensors.dtype is _F8 else _float64_bytes(sensors)
-        return cls(time, layout, b"".join(rows), sensors, _join_floats(predictions))
+        return cls(time, layout, b"".join(rows), _float64_bytes(sensors), _join_floats(predictions))
 
     def records(self) -> list[TickRecord]:
         """One :class:`TickRecord` per node tick, in the group's node order."""
@@ -157,7 +156,9 @@ def _join_floats(arrays: list[np.ndarray]) -> bytes:
 
 
 def _float64_bytes(x: Any) -> bytes:
-    """A vector as float64 bytes."""
+    """A vector as float64 bytes (a float64 array directly: once per group tick)."""
+    if type(x) is _ARRAY and x.dtype is _F8:
+        return x.tobytes()
     return np.ascontiguousarray(x, dtype=float).tobytes()
 
 
