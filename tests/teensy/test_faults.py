@@ -3,7 +3,10 @@
 Stated thresholds: the host never raises, never takes a corrupted frame
 (every reading it accepts carries exactly the inputs the board was given and
 every value the board drove is one the host commanded, or 0), and is
-exchanging again within 1 s of the link coming back.
+exchanging again within 1 s of the link coming back. While the link is only
+noisy, no stretch without a fresh reading lasts that long either: the share
+of fresh readings is not a threshold, since a loaded machine turns more
+damaged replies into reconnections, whose exchanges are all stale.
 """
 
 import time
@@ -54,6 +57,13 @@ def recovery_time(backend, since):
     return float("inf")
 
 
+def longest_outage(readings, since):
+    """Longest wall time in seconds without a fresh reading, from ``since`` to the last reading."""
+    fresh = [t for t, _, r in readings if not r.stale]
+    edges = [since, *fresh, readings[-1][0]]
+    return max(b - a for a, b in zip(edges, edges[1:]))
+
+
 def assert_clean(readings, board):
     fresh = [r for _, _, r in readings if not r.stale]
     for r in fresh:
@@ -70,8 +80,8 @@ def test_noisy_link_never_yields_a_corrupted_reading(rig):
     while time.monotonic() - t0 < 8.0 and (up.corrupted + down.corrupted < 10 or up.dropped + down.dropped < 10):
         readings += drive(backend, 0.5)  # until the link really was bad, however slow the machine
     assert up.corrupted + down.corrupted >= 10 and up.dropped + down.dropped >= 10
-    fresh = assert_clean(readings, board)
-    assert len(fresh) > len(readings) // 2  # and most exchanges still got through
+    assert_clean(readings, board)
+    assert longest_outage(readings, t0) < RECOVERY  # and exchanges kept getting through
     assert backend.health()["b0"].misses > 0 and backend.health()["b0"].rejected > 0
     proxy.clear()
     assert recovery_time(backend, time.monotonic()) < RECOVERY
