@@ -65,11 +65,10 @@ def longest_outage(readings, since):
 
 
 def assert_clean(readings, board):
-    fresh = [r for _, _, r in readings if not r.stale]
-    for r in fresh:
+    """Every fresh reading carries the board's inputs; the board drove only commanded values."""
+    for r in (r for _, _, r in readings if not r.stale):
         assert r.values["b0.ir"] == 1234.0 and r.values["b0.als"] == 777.0, r.values
     assert board.values_seen(LED_PORT) <= VALUES, board.values_seen(LED_PORT)
-    return fresh
 
 
 def test_noisy_link_never_yields_a_corrupted_reading(rig):
