@@ -6,6 +6,7 @@ errors) and the right reply last: the link must return exactly that reply.
 """
 
 import os
+import time
 import threading
 import tty
 
@@ -86,3 +87,27 @@ def test_only_the_intact_reply_to_this_request_is_returned(rig, distractors):
     board.distractors = distractors
     reply = link.request(p.Write((0, 0)), p.Inputs)
     assert reply.words == RIGHT
+
+
+class LateAfterWrite:
+    """A port whose writes return only once the board's answer is waiting: a host descheduled after sending."""
+
+    def __init__(self, port):
+        self._port = port
+
+    def write(self, data):
+        self._port.write(data)
+        for _ in range(2000):
+            if self._port.in_waiting:
+                return
+            time.sleep(0.001)
+
+    def __getattr__(self, name):
+        return getattr(self._port, name)
+
+
+def test_a_reply_waiting_when_the_deadline_passed_is_still_taken(rig):
+    board, link = rig
+    board.distractors = []
+    late = FrameLink("b0", LateAfterWrite(link.port), timeout=0.0)  # the deadline has passed before the first read
+    assert late.request(p.Write((0, 0)), p.Inputs).words == RIGHT

@@ -89,17 +89,20 @@ class FrameLink:
             self.port.write(wire)
             wait = self.timeout if timeout is None else timeout
             deadline = time.perf_counter() + wait
-            while time.perf_counter() < deadline:
-                chunk = self.port.read(self.port.in_waiting or 1)
+            while True:  # what arrived in time is read even if this process ran late
+                late = time.perf_counter() >= deadline
+                chunk = self.port.read(self.port.in_waiting or (0 if late else 1))
                 for frame in self._decoder.feed(chunk):
                     found = self._match(frame, seq, reply)
                     if found is not None:
                         return found
-                    if self._garbled and resends:  # our request arrived damaged: send it again now
+                    if self._garbled and resends and not late:  # our request arrived damaged: send it again now
                         self._garbled = False
                         resends -= 1
                         self.stats.resends += 1
                         self.port.write(wire)
+                if late:
+                    break
         except (serial.SerialException, OSError) as exc:
             raise LinkError(f"board {self.board}: serial I/O failed: {exc}") from None
         self.stats.timeouts += 1
