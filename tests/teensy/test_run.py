@@ -60,6 +60,7 @@ def test_inputs_reach_the_rules_and_outputs_reach_the_pins(board):
             board.set_input(ALS, 100)  # the room goes dark: the rule must let go
 
     summary = run_on_boards(sculpture([board.pty]), TeensyBackend(), duration=1.5, sink=sink, update=update)
+    assert board.wait_for(lambda: board.output(LED) == 0)  # the firmware's report of the last change may lag
     history = [v for p, v in board.history if p == LED]
     assert 4095 in history and history[-1] == 0
     assert history.index(4095) < len(history) - 1  # on first, then off
@@ -98,10 +99,10 @@ def test_an_unplugged_board_goes_stale_and_the_other_runs_on(boards, tmp_path):
         proxy.close()
     assert seen["stale_a"]
     assert seen["b_exchanges_at_1.15"] - seen["b_exchanges_at_0.8"] >= 4  # b kept being driven
-    assert seen["back"] - seen["replugged"] < 1.0
+    assert seen.get("back", float("inf")) - seen["replugged"] < 1.0, "a was not back within 1 s of the replug"
     kinds = [(e.kind, e.source) for e in sink.events]
     assert ("stale", "c0.teensy") in kinds and ("reconnect", "c0.teensy") in kinds
-    assert a.output(LED) == 0 and b.output(LED) == 0  # the run ended safe
+    assert all(hb.wait_for(lambda hb=hb: hb.output(LED) == 0) for hb in (a, b))  # the run ended safe
 
 
 class FailingSink(ListSink):
@@ -161,6 +162,7 @@ def test_the_test_bed_runs_on_four_boards(firmware):
         sink, states = ListSink(), []
         summary = run_on_boards(graph, TeensyBackend(LinkOptions(reply_timeout=0.05)), duration=3.0, sink=sink,
                                 update=states.append)
+        ended_safe = [hb.wait_for(lambda hb=hb: all(hb.output(p) == 0 for p in range(24))) for hb in four]
     finally:
         for hb in four:
             hb.stop()
@@ -170,6 +172,6 @@ def test_the_test_bed_runs_on_four_boards(firmware):
     for hb in four:
         driven = {p for p, v in hb.history if v}
         assert len(driven) >= 5, (hb.board_id, driven)  # CBLA moved several of its 15 outputs
-        assert all(hb.output(p) == 0 for p in range(24))  # and the run ended with all of them safe
+    assert all(ended_safe)  # and the run ended with all of them safe
     light = [r for r in sink.records if graph.node(r.node).kind == "light"]
     assert light and all(abs(r.sensors[0] - 600 / 4095) < 1e-9 for r in light)  # its light sensor, normalised
