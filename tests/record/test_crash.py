@@ -37,15 +37,17 @@ def _run_and_kill(path: Path, after: float) -> list[tuple[int, float]]:
 
     reader = threading.Thread(target=read)
     reader.start()
-    deadline = time.monotonic() + 20
-    while not progress and time.monotonic() < deadline:  # started recording
-        time.sleep(0.01)
-    assert progress, "the writer never started"
-    time.sleep(after)
-    killed_at = time.monotonic()
-    os.killpg(proc.pid, signal.SIGKILL)  # the recording process and its writer process together
-    proc.wait()
-    reader.join()
+    try:
+        deadline = time.monotonic() + 20
+        while not progress and time.monotonic() < deadline:  # started recording
+            time.sleep(0.01)
+        assert progress, "the writer never started"
+        time.sleep(after)
+    finally:
+        killed_at = time.monotonic()
+        os.killpg(proc.pid, signal.SIGKILL)  # the recording process and its writer process together
+        proc.wait()
+        reader.join()
     return [(i, t) for i, t in progress if t <= killed_at - 1.0], killed_at
 
 

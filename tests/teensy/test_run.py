@@ -130,9 +130,14 @@ def test_ctrl_c_sets_every_output_safe_and_exits_130(board, tmp_path):
     sculptor = Path(sys.executable).parent / "sculptor"  # the installed console script
     proc = subprocess.Popen([str(sculptor), "run", str(sculpt), "--no-live", "--no-log"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert board.wait_for(lambda: board.output(LED) == 4095, timeout=10.0)
-    proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=10)
+    try:
+        assert board.wait_for(lambda: board.output(LED) == 4095, timeout=10.0)
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:  # a failed wait must not leave a run without end behind
+            proc.kill()
+            proc.wait()
     assert proc.returncode == 130, stderr
     assert "interrupted: outputs set safe" in stdout and "Traceback" not in stderr
     assert board.wait_for(lambda: board.output(LED) == 0, timeout=1.0) and board.switched_off_by_host(LED)
