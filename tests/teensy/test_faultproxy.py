@@ -15,7 +15,7 @@ def rig(tmp_path):
     master, slave = os.openpty()  # the "board" end is the master here
     tty.setraw(slave)
     proxy = FaultProxy(os.ttyname(slave), tmp_path / "board", seed=3)
-    host = serial.Serial(str(tmp_path / "board"), timeout=0.3)
+    host = serial.Serial(str(tmp_path / "board"), timeout=3.0)  # reads return once their bytes are in
     yield proxy, host, master
     host.close()
     proxy.close()
@@ -47,8 +47,8 @@ def test_corruption_and_drops_change_bytes(rig):
     proxy, host, board = rig
     proxy.set_faults("to_host", corrupt=0.3, drop=0.1)
     os.write(board, bytes(200))
-    got = host.read(200)
-    assert got != bytes(200) and proxy.to_host.counts.corrupted > 20 and proxy.to_host.counts.dropped > 5
+    got = host.read(150)  # of the ~180 bytes not dropped
+    assert any(got) and proxy.to_host.counts.corrupted > 20 and proxy.to_host.counts.dropped > 5
 
 
 def test_reorder_lets_later_bytes_overtake(rig):
@@ -69,7 +69,7 @@ def test_unplug_fails_the_host_and_replug_restores_the_path(rig):
         host.write(b"x")
         host.read(1)
     proxy.replug()
-    again = serial.Serial(str(proxy.link), timeout=0.3)
+    again = serial.Serial(str(proxy.link), timeout=3.0)
     os.write(board, b"back")
     assert again.read(4) == b"back"
     again.close()
