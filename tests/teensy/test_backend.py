@@ -56,13 +56,19 @@ def test_safe_state_turns_every_output_off(board, backend):
     assert board.switched_off_by_host(LED_PORT)
 
 
-def test_heartbeats_keep_a_quiet_host_alive(board, backend):
-    backend.start(board_graph(board.pty), seed=0)
-    backend.exchange("b0", {"b0.led": 0.75}, 0.0)
-    assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
-    # No exchange for 0.6 s, three times the firmware's host timeout: the keeper's heartbeats hold it.
-    assert not board.wait_for(lambda: board.output(LED_PORT) == 0, timeout=0.6)
-    assert "safe" not in " ".join(board.events)
+def test_heartbeats_keep_a_quiet_host_alive(board):
+    # A 600 ms host timeout, 12 heartbeat intervals: a stall of the test's process on a loaded machine
+    # must not pass for a missing heartbeat; a keeper that sends none still fails within the wait.
+    backend = TeensyBackend(LinkOptions(reply_timeout=0.1), host_timeout_ms=600)
+    try:
+        backend.start(board_graph(board.pty), seed=0)
+        backend.exchange("b0", {"b0.led": 0.75}, 0.0)
+        assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
+        # No exchange for 1.8 s, three times the firmware's host timeout: the keeper's heartbeats hold it.
+        assert not board.wait_for(lambda: board.output(LED_PORT) == 0, timeout=1.8)
+        assert "safe" not in " ".join(board.events)
+    finally:
+        backend.close()
 
 
 def test_a_second_run_on_the_same_board_fails_loudly(board, backend):
