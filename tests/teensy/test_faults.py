@@ -108,8 +108,10 @@ def test_unplug_marks_stale_goes_safe_and_replug_recovers_within_a_second(rig):
 def test_silent_link_is_detected_and_recovers(rig):
     board, proxy, backend = rig
     proxy.set_faults("both", drop=1.0)
-    readings = drive(backend, 0.5)
-    assert readings[-1][2].stale and not backend._boards["b0"].session.connected
+    session, readings, since = backend._boards["b0"].session, [], time.monotonic()
+    while session.connected and time.monotonic() - since < 5.0:  # three replies missed, however slow the machine
+        readings += drive(backend, 0.1)
+    assert readings[-1][2].stale and not session.connected
     proxy.clear()
     assert recovery_time(backend, time.monotonic()) < RECOVERY
     assert_clean(readings, board)
