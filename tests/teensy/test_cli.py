@@ -1,5 +1,7 @@
 """`sculptor devices / poke / sample / run` through click's CliRunner, against host-built firmware."""
 
+import json
+
 from click.testing import CliRunner
 
 from sculptor.cli import main
@@ -101,8 +103,10 @@ def test_run_drives_the_board_and_ends_safe(board, tmp_path):
     reader = LogReader(log)
     assert reader.session().backend == "teensy"
     (ticks,) = reader.query("SELECT count(*) FROM ticks")[0]
+    skipped = sum(json.loads(d)["missed"] for d, in reader.query(
+        "SELECT data FROM events WHERE kind = 'overrun' AND source LIKE 'nodes@%'"))
     reader.close()
-    assert ticks >= 20  # 1.5 s of a 50 ms node
+    assert ticks >= 5 and ticks + skipped >= 29  # 1.5 s of a 50 ms node: each deadline ticked, or was skipped and said so
     assert 4095 in board.values_seen(0)  # the bright room switched the light on
     assert board.wait_for(lambda: board.output(0) == 0, timeout=1.0)  # and the run ended with it safe ...
     assert board.switched_off_by_host(0)  # ... set so by the host, not by the board's own timeout
