@@ -121,9 +121,10 @@ def test_a_stalled_writer_blocks_the_tick_loop_and_loses_nothing(tmp_path, send_
     worker = threading.Thread(target=loop)
     try:
         worker.start()
-        time.sleep(1.5)
-        stuck = len(submitted)
-        time.sleep(0.5)
+        stuck, deadline = -1, time.monotonic() + 20
+        while len(submitted) != stuck and time.monotonic() < deadline:  # until the loop stops, however slow
+            stuck = len(submitted)
+            time.sleep(0.5)
         assert len(submitted) == stuck < 100, "the tick loop should wait, not run ahead of the writer"
     finally:
         os.kill(rec._proc.pid, signal.SIGCONT)
