@@ -137,7 +137,7 @@ def test_a_hung_board_reboots_and_is_configured_again(rig):
     rebooted = lambda: any(ln[:1] == ("ready",) for ln in board.lines[mark:])  # the re-executed firmware is up
     since = time.monotonic()
     while not rebooted() and time.monotonic() - since < 10.0:
-        drive(backend, 0.1)  # the runtime goes on exchanging with the hung board
+        drive(backend, 0.02)  # the runtime goes on exchanging with the hung board
     assert rebooted(), "the hung board never rebooted"
     assert recovery_time(backend, time.monotonic()) < RECOVERY
     backend.exchange("b0", {"b0.led": 0.75}, 1.0)

@@ -66,8 +66,9 @@ def test_inputs_reach_the_rules_and_outputs_reach_the_pins(board):
     assert history.index(4095) < len(history) - 1  # on first, then off
     ticks = [r for r in sink.records if r.node == "c0.light"]
     assert max(r.sensors[0] for r in ticks) > 0.45 and min(r.sensors[0] for r in ticks) < 0.05  # 2000 and 100 of 4095
-    # 1.5 s of a 50 ms node: each deadline ticked, or was skipped and counted (a loaded machine skips some)
-    assert summary.node_ticks >= 5 and summary.node_ticks + summary.overruns >= 29 and not summary.interrupted
+    # 1.5 s of a 50 ms node: each deadline ticked, or was skipped and reported (a loaded machine skips some)
+    skipped = sum(e.detail["missed"] for e in sink.events if e.kind == "overrun" and e.source.startswith("nodes@"))
+    assert summary.node_ticks >= 5 and summary.node_ticks + skipped >= 29 and not summary.interrupted
     assert states[-1].boards[0].connected and states[-1].boards[0].exchanges >= 5
 
 
