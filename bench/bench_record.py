@@ -68,8 +68,7 @@ def testbed(arm: str, graph, path: Path) -> tuple[float, float, float]:
     elif arm.startswith("recording"):
         sink = Recorder.create(path, SessionInfo(graph=graph, seed=0, backend="sim"))
         if arm.endswith("snapshots"):
-            def snapshot(node, meta, arrays, t, rec=sink):
-                rec.snapshot(node, meta, arrays, time=t)
+            snapshot = sink.snapshot  # (node, meta, arrays, t): the runtime's snapshot handler
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
     start, cpu = time.perf_counter(), time.process_time()
     summary = simulate(graph, duration=900.0, seed=0, sink=sink, snapshot=snapshot)

@@ -236,8 +236,7 @@ def run(file: Path, links, profile, seed: int, duration, engine, log: Path | Non
 def _run(graph, backend, duration, seed, engine, recorder, learners, live: bool):
     """The run, recorded with engine snapshots when there is a recorder, the live view on stderr if asked."""
     options = dict(duration=duration, seed=seed, engine=engine, sink=recorder, learners=learners,
-                   snapshot=None if recorder is None else (lambda node, meta, arrays, t: recorder.snapshot(
-                       node, meta, arrays, time=t)))
+                   snapshot=None if recorder is None else recorder.snapshot)
     if not live:
         return run_on_boards(graph, backend, **options)
     with Live(console=err, auto_refresh=False, transient=False) as view:

@@ -107,13 +107,9 @@ def _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learne
                        status=f"{p.time:,.0f}/{p.duration:,.0f} s  {p.ticks_per_second:,.0f} ticks/s  "
                               f"{p.active_nodes}/{p.nodes} nodes active")
 
-        snapshot = None
-        if recorder is not None:
-            def snapshot(node, meta, arrays, t):
-                recorder.snapshot(node, meta, arrays, time=t)
-
         return run_simulation(graph, scenario, duration=duration, steps=steps, seed=seed, engine=engine, speed=speed,
-                              sink=recorder, learners=learners, progress=progress, snapshot=snapshot)
+                              sink=recorder, learners=learners, progress=progress,
+                              snapshot=None if recorder is None else recorder.snapshot)
 
 
 def _print_summary(s: RunSummary, recorder) -> None:

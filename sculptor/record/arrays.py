@@ -14,7 +14,8 @@ def to_npy(array: object) -> bytes:
     """Encode one array as the bytes of a ``.npy`` file (no object arrays).
 
     The version 1.0 header is written here rather than by ``np.save``, which
-    costs ~25 us per array: a test-bed run with snapshots saves ~5,500 arrays.
+    costs several times more per array (docs/benchmarks.md: 7 against 1.3 us);
+    one snapshot round of the test bed saves some 700 arrays.
     """
     a = np.asarray(array)
     if a.dtype.hasobject or a.dtype.names is not None or a.dtype.subdtype is not None:

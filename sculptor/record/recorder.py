@@ -7,7 +7,7 @@ into one frame (:mod:`sculptor.record.encode`; a timer thread sends a batch that
 waited ``batch_age`` seconds) and goes down a pipe to a writer process
 (:mod:`sculptor.record.writer`), which builds the rows and commits at least
 every ``commit_interval`` seconds, so a ``kill -9`` loses well under a second. The pipe and the writer's queue are
-bounded: when the disk falls behind, :meth:`Recorder.tick` blocks until the
+bounded: when the disk falls behind, :meth:`Recorder.ticks` (and ``tick``) blocks until the
 writer has caught up, so the run slows down instead of losing rows or growing
 memory (thesis appendix B.2 paused the threads for the same reason).
 """
@@ -36,7 +36,7 @@ from sculptor.record.graphinfo import node_clusters
 from sculptor.record.session import SessionInfo
 from sculptor.record.snapshots import Snapshot, read_latest_snapshots
 from sculptor.record.writer import FAILURE
-from sculptor.runtime.records import ENGINE_CODES
+from sculptor.runtime.records import ENGINE_CODES, BlockLayout, TickBlock
 
 #: Rows per batch of tick blocks: packed bytes, nothing for the garbage collector, so batches are as
 #: large as keeps one frame well inside the pipe (512 rows ~ 90 KB; at 128 the pipe writes cost a
@@ -83,7 +83,7 @@ class Recorder:
         self._clusters.update(info.clusters)
         self._node_ids = node_ids
         self._engine_ids: dict[str | None, int] = dict(ENGINE_CODES)  # the codes in the runtime's packed rows
-        self._layouts: dict[Any, tuple[bytes, bytes]] = {}  # a block layout -> its nodes' ids and sensor counts
+        self._layouts: dict[BlockLayout, tuple[bytes, bytes]] = {}  # a block layout -> its nodes' ids and sensor counts
         self._batch: list[Any] = []  # records, or tick blocks when _blocks (never both)
         self._blocks = False
         self._rows = 0  # rows in the batch of blocks
@@ -152,7 +152,7 @@ class Recorder:
         return cls(path, cur.lastrowid, info, snaps, resumed, nodes, batch_size, batch_age, commit_interval)
 
     # ------------------------------------------------------------ the tick loop's side
-    def ticks(self, block: Any) -> None:
+    def ticks(self, block: TickBlock) -> None:
         """Queue one rate-group tick (a :class:`~sculptor.runtime.records.TickBlock`, kept as it is).
 
         Blocks while the writer is behind.

@@ -1,8 +1,8 @@
 """What a run emits: one TickBlock per rate-group tick, events, and the sinks that take them.
 
 A group tick hands the sink one :class:`TickBlock`: every node's tick of
-that group packed into bytes while the engines' results are fresh (about a
-microsecond per node tick, no Python object kept per tick, so nothing for
+that group packed into bytes while the engines' results are fresh (about
+1.5 µs per node tick, no Python object kept per tick, so nothing for
 the garbage collector). The recorder (sculptor/record/) sends the bytes on
 as they are; a sink that wants one object per node tick asks the block for
 its :meth:`~TickBlock.records`. The runtime only knows the :class:`Sink`
@@ -120,7 +120,11 @@ class TickBlock:
         return cls(time, layout, b"".join(rows), _float64_bytes(sensors), _join_floats(predictions))
 
     def records(self) -> list[TickRecord]:
-        """One :class:`TickRecord` per node tick, in the group's node order."""
+        """One :class:`TickRecord` per node tick, in the group's node order.
+
+        A NaN field comes back as None, as the log stores it (NULL): packing
+        cannot tell an engine's own NaN from a field it does not have.
+        """
         sensors, predictions = _floats(self.sensors), _floats(self.predictions)
         out, s, p = [], 0, 0
         for node, width, row in zip(self.layout.nodes, self.layout.widths, ROW.iter_unpack(self.rows)):
@@ -163,6 +167,7 @@ def _float64_bytes(x: Any) -> bytes:
 
 
 def _floats(data: bytes) -> list[float]:
+    """float64 bytes in the machine's order as Python floats (a TickRecord's lists)."""
     a = array("d")
     a.frombytes(data)
     return a.tolist()
