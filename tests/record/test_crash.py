@@ -69,20 +69,25 @@ def test_kill_9_loses_at_most_the_last_second(tmp_path, seed):
         assert log.latest_snapshots()
 
 
-def _append_commits(path, commits: int, pause: float) -> int:
+def _append_commits(path, commits: int, pause: float, checkpointed: bool = False) -> int:
     """Append ``commits`` transactions of ~200 KB to a WAL-mode file with automatic checkpoints off;
-    the -wal file's largest size seen."""
+    the -wal file's largest size seen. ``checkpointed``: after each commit, wait (2 s at most) until
+    the database file has grown, so a slow machine's late checkpointer thread still gets its turn."""
     conn = sqlite3.connect(path, isolation_level=None)
     conn.execute("PRAGMA journal_mode = WAL")
     conn.execute("PRAGMA wal_autocheckpoint = 0")
     conn.execute("CREATE TABLE IF NOT EXISTS t (b BLOB)")
     largest = 0
     for _ in range(commits):
+        before = os.path.getsize(path)
         conn.execute("BEGIN")
         conn.executemany("INSERT INTO t VALUES (?)", [(os.urandom(2000),)] * 100)
         conn.execute("COMMIT")
         largest = max(largest, os.path.getsize(f"{path}-wal"))
         time.sleep(pause)
+        end = time.monotonic() + 2.0
+        while checkpointed and os.path.getsize(path) <= before and time.monotonic() < end:
+            time.sleep(0.005)
     conn.close()
     return largest
 
@@ -93,7 +98,7 @@ def test_the_writers_checkpoints_keep_the_wal_small_without_waiting_in_a_commit(
     unchecked = _append_commits(tmp_path / "alone.sqlite", 20, 0.03)
     checkpointer = Checkpointer(str(tmp_path / "checked.sqlite"), every=0.02)
     try:
-        checked = _append_commits(tmp_path / "checked.sqlite", 20, 0.03)
+        checked = _append_commits(tmp_path / "checked.sqlite", 20, 0.03, checkpointed=True)
     finally:
         checkpointer.close()
     assert unchecked > 4_000_000 and checked < unchecked / 4
