@@ -41,17 +41,27 @@ def test_boots_into_safe_state(board):
     assert board.request(p.Heartbeat()).state == p.STATE_UNCONFIGURED
 
 
+def written_until(board, values, done, timeout=2.0):
+    """Write ``values`` until a reply satisfies ``done`` (the board sweeps its sensors in its own time);
+    the last reply."""
+    deadline = time.monotonic() + timeout
+    while True:
+        reply = board.request(p.Write(values))
+        assert isinstance(reply, p.Inputs), reply
+        if done(reply) or time.monotonic() > deadline:
+            return reply
+
+
 def test_configure_write_read_round_trip(board):
     ack = board.request(CONFIG)
     assert ack == p.ConfigureAck(n_outputs=3, n_input_words=5)
     board.command("in 24 1234")
     board.command("in 25 77")
     board.command("in 36 10 65526 256")
-    time.sleep(0.05)
-    reply = board.request(p.Write((4095, 100, 2048)))
-    assert isinstance(reply, p.Inputs)
     layout = p.input_layout(CONFIG)
-    assert p.input_values(reply.words, layout) == [1234.0, 77.0, 10 / 256, -10 / 256, 1.0]
+    expected = [1234.0, 77.0, 10 / 256, -10 / 256, 1.0]
+    reply = written_until(board, (4095, 100, 2048), lambda r: p.input_values(r.words, layout) == expected)
+    assert p.input_values(reply.words, layout) == expected
     board.wait_line(lambda w: w[0] == "out" and w[2:] == ["12", "2048"])
     assert board.outputs(0)[-1][1] == 4095
     assert board.outputs(8)[-1][1] == 100
@@ -127,16 +137,12 @@ def test_runs_without_a_host_and_answers_later(build_dir):
 def test_failed_sensor_reads_are_flagged_and_keep_the_last_value(board):
     board.request(CONFIG)
     board.command("in 24 900")
-    time.sleep(0.05)
-    assert board.request(p.Write((0, 0, 0))).words[0] == 900
+    assert written_until(board, (0, 0, 0), lambda r: r.words[0] == 900).words[0] == 900
     board.command("fail 24")
-    time.sleep(0.05)
-    faulty = board.request(p.Write((0, 0, 0)))
-    assert faulty.flags & p.FLAG_SENSOR_FAULT and faulty.words[0] == 900
+    faulty = written_until(board, (0, 0, 0), lambda r: r.flags & p.FLAG_SENSOR_FAULT)
+    assert faulty.flags & p.FLAG_SENSOR_FAULT and faulty.words[0] == 900  # flagged, the last good value kept
     board.command("in 24 901")
-    time.sleep(0.05)
-    board.request(p.Write((0, 0, 0)))  # reports the faults latched before `in`
-    healthy = board.request(p.Write((0, 0, 0)))
+    healthy = written_until(board, (0, 0, 0), lambda r: not r.flags & p.FLAG_SENSOR_FAULT and r.words[0] == 901)
     assert not healthy.flags & p.FLAG_SENSOR_FAULT and healthy.words[0] == 901
 
 
