@@ -31,10 +31,12 @@ def rig(board, tmp_path):
     board.set_input(IR_PORT, 1234)
     board.set_input(ALS_PORT, 777)
     backend = TeensyBackend(LinkOptions(reply_timeout=0.05))
-    backend.start(board_graph(str(proxy.link)), seed=0)
-    yield board, proxy, backend
-    backend.close()
-    proxy.close()
+    try:
+        backend.start(board_graph(str(proxy.link)), seed=0)
+        yield board, proxy, backend
+    finally:
+        backend.close()
+        proxy.close()
 
 
 def drive(backend, seconds, rate=200.0, start=0.0):

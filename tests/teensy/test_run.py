@@ -158,8 +158,10 @@ def test_the_test_bed_runs_on_four_boards(firmware):
 
     from .hostfw import REPO, HostBoard
 
-    four = [HostBoard(firmware, f"c{i + 1}") for i in range(4)]
+    four = []
     try:
+        for i in range(4):  # one by one, so the finally stops every board that started
+            four.append(HostBoard(firmware, f"c{i + 1}"))
         graph = compile_file(str(REPO / "examples" / "testbed.sculpt")).graph
         boards = tuple(dataclasses.replace(b, serial=None, port=hb.pty) for b, hb in zip(graph.boards, four))
         graph = dataclasses.replace(graph, boards=boards)
