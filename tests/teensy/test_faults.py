@@ -122,10 +122,12 @@ def test_silent_link_is_detected_and_recovers(rig):
 def test_late_replies_are_never_matched_to_later_requests(rig):
     board, proxy, backend = rig
     proxy.set_faults("to_host", delay=0.02, reorder=0.3, reorder_delay=0.06)  # 20 ms: in time; 80 ms: late
-    readings = drive(backend, 1.0, rate=100.0)
+    readings, since = [], time.monotonic()
+    mixed = lambda: {r.stale for _, _, r in readings} == {True, False}
+    while not mixed() and time.monotonic() - since < 10.0:  # a loaded machine makes more replies late
+        readings += drive(backend, 0.5, rate=100.0)
     assert_clean(readings, board)
-    assert any(r.stale for _, _, r in readings)  # some replies came too late ...
-    assert any(not r.stale for _, _, r in readings)  # ... and some in time
+    assert mixed()  # some replies came too late, and some in time
     proxy.clear()
     assert recovery_time(backend, time.monotonic()) < RECOVERY
 
