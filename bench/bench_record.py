@@ -155,7 +155,7 @@ def main() -> None:
         walls = [r[0] for r in rows]
         line = (f"  {arm:22} wall median {statistics.median(walls):.3f} s (min {min(walls):.3f}, max {max(walls):.3f})"
                 f"  CPU median {statistics.median(r[1] for r in rows):.3f} s")
-        if arm != "no sink" and arm != "blocks dropped":
+        if arm not in ("no sink", "blocks dropped"):  # the arms with a writer process
             line += f"  writer CPU median {statistics.median(r[2] for r in rows):.3f} s"
         print(line)
     for arm in arms[1:]:

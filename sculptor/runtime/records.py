@@ -156,14 +156,12 @@ def _join_floats(arrays: list[np.ndarray]) -> bytes:
     try:
         return b"".join(arrays)
     except TypeError:  # bytes.join takes only contiguous buffers
-        return b"".join([np.ascontiguousarray(a).tobytes() for a in arrays])
+        return b"".join([a.tobytes() for a in arrays])  # tobytes copies any layout in C order
 
 
 def _float64_bytes(x: Any) -> bytes:
-    """A vector as float64 bytes (a float64 array directly: once per group tick)."""
-    if type(x) is _ARRAY and x.dtype is _F8:
-        return x.tobytes()
-    return np.ascontiguousarray(x, dtype=float).tobytes()
+    """A vector as float64 bytes (a float64 array as it is; tobytes copies any layout in C order)."""
+    return np.asarray(x, dtype=float).tobytes()
 
 
 def _floats(data: bytes) -> list[float]:
