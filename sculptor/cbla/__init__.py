@@ -11,7 +11,7 @@ import importlib
 from typing import Any
 
 _HOME = {
-    "CBLAEngine": "engine", "RegionInfo": "engine", "TickResult": "result",
+    "CBLAEngine": "engine", "RegionInfo": "engine", "TickResult": "engine",
     "DEFAULTS": "params", "DEFAULTS_BY_KIND": "params", "ParameterError": "params",
     "validate_params": "params",
 }

@@ -18,14 +18,31 @@ import numpy as np
 from sculptor.cbla.activation import IdleMode, RelativeValue, adaptive_epsilon, output_cap
 from sculptor.cbla.models import LASSO_FULL_EVERY, make_model
 from sculptor.cbla.params import DEFAULTS, ParameterError, sigmoid_k, validate_params
-from sculptor.cbla.result import RESULT_ROW, TickResult
 from sculptor.cbla.tree import RegionTree
 
 #: Learning ticks between scans for sibling regions whose models became equivalent.
 MERGE_INTERVAL = 100
 _FLOAT = np.dtype(float)
 STATE_VERSION = 2  # 2: the pending exemplar is saved as pending_x ([S, M, 1])
-_NAN = float("nan")
+
+
+@dataclass(slots=True)
+class TickResult:
+    """What one tick decided, for the runtime, the recorder and viewers."""
+
+    action: np.ndarray              # M(t+1), the action to perform now
+    prediction: np.ndarray          # S'(t+2), predicted sensors after that action
+    error: float | None             # RMS error of the previous prediction; None if nothing was learnt
+    region: int                     # id of the region M(t+1) falls in (the next exemplar's region)
+    regions: int                    # number of leaf regions
+    action_value: float             # q of the chosen action's region
+    best_action: np.ndarray         # the candidate with the highest action value
+    epsilon: float                  # exploration probability used (eq. 3.1)
+    explored: bool                  # True when a random candidate was taken
+    relative_action_value: float    # eq. 3.9 of the latest knowledge-gain estimate
+    m_max: float                    # output cap (eq. 3.6); 1.0 unless activation is "sigmoid"
+    idle: bool                      # True while in threshold Idle Mode
+    error_region: int | None = None  # id of the region whose prediction `error` scores (None with error)
 
 
 @dataclass(frozen=True)
@@ -332,13 +349,9 @@ class CBLAEngine:
         self.pending_pred_ = pred
         self.pending_region_ = region.id
         self.tick_ += 1
-        q_chosen, regions = tree.leaf_ql[region_pos], len(leaf_ids)
-        # Packed here, from locals: ~0.2 us, where a recorder reading the fields back costs ~1 us per tick.
-        row = RESULT_ROW.pack(_NAN if error is None else error, region.id, regions, q_chosen,
-                              best_action[0] if a_best is None else a_best, eps, explored, rel, m_max, idle,
-                              self.n_sensors)
-        return TickResult(action, prediction, error, region.id, regions, q_chosen, best_action, eps, explored,
-                          rel, m_max, idle, scored, row)
+        return TickResult(action, prediction, error, region.id, len(tree.leaf_ids),
+                          tree.leaf_ql[region_pos], best_action, eps, explored,
+                          rel, m_max, idle, scored)
 
     def _draw(self, m_max: float) -> np.ndarray:
         """One uniform sample of the action range under the output cap m_max (a new array)."""

@@ -11,7 +11,6 @@ described and decoded in :mod:`sculptor.record.wire`.
 from __future__ import annotations
 
 import json
-import struct
 from collections.abc import Mapping, Sequence
 from itertools import chain
 from operator import attrgetter
@@ -23,9 +22,8 @@ from sculptor.record.arrays import to_npy
 from sculptor.record.wire import BATCH, ROW_FIELDS, TICK_FIELDS, json_default
 
 _INDEX = {name: i for i, name in enumerate(TICK_FIELDS)}
-_FLOAT_COLUMNS = [_INDEX[name] for name in ("time", "output", *ROW_FIELDS[:-1])]  # all but prediction_length
+_FLOAT_COLUMNS = [_INDEX[name] for name in ROW_FIELDS[:-2]]  # a row's fields before engine and prediction length
 _get_fields = attrgetter(*TICK_FIELDS)
-_TIME = struct.Struct("=d")
 
 
 def record_fields(record: Any) -> tuple:
@@ -49,8 +47,7 @@ def batch_columns(records: Sequence[Any]) -> list[tuple]:
 def encode_ticks(cols: Sequence[tuple], node_ids: Sequence[int], engine_ids: Sequence[int]) -> bytes:
     """A batch's field columns as one tick-batch payload (layout in :mod:`sculptor.record.wire`).
 
-    None and NaN travel as NaN; a vector output (several actuators) as its mean. A record's
-    ``best_action`` is an output level already, which a NaN action offset says.
+    None and NaN travel as NaN; a vector output (several actuators) as its mean.
     """
     floats = [cols[k] for k in _FLOAT_COLUMNS]
     try:
@@ -59,34 +56,23 @@ def encode_ticks(cols: Sequence[tuple], node_ids: Sequence[int], engine_ids: Seq
         matrix = np.array([_scalar_column(c) for c in floats], dtype=float)
     if np.isnan(matrix[0]).any():
         raise ValueError("a tick record has no time")
-    if max(engine_ids, default=0) > 255:
-        raise ValueError("a recording holds at most 255 engine names")
     (ls, fs), (lp, fp) = _vector_column(cols[_INDEX["sensors"]]), _vector_column(cols[_INDEX["prediction"]])
-    n = len(node_ids)
-    rows = np.vstack([matrix[2:], lp]).T  # one ROW_FIELDS row per tick, as the runtime packs them
-    return b"".join([BATCH.pack(n, len(fs) + len(fp)), matrix[0].tobytes(), matrix[1].tobytes(), rows.tobytes(),
-                     np.full(n, np.nan).tobytes(), np.ones(n).tobytes(), int32(node_ids), int32(ls),
-                     bytes(engine_ids), fs.tobytes(), fp.tobytes()])
+    rows = np.vstack([matrix, engine_ids, lp]).T  # one row per tick, as the runtime packs them
+    return b"".join([BATCH.pack(len(node_ids), len(fs) + len(fp)), rows.tobytes(), int32(node_ids), int32(ls),
+                     fs.tobytes(), fp.tobytes()])
 
 
-def join_blocks(blocks: Sequence[Any], layouts: Sequence[bytes]) -> bytes:
+def join_blocks(blocks: Sequence[Any], node_ids: Sequence[bytes], widths: Sequence[bytes]) -> bytes:
     """A batch of the runtime's tick blocks as one tick-batch payload: their bytes joined, nothing converted.
 
-    ``layouts[k]`` is block ``k``'s layout as payload columns: :func:`layout_columns`.
+    ``node_ids[k]`` and ``widths[k]`` are the ids of block ``k``'s nodes and
+    their sensor counts, as :func:`int32` bytes.
     """
-    times = b"".join([_TIME.pack(b.time) * len(b.engines) for b in blocks])
-    columns = [b"".join([b.levels for b in blocks]), b"".join([b.rows for b in blocks])]
-    columns += [b"".join([layout[k] for layout in layouts]) for k in range(4)]
+    rows = b"".join([b.rows for b in blocks])
     sensors = b"".join([b.sensors for b in blocks])
     predictions = b"".join([b.predictions for b in blocks])
-    head = BATCH.pack(len(times) >> 3, (len(sensors) + len(predictions)) >> 3)
-    return b"".join([head, times, *columns, b"".join([b.engines for b in blocks]), sensors, predictions])
-
-
-def layout_columns(layout: Any, node_ids: Sequence[int]) -> tuple[bytes, bytes, bytes, bytes]:
-    """A block layout's columns in a tick-batch payload: action offsets, action scales, node ids, sensor counts."""
-    return (np.array(layout.action_lo, float).tobytes(), np.array(layout.action_scale, float).tobytes(),
-            int32(node_ids), int32(layout.widths))
+    head = BATCH.pack(len(rows) // (8 * len(ROW_FIELDS)), (len(sensors) + len(predictions)) >> 3)
+    return b"".join([head, rows, *node_ids, *widths, sensors, predictions])
 
 
 def int32(values: Sequence[int]) -> bytes:

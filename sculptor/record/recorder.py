@@ -83,7 +83,7 @@ class Recorder:
         self._clusters.update(info.clusters)
         self._node_ids = node_ids
         self._engine_ids: dict[str | None, int] = dict(ENGINE_CODES)  # the codes in the runtime's packed rows
-        self._layouts: dict[BlockLayout, tuple[bytes, ...]] = {}  # a block layout -> its payload columns
+        self._layouts: dict[BlockLayout, tuple[bytes, bytes]] = {}  # a block layout -> its nodes' ids and sensor counts
         self._batch: list[Any] = []  # records, or tick blocks when _blocks (never both)
         self._blocks = False
         self._rows = 0  # rows in the batch of blocks
@@ -247,8 +247,10 @@ class Recorder:
             self._blocks, self._rows = False, 0
             layouts = self._layouts
             for layout in {b.layout: None for b in batch if b.layout not in layouts}:
-                layouts[layout] = encode.layout_columns(layout, _ids(layout.nodes, self._node_ids, new_nodes, "node"))
-            payload = encode.join_blocks(batch, [layouts[b.layout] for b in batch])
+                ids = _ids(layout.nodes, self._node_ids, new_nodes, "node")
+                layouts[layout] = encode.int32(ids), encode.int32(layout.widths)
+            ids, widths = zip(*[layouts[b.layout] for b in batch])
+            payload = encode.join_blocks(batch, ids, widths)
         else:
             cols = encode.batch_columns(batch)
             node_ids = _ids(cols[1], self._node_ids, new_nodes, "node")

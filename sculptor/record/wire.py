@@ -1,17 +1,13 @@
 """Frames between a Recorder and its writer process, and how the writer reads them.
 
-A frame is one kind byte, a 4-byte length and a payload. A tick batch
-carries the runtime's packed tick blocks (:class:`sculptor.runtime.records.TickBlock`,
+A frame is one kind byte, a 4-byte length and a payload. A tick batch is
+the runtime's packed rows as they came (:class:`sculptor.runtime.records.TickBlock`,
 whose row layout this module repeats so that the writer imports neither
-numpy nor the runtime), column after column: a header (rows n, vector
-values m); n float64 times, n float64 outputs, n rows of :data:`ROW_FIELDS`
-float64, n float64 action offsets and n float64 action scales (each row's
-``best_action`` becomes an output level with them; a NaN offset: it is one
-already), n int32 node ids, n
-int32 sensor-vector lengths (-1: none), n engine-code bytes, then m float64:
-every row's sensors, then every row's prediction. Numbers are in the
-machine's byte order (both processes run on it); the writer stores vectors
-little-endian. No pickle.
+numpy nor the runtime): a header (rows n, vector values m), n rows of
+:data:`ROW_FIELDS` float64, n int32 node ids, n int32 sensor-vector lengths
+(-1: none), then m float64: every row's sensors, then every row's
+prediction. Numbers are in the machine's byte order (both processes run on
+it); the writer stores vectors little-endian. No pickle.
 """
 
 from __future__ import annotations
@@ -32,8 +28,8 @@ TICK_FIELDS = (
 )
 #: The float64 fields of a row (sculptor.runtime.records.ROW_FIELDS): None travels as NaN, which
 #: SQLite binds as NULL, and whole floats in the INTEGER columns are stored as integers (column affinity).
-ROW_FIELDS = ("error", "region", "regions", "action_value", "best_action", "epsilon", "explored",
-              "relative_action_value", "m_max", "idle", "prediction_length")
+ROW_FIELDS = ("time", "output", "error", "region", "regions", "action_value", "best_action", "epsilon",
+              "explored", "relative_action_value", "m_max", "idle", "engine", "prediction_length")
 #: A tick batch's header: rows, vector values.
 BATCH = struct.Struct("=II")
 _HEAD = struct.Struct("<cI")
@@ -69,44 +65,23 @@ def read_frame(stream: BinaryIO) -> tuple[bytes, bytes] | None:
 
 
 def decode_ticks(payload: bytes) -> TickBatch:
-    """A tick batch's columns (a few C-level conversions for all rows; the vectors sliced out as blobs)."""
+    """A tick batch's columns (one C-level conversion for all rows; the vectors sliced out as blobs)."""
     n, m = BATCH.unpack_from(payload)
     width = len(ROW_FIELDS)
-    columns = _Columns(payload, BATCH.size)
-    times, outputs, rows = columns.take("d", n), columns.take("d", n), columns.take("d", n * width)
-    lo, scale = columns.take("d", n), columns.take("d", n)
-    nodes, widths, engines = columns.take("i", n), columns.take("i", n), columns.take("B", n)
+    f_end = BATCH.size + 8 * n * width
+    i_end = f_end + 8 * n
+    values = array("d")
+    values.frombytes(payload[BATCH.size:f_end])
+    rows = values.tolist()
     floats = {name: rows[k::width] for k, name in enumerate(ROW_FIELDS)}
-    floats["time"], floats["output"] = times, outputs
-    floats["best_action"] = list(map(_level, floats["best_action"], lo, scale))
-    vectors = bytearray(payload[columns.at:columns.at + 8 * m])
+    ints = array("i")
+    ints.frombytes(payload[f_end:i_end])
+    vectors = bytearray(payload[i_end:i_end + 8 * m])
     if sys.byteorder == "big":  # stored little-endian (docs/data.md): the same swap as reading them back
         vectors = bytearray(little("d", vectors).tobytes())
-    blobs = split(vectors, [*widths, *map(int, floats.pop("prediction_length"))])
-    return TickBatch(floats, nodes, engines, blobs[:n], blobs[n:])
-
-
-class _Columns:
-    """Reads a payload's columns one after the other, as Python lists."""
-
-    def __init__(self, payload: bytes, at: int) -> None:
-        self.payload, self.at = payload, at
-
-    def take(self, code: str, count: int) -> list:
-        values = array(code)
-        end = self.at + values.itemsize * count
-        values.frombytes(self.payload[self.at:end])
-        self.at = end
-        return values.tolist()
-
-
-def _level(action: float, lo: float, scale: float) -> float:
-    """sculptor.runtime.records.action_level, repeated here (the writer imports no numpy); a NaN
-    offset marks a record's ``best_action``, which is a level already and is kept as it is."""
-    if lo != lo:
-        return action
-    level = (action - lo) * scale
-    return 0.0 if level < 0.0 else 1.0 if level > 1.0 else level
+    lengths = [*ints[n:].tolist(), *map(int, floats.pop("prediction_length"))]
+    blobs = split(vectors, lengths)
+    return TickBatch(floats, ints[:n].tolist(), list(map(int, floats.pop("engine"))), blobs[:n], blobs[n:])
 
 
 def encode_json(value: Any) -> bytes:

@@ -1,10 +1,9 @@
 """What a run emits: one TickBlock per rate-group tick, events, and the sinks that take them.
 
 A group tick hands the sink one :class:`TickBlock`: every node's tick of
-that group as bytes. The CBLA engine packs its tick's scalars itself, from
-its locals (:attr:`sculptor.cbla.engine.TickResult.row`), so a block only
-joins bytes (no Python object kept per tick, so nothing for the garbage
-collector). The recorder (sculptor/record/) sends the bytes on
+that group packed into bytes while the engines' results are fresh (about
+1.5 µs per node tick, no Python object kept per tick, so nothing for
+the garbage collector). The recorder (sculptor/record/) sends the bytes on
 as they are; a sink that wants one object per node tick asks the block for
 its :meth:`~TickBlock.records`. The runtime only knows the :class:`Sink`
 protocol, so a run without a recorder packs nothing and a test can hash the
@@ -23,7 +22,6 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from sculptor.cbla.result import RESULT_ROW
 from sculptor.runtime.backend import Event
 
 
@@ -54,20 +52,20 @@ class TickRecord:
     idle: bool | None = None
 
 
-#: The float64 fields of a learning tick's packed row, in order: the engine's :data:`RESULT_ROW`
-#: (docs/contracts.md "Tick records"). NaN stands for None; ``best_action`` is in action units.
-ROW_FIELDS = ("error", "region", "regions", "action_value", "best_action", "epsilon", "explored",
-              "relative_action_value", "m_max", "idle", "prediction_length")
-#: The engine codes of a block's ``engines`` bytes.
+#: The float64 fields of a packed tick row, in order (docs/contracts.md "Tick records"): the
+#: record's scalars (NaN for None), then the engine's code and the prediction's length (-1: none).
+ROW_FIELDS = ("time", "output", "error", "region", "regions", "action_value", "best_action", "epsilon",
+              "explored", "relative_action_value", "m_max", "idle", "engine", "prediction_length")
+#: One packed row, in the machine's byte order (a block goes from the run to its recorder's writer on this machine).
+ROW = struct.Struct(f"={len(ROW_FIELDS)}d")
+#: The engine codes of packed rows.
 ENGINE_CODES = {"cbla": 1, "prescribed": 2}
 _ENGINE_NAMES = {code: name for name, code in ENGINE_CODES.items()}
-_CBLA, _PRESCRIBED = ENGINE_CODES["cbla"], ENGINE_CODES["prescribed"]
+_CBLA, _PRESCRIBED = float(ENGINE_CODES["cbla"]), float(ENGINE_CODES["prescribed"])
 _NAN = float("nan")
-#: A prescribed tick's row: no learner fields, no prediction.
-_PRESCRIBED_ROW = RESULT_ROW.pack(*[_NAN] * (len(ROW_FIELDS) - 1), -1.0)
 _INT_FIELDS = {"region", "regions"}
 _BOOL_FIELDS = {"explored", "idle"}
-_ARRAY = np.ndarray
+_ARRAY, _F8 = np.ndarray, np.dtype(float)
 
 
 @dataclass(frozen=True, eq=False)
@@ -89,17 +87,13 @@ class BlockLayout:
 class TickBlock:
     """One rate-group tick: every node of ``layout`` ticked at ``time`` (docs/contracts.md "Tick records").
 
-    Per node, in layout order: its engine's code in ``engines`` (one byte,
-    :data:`ENGINE_CODES`), its output level in ``levels`` and its engine's
-    :data:`ROW_FIELDS` in ``rows``; then ``sensors``, the nodes' normalised
-    sensor vectors end to end, and ``predictions``, the learning nodes'
-    predictions end to end (float64, the machine's byte order).
+    ``rows`` holds one :data:`ROW` per node, in layout order; ``sensors`` the
+    nodes' normalised sensor vectors end to end and ``predictions`` the
+    learning nodes' predictions end to end (float64, the machine's byte order).
     """
 
     time: float
     layout: BlockLayout
-    engines: bytes
-    levels: bytes
     rows: bytes
     sensors: bytes
     predictions: bytes
@@ -108,15 +102,22 @@ class TickBlock:
     def pack(cls, time: float, layout: BlockLayout, levels: Iterable[float], results: Iterable[Any],
              sensors: np.ndarray) -> TickBlock:
         """The block of one group tick: each node's output level and its engine's tick result
-        (None for a prescribed tick). The CBLA engine packed its row already (:attr:`TickResult.row`):
-        the block only joins the bytes."""
-        results = list(results)
-        rows = [_PRESCRIBED_ROW if res is None else res.row or _result_row(res) for res in results]
-        # an engine that packs its row hands float64 arrays (joined through the buffer protocol below)
-        predictions = [res.prediction if res.row else np.asarray(res.prediction, dtype=float)
-                       for res in results if res is not None]
-        return cls(time, layout, bytes([_CBLA if res is not None else _PRESCRIBED for res in results]),
-                   array("d", levels).tobytes(), b"".join(rows), _float64_bytes(sensors), _join_floats(predictions))
+        (None for a prescribed tick; ``best_action`` becomes an output level like ``output``)."""
+        rows, predictions, pack = [], [], ROW.pack
+        for level, res, lo, scale in zip(levels, results, layout.action_lo, layout.action_scale):
+            if res is None:
+                rows.append(pack(time, level, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _NAN, _PRESCRIBED,
+                                 -1.0))
+                continue
+            prediction, best, error = res.prediction, res.best_action, res.error  # the engine's own arrays, inline:
+            if type(prediction) is not _ARRAY or prediction.dtype is not _F8:
+                prediction = np.asarray(prediction, dtype=float)
+            predictions.append(prediction)  # joined below through the buffer protocol, no bytes per node
+            best = ((best.item(0) if type(best) is _ARRAY else _first(best)) - lo) * scale
+            rows.append(pack(time, level, _NAN if error is None else error, res.region, res.regions,
+                             res.action_value, 0.0 if best < 0.0 else 1.0 if best > 1.0 else best, res.epsilon,
+                             res.explored, res.relative_action_value, res.m_max, res.idle, _CBLA, prediction.size))
+        return cls(time, layout, b"".join(rows), _float64_bytes(sensors), _join_floats(predictions))
 
     def records(self) -> list[TickRecord]:
         """One :class:`TickRecord` per node tick, in the group's node order.
@@ -124,19 +125,16 @@ class TickBlock:
         A NaN field comes back as None, as the log stores it (NULL): packing
         cannot tell an engine's own NaN from a field it does not have.
         """
-        sensors, predictions, levels = _floats(self.sensors), _floats(self.predictions), _floats(self.levels)
-        layout, out, s, p = self.layout, [], 0, 0
-        rows = zip(layout.nodes, layout.widths, layout.action_lo, layout.action_scale, levels, self.engines,
-                   RESULT_ROW.iter_unpack(self.rows))
-        for node, width, lo, scale, level, code, row in rows:
-            engine, seen, s = _ENGINE_NAMES[code], sensors[s:s + width], s + width
-            if engine == "prescribed":
-                out.append(TickRecord(self.time, node, engine, seen, level))
-                continue
+        sensors, predictions = _floats(self.sensors), _floats(self.predictions)
+        out, s, p = [], 0, 0
+        for node, width, row in zip(self.layout.nodes, self.layout.widths, ROW.iter_unpack(self.rows)):
             fields = dict(zip(ROW_FIELDS, row))
-            length = int(fields.pop("prediction_length"))
+            engine, length = _ENGINE_NAMES[int(fields.pop("engine"))], int(fields.pop("prediction_length"))
+            seen, s = sensors[s:s + width], s + width
+            if engine == "prescribed":
+                out.append(TickRecord(fields["time"], node, engine, seen, fields["output"]))
+                continue
             fields["prediction"], p = predictions[p:p + length], p + length
-            fields["best_action"] = action_level(fields["best_action"], lo, scale)
             for name, value in fields.items():
                 if value != value:  # NaN: not measured
                     fields[name] = None
@@ -144,23 +142,8 @@ class TickBlock:
                     fields[name] = int(value)
                 elif name in _BOOL_FIELDS:
                     fields[name] = bool(value)
-            out.append(TickRecord(self.time, node, engine, seen, level, **fields))
+            out.append(TickRecord(node=node, engine=engine, sensors=seen, **fields))
         return out
-
-
-def action_level(action: float, lo: float, scale: float) -> float:
-    """An engine's action component as the node's output level: ``(a - lo) * scale``, clipped to 0..1."""
-    level = (action - lo) * scale
-    return 0.0 if level < 0.0 else 1.0 if level > 1.0 else level
-
-
-def _result_row(res: Any) -> bytes:
-    """The :data:`RESULT_ROW` of a tick result built without one (outside the CBLA engine)."""
-    best = res.best_action
-    best = best.item(0) if type(best) is _ARRAY else _first(best)
-    return RESULT_ROW.pack(_NAN if res.error is None else res.error, res.region, res.regions, res.action_value,
-                           best, res.epsilon, res.explored, res.relative_action_value, res.m_max, res.idle,
-                           np.size(res.prediction))
 
 
 def _first(x: Any) -> float:

@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
-import pytest
 
-from sculptor.cbla.engine import CBLAEngine
-from sculptor.cbla.result import RESULT_ROW, TickResult
+from sculptor.cbla.engine import TickResult
 from sculptor.record import wire
-from sculptor.runtime.records import ROW_FIELDS, BlockLayout, TickBlock, TickRecord, action_level
+from sculptor.runtime.records import ROW_FIELDS, BlockLayout, TickBlock, TickRecord
 
 # three nodes: a light (one sensor, actions 0..1), a fin with two sensors whose actions span
 # 0.2..0.6 (level = (a - 0.2) / 0.4), and a prescribed node with one sensor
@@ -61,34 +58,3 @@ def test_predictions_of_any_layout_pack_as_their_float64_values():
     light, fin, rule = block.records()
     assert light.prediction == [1.0] and fin.prediction == [0.0, 3.0] and rule.prediction is None
     assert (light.sensors, fin.sensors, rule.sensors) == ([0.0], [2.0, 4.0], [6.0])
-
-
-@pytest.mark.parametrize("params", [
-    {"split_threshold": 20},                                        # sampled candidates, one region, then many
-    {"actions": [0.0, 0.25, 0.5, 0.75, 1.0], "split_threshold": 20},  # a fixed list of actions
-    {"action_range": (0.2, 0.6), "activation": "idle", "idle_enter_threshold": 100.0, "split_threshold": 20},
-])
-def test_the_engines_own_row_packs_what_its_fields_say(params):
-    """The CBLA engine packs its scalars from its locals (TickResult.row); a block built from them
-    holds the same records as one packed from the result's fields, on every path through _act."""
-    engine = CBLAEngine(n_sensors=2, n_actions=1, seed=3, **params)
-    lo, hi = params.get("action_range", (0.0, 1.0))
-    layout = BlockLayout(("c.n",), (2,), (lo,), (1.0 / (hi - lo),))
-    rng = np.random.default_rng(0)
-    seen = {"regions": set(), "explored": set(), "idle": set()}
-    for k in range(400):
-        res = engine.tick(rng.random(2))
-        assert len(res.row) == RESULT_ROW.size
-        for name, values in seen.items():
-            values.add(getattr(res, name))
-        own, fields = (TickBlock.pack(k * 0.1, layout, [0.5], [r], np.zeros(2)) for r in (res, replace(res, row=b"")))
-        assert own.rows == fields.rows and own.records() == fields.records(), k
-    assert max(seen["regions"]) > 1 and seen["explored"] == {False, True}  # every branch of _act ran
-    assert seen["idle"] == ({False, True} if params.get("activation") == "idle" else {False})
-
-
-def test_the_writer_maps_best_actions_as_the_runtime_does():
-    """wire._level repeats records.action_level for the writer, which imports no numpy."""
-    for a, lo, scale in [(0.3, 0.2, 2.5), (0.1, 0.2, 2.5), (0.9, 0.2, 2.5), (float("nan"), 0.0, 1.0), (5.0, -1.0, 0.1)]:
-        x, y = wire._level(a, lo, scale), action_level(a, lo, scale)
-        assert x == y or (x != x and y != y)
