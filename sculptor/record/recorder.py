@@ -49,6 +49,9 @@ RECORD_BATCH = 128
 #: Pipe capacity asked for: with the writer's 8-frame queue it absorbs the writer's pauses (a commit, a busy
 #: core) without stalling the run, and bounds what is in flight (lost by kill -9 of the whole group) to ~10,000 rows.
 _PIPE_BYTES = 1 << 20
+#: The writer process starts here: ``python -m`` puts its working directory first on the module path, so
+#: it imports this same sculptor, never a ``sculptor`` folder or another checkout in the user's directory.
+_PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 
 
 class RecorderError(RuntimeError):
@@ -95,8 +98,8 @@ class Recorder:
         self._closed = False
         self._flushes = 0
         self._proc = subprocess.Popen(
-            [sys.executable, "-m", "sculptor.record.writer", str(path), str(session), repr(commit_interval)],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            [sys.executable, "-m", "sculptor.record.writer", str(path.absolute()), str(session), repr(commit_interval)],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=_PACKAGE_ROOT)
         _widen(self._proc.stdin)
         self._send(wire.NAMES, wire.encode_json({"nodes": [], "engines": [[i, e] for e, i in ENGINE_CODES.items()]}))
         self._timer = threading.Thread(target=self._send_stale, name="sculptor-recorder", daemon=True)
@@ -297,6 +300,8 @@ class Recorder:
             detail = []
         reasons = [line[len(FAILURE):] for line in detail if line.startswith(FAILURE)]
         reason = reasons[-1] if reasons else f"the writer process stopped (exit status {self._proc.returncode})"
+        if not reasons and detail:  # it died before it could say why (Python could not start it, say)
+            reason += f": {detail[-1].strip()}"
         return RecorderError(f"{self.path}: recording failed: {reason}")
 
 

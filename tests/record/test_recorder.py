@@ -7,6 +7,7 @@ import os
 import signal
 import sqlite3
 import struct
+import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -73,6 +74,19 @@ def test_second_create_appends_a_session(tmp_path, make_tick):
     with LogReader(path) as log:
         assert [s.seed for s in log.sessions()] == [0, 1]
         assert log.query("SELECT session, output FROM ticks ORDER BY session") == [(1, 0.0), (2, 0.1)]
+
+
+def test_the_writer_is_this_sculptor_whatever_the_working_directory(tmp_path, monkeypatch, make_tick):
+    """``python -m`` puts the working directory first on the module path: a ``sculptor`` package there
+    (a user's folder of that name, another checkout) must not become the writer process's."""
+    decoy = tmp_path / "sculptor"
+    decoy.mkdir()
+    (decoy / "__init__.py").write_text("raise ImportError('the writer imported the sculptor of its working directory')\n")
+    monkeypatch.chdir(tmp_path)
+    with Recorder.create("run.sqlite", SessionInfo()) as rec:  # relative to the user's directory, as typed
+        rec.tick(make_tick(0.0, "c1.n", 0.5))
+    with LogReader(tmp_path / "run.sqlite") as log:
+        assert log.query("SELECT node, output FROM ticks") == [(1, 0.5)]
 
 
 def test_snapshot_keeps_latest_and_resume_returns_it(tmp_path):
@@ -153,6 +167,21 @@ def test_writer_failure_reaches_the_tick_loop(tmp_path, make_tick):
         for i in range(10_000):
             rec.tick(make_tick(i * 0.01, "c1.n", 0.5))
         rec.flush()
+
+
+def test_a_writer_that_could_not_start_says_why(tmp_path, monkeypatch, make_tick):
+    """A writer that dies before it can report (its Python cannot import it, say) still has its last word shown.
+
+    The real writer cannot be made to fail to start here, so the recorder starts a Python that exits as such a one would."""
+    from sculptor.record import recorder
+
+    popen = recorder.subprocess.Popen
+    monkeypatch.setattr(recorder.subprocess, "Popen", lambda cmd, **kw: popen(
+        [sys.executable, "-c", "import sys; sys.exit('ModuleNotFoundError: No module named sculptor.record')"], **kw))
+    rec = Recorder.create(tmp_path / "run.sqlite", SessionInfo())
+    with pytest.raises(RecorderError, match=r"exit status 1\): ModuleNotFoundError: No module named sculptor.record"):
+        rec.tick(make_tick(0.0, "c1.n", 0.5))
+        rec.close()
 
 
 def test_a_record_without_time_is_refused(tmp_path):
