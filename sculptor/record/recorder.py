@@ -300,7 +300,7 @@ class Recorder:
             detail = []
         reasons = [line[len(FAILURE):] for line in detail if line.startswith(FAILURE)]
         reason = reasons[-1] if reasons else f"the writer process stopped (exit status {self._proc.returncode})"
-        if not reasons and detail:  # it died before it could say why (Python could not start it, say)
+        if not reasons and detail:  # it died before it could say why (an import failed, say)
             reason += f": {detail[-1].strip()}"
         return RecorderError(f"{self.path}: recording failed: {reason}")
 

@@ -7,7 +7,6 @@ import os
 import signal
 import sqlite3
 import struct
-import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -170,16 +169,13 @@ def test_writer_failure_reaches_the_tick_loop(tmp_path, make_tick):
 
 
 def test_a_writer_that_could_not_start_says_why(tmp_path, monkeypatch, make_tick):
-    """A writer that dies before it can report (its Python cannot import it, say) still has its last word shown.
-
-    The real writer cannot be made to fail to start here, so the recorder starts a Python that exits as such a one would."""
-    from sculptor.record import recorder
-
-    popen = recorder.subprocess.Popen
-    monkeypatch.setattr(recorder.subprocess, "Popen", lambda cmd, **kw: popen(
-        [sys.executable, "-c", "import sys; sys.exit('ModuleNotFoundError: No module named sculptor.record')"], **kw))
+    """A writer that dies before it can report (here its Python finds a broken sqlite3 first) has its last word shown."""
+    shadow = tmp_path / "shadow"
+    shadow.mkdir()
+    (shadow / "sqlite3.py").write_text("raise ImportError('this Python has no working sqlite3')\n")
+    monkeypatch.setenv("PYTHONPATH", str(shadow))  # read by the writer process only: this one has its sqlite3
     rec = Recorder.create(tmp_path / "run.sqlite", SessionInfo())
-    with pytest.raises(RecorderError, match=r"exit status 1\): ModuleNotFoundError: No module named sculptor.record"):
+    with pytest.raises(RecorderError, match=r"exit status 1\): ImportError: this Python has no working sqlite3"):
         rec.tick(make_tick(0.0, "c1.n", 0.5))
         rec.close()
 
