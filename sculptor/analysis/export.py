@@ -40,7 +40,7 @@ def export_csv(path: str | os.PathLike, out: TextIO | str | os.PathLike, *, sess
         first = next(chunks, [])
         if not isinstance(out, (str, os.PathLike)):
             return _write(out, chain([first], chunks))
-        with open(out, "w", newline="") as fh:
+        with open(out, "w", newline="", encoding="utf-8") as fh:
             try:
                 return _write(fh, chain([first], chunks))
             except BaseException:

@@ -9,6 +9,9 @@ from pathlib import Path
 
 #: Visitor columns a ratings file may have: none, the floor plane, or the floor plane and the height.
 _AXES = ((), ("x", "y"), ("x", "y", "z"))
+#: Field separators a ratings file may use: spreadsheets write commas, or semicolons where the comma is
+#: the decimal mark, or tabs.
+_DELIMITERS = (",", ";", "\t")
 
 
 class RatingsError(ValueError):
@@ -29,14 +32,26 @@ class Sample:
 
 
 def read_ratings(path: str | os.PathLike) -> list[Sample]:
-    """Read ``time,rating[,x,y[,z]]`` rows (a header line naming the columns is required)."""
+    """Read ``time,rating[,x,y[,z]]`` rows (a header line naming the columns is required).
+
+    Takes what spreadsheets write: UTF-8 with or without a byte-order mark,
+    any line ends, header names in any case, and commas, semicolons or tabs
+    between the fields (the header's separator is the file's).
+    """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:
         raise RatingsError(f"{path}: cannot read the ratings file ({exc.strerror})") from None
-    reader = csv.reader(text.splitlines())
-    columns = [c.strip() for c in next(reader, [])]
+    except UnicodeDecodeError as exc:
+        line = path.read_bytes()[:exc.start].count(b"\n") + 1
+        raise RatingsError(f"{path}:{line}: the ratings file is not UTF-8 text; "
+                           "save it as CSV UTF-8 (in a spreadsheet: CSV UTF-8, comma delimited)") from None
+    lines = text.splitlines()
+    header = lines[0] if lines else ""
+    delimiter = max(_DELIMITERS, key=header.count)
+    reader = csv.reader(lines, delimiter=delimiter)
+    columns = [c.strip().lower() for c in next(reader, [])]
     if "time" not in columns or "rating" not in columns:
         raise RatingsError(f"{path}:1: the header must name the columns 'time' and 'rating' "
                            f"(and optionally x, y, z for where the visitor stood); found {columns or 'nothing'}")
@@ -56,8 +71,10 @@ def read_ratings(path: str | os.PathLike) -> list[Sample]:
             visitor = tuple(float(row[a]) for a in axes) if axes else None
             samples.append(Sample(float(row["time"]), float(row["rating"]), visitor, where))
         except ValueError:
+            got = [row[c] for c in ["time", "rating", *axes]]
+            decimal = "; write decimals with a point (2.5, not 2,5)" if any("," in v for v in got) else ""
             raise RatingsError(f"{where}: expected numbers in time, rating{''.join(', ' + a for a in axes)}; "
-                               f"got {', '.join(row[c] for c in ['time', 'rating', *axes])}") from None
+                               f"got {', '.join(got)}{decimal}") from None
     if not samples:
         raise RatingsError(f"{path}: no rating rows after the header")
     return samples
