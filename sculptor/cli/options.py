@@ -16,8 +16,9 @@ profile_option = click.option(
     "--profile", "profile", metavar="NAME", default=None,
     help="Parameter profile to apply (default: the sculpture's default_profile, else none).",
 )
-seed_option = click.option(
-    "--seed", "seed", type=int, default=0, show_default=True, help="Seed of every random generator in the run.",
+seed_option = click.option(  # at most 2**63 - 1: a log stores the seed as an SQLite INTEGER
+    "--seed", "seed", type=click.IntRange(0, 2**63 - 1), default=0, show_default=True,
+    help="Seed of every random generator in the run.",
 )
 
 

@@ -45,11 +45,14 @@ def test_bad_options_give_clear_messages_not_tracebacks(tmp_path):
         ((PRESCRIBED, "--duration", "ten"), "not a duration"),
         ((PRESCRIBED, "--duration", "0s"), "longer than zero"),
         ((PRESCRIBED, "--steps", "0"), "--steps"),
+        ((PRESCRIBED, "--seed", "-1"), "'--seed': -1 is not in the range 0<=x<="),
+        ((PRESCRIBED, "--seed", str(2**64), "--log", str(tmp_path / "seed.sqlite")), "'--seed': 18446744073709551616"),
     ]
     for args, message in cases:
         r = _run(*args)
         assert r.exit_code == 2, (args, r.stdout, r.stderr)
         assert message in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "seed.sqlite").exists()  # refused before anything was written
 
 
 def test_a_sculpt_file_with_errors_shows_its_diagnostics(tmp_path):
