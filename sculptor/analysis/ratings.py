@@ -44,7 +44,8 @@ def read_ratings(path: str | os.PathLike) -> list[Sample]:
     except OSError as exc:
         raise RatingsError(f"{path}: cannot read the ratings file ({exc.strerror})") from None
     except UnicodeDecodeError as exc:
-        line = path.read_bytes()[:exc.start].count(b"\n") + 1
+        before = path.read_bytes()[:exc.start].replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+        line = before.count(b"\n") + 1
         raise RatingsError(f"{path}:{line}: the ratings file is not UTF-8 text; "
                            "save it as CSV UTF-8 (in a spreadsheet: CSV UTF-8, comma delimited)") from None
     lines = text.splitlines()

@@ -29,6 +29,8 @@ def test_a_spreadsheets_ratings_file_reads_as_the_plain_one(tmp_path, data):
 @pytest.mark.parametrize("data, message", [
     pytest.param("time,rating,note\n31.2,1,fine\n33.9,3,très bien\n".encode("latin-1"),
                  ":3: the ratings file is not UTF-8 text; save it as CSV UTF-8", id="latin-1"),
+    pytest.param("time,rating,note\r31.2,1,fine\r33.9,3,très bien\r".encode("latin-1"),
+                 ":3: the ratings file is not UTF-8 text", id="latin-1-old-mac-line-ends"),
     pytest.param(b"time;rating\n31,2;1\n", ":2: expected numbers in time, rating; got 31,2, 1; write decimals"
                  " with a point", id="decimal-comma"),
 ])
