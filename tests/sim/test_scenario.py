@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -121,6 +122,13 @@ def test_missing_and_unreadable_files(tmp_path: Path):
     binary.write_bytes(b"\xff\xfe\x00garbage")
     with pytest.raises(ScenarioError, match="UTF-8"):
         load_scenario(binary)
+
+
+def test_a_file_saved_with_a_byte_order_mark_and_crlf_reads_as_the_plain_one(tmp_path: Path):
+    plain, windows = tmp_path / "plain.toml", tmp_path / "windows.toml"
+    plain.write_text(FULL, encoding="utf-8")
+    windows.write_bytes(b"\xef\xbb\xbf" + FULL.replace("\n", "\r\n").encode())
+    assert replace(load_scenario(windows), source=None) == replace(load_scenario(plain), source=None)
 
 
 def test_overlapping_ambient_changes():

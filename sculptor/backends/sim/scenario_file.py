@@ -161,7 +161,7 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # an editor's byte-order mark is not TOML
     except FileNotFoundError:
         raise ScenarioError([Problem("", "no such scenario file", "check the path or pick one of examples/scenarios/")], str(path)) from None
     except (OSError, UnicodeDecodeError) as exc:
