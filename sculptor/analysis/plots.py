@@ -175,10 +175,27 @@ def figure(log: LogReader, kind: str, session: int, nodes: Sequence[str] = ()) -
     return fig
 
 
+#: Image formats ``plot`` writes, by the output's extension (PNG without one): raster for a look,
+#: vector for a paper.
+FORMATS = ("png", "svg", "pdf")
+
+
 def plot(path: str | os.PathLike, kind: str, out: str | os.PathLike, *, session: int | None = None,
          nodes: Sequence[str] = ()) -> Figure:
-    """Draw figure ``kind`` of a session (the newest by default) and save it as a PNG at ``out``."""
+    """Draw figure ``kind`` of a session (the newest by default) and save it at ``out``, as the
+    :data:`FORMATS` its extension names."""
+    fmt = image_format(out)
     with LogReader(path, integrity=False) as log:
         fig = figure(log, kind, log.session(session).id, nodes)
-    fig.savefig(out, format="png")
+    fig.savefig(out, format=fmt)
     return fig
+
+
+def image_format(out: str | os.PathLike) -> str:
+    """The format an output's extension asks for; refused before anything is drawn if ``plot`` cannot write it."""
+    suffix = os.path.splitext(os.fspath(out))[1].lower().lstrip(".")
+    if not suffix:
+        return "png"
+    if suffix not in FORMATS:
+        raise AnalysisError(f"{out}: cannot draw a .{suffix} file; name the output .png, .svg or .pdf")
+    return suffix

@@ -118,18 +118,19 @@ def _fmt(v) -> str:
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--kind", type=click.Choice(list(KINDS)), required=True,
               help="exemplars (Fig. 5.1), action (5.2), error (5.3), action-value (5.4, 5.6), activation (5.7, 5.8).")
-@click.option("-o", "--output", "target", type=click.Path(dir_okay=False), required=True, help="PNG file to write.")
+@click.option("-o", "--output", "target", type=click.Path(dir_okay=False), required=True,
+              help="Image to write: .png (also without an extension), .svg or .pdf.")
 @click.option("--session", type=int, help="Session id (default: the newest).")
 @click.option("--node", "nodes", multiple=True,
               help="Node for the per-node figures, repeat for stacked panels (default: the first CBLA node).")
 def plot(file, kind, target, session, nodes):
-    """Draw one of the thesis' figures from a logged run as a PNG."""
+    """Draw one of the thesis' figures from a logged run as a PNG (or SVG, PDF)."""
     try:
         plot_log(file, kind, target, session=session, nodes=nodes)
     except (LogFileError, AnalysisError) as exc:
         _fail(exc)
     except OSError as exc:
-        _fail(f"{target}: cannot write the PNG ({exc.strerror})")
+        _fail(f"{target}: cannot write the image ({exc.strerror})")
     err.print(f"wrote {target}", markup=False)
 
 

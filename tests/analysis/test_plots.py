@@ -146,3 +146,20 @@ def test_each_error_is_drawn_for_the_region_that_made_the_prediction(tmp_path, m
     assert set(lines) == {"region 0", "region 1"}
     np.testing.assert_allclose(lines["region 0"], 0.1)
     np.testing.assert_allclose(lines["region 1"], 0.5)
+
+
+@pytest.mark.parametrize("name, start", [("act.svg", b"<?xml"), ("act.PDF", b"%PDF-"), ("act", b"\x89PNG")])
+def test_the_output_extension_chooses_the_format(engine_log, tmp_path, name, start):
+    path, _ = engine_log
+    out = tmp_path / name
+    plot(path, "activation", out)
+    data = out.read_bytes()
+    assert data.startswith(start) and len(data) > 10_000  # a vector file for a paper, or a PNG by default
+
+
+def test_an_extension_it_cannot_write_is_refused_before_drawing(engine_log, tmp_path):
+    path, _ = engine_log
+    out = tmp_path / "act.jpg"  # it used to get PNG bytes under a .jpg name
+    with pytest.raises(AnalysisError, match=r"act\.jpg: cannot draw a \.jpg file; name the output \.png, \.svg or \.pdf"):
+        plot(path, "activation", out)
+    assert not out.exists()
