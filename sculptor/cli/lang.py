@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 
 import click
@@ -12,6 +13,8 @@ from sculptor.cli.options import format_option, links_option, profile_option
 from sculptor.lang import compile_file, diagnostics_json, render_diagnostics
 
 _FILE = click.Path(exists=True, dir_okay=False)
+#: `sculptor graph`'s formats by the output's extension.
+_GRAPH_FORMATS = {"dot": "dot", "gv": "dot", "svg": "svg", "png": "png"}
 
 
 def _summary(result) -> str:
@@ -84,13 +87,20 @@ def _write_or_exit(path: str, data: bytes) -> None:
 @click.argument("file", type=_FILE)
 @links_option
 @profile_option
-@format_option("dot", "svg", "png")
+@click.option("--format", "fmt", type=click.Choice(["dot", "svg", "png"]), default=None,
+              help="Output format (default: the output's extension if it is one of these, else dot).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True), default=None,
               help="Write the drawing here (default: DOT text to stdout).")
-def graph_(file: str, links: str | None, profile: str | None, fmt: str, output: str | None) -> None:
+def graph_(file: str, links: str | None, profile: str | None, fmt: str | None, output: str | None) -> None:
     """Draw FILE's nodes grouped by cluster, with shared sensors and links."""
     from sculptor.lang.dot import GraphvizError, render
 
+    ext = os.path.splitext(output)[1].lower().lstrip(".") if output else ""
+    named = _GRAPH_FORMATS.get(ext)
+    if fmt is not None and named is not None and named != fmt:
+        err.print(f"error: {output} names a .{ext} file but --format is {fmt}; give the one you want", markup=False)
+        sys.exit(2)
+    fmt = fmt or named or "dot"
     result = compile_file(file, links=links, profile=profile)
     if result.diagnostics:
         err.print(render_diagnostics(result.diagnostics, result.sources), markup=False, end="")

@@ -62,3 +62,19 @@ def test_dot_to_stdout_needs_nothing_installed(tmp_path, monkeypatch):
     result = CliRunner().invoke(main, ["graph", str(EXAMPLES / "single_light.sculpt")])
     assert result.exit_code == 0
     assert result.output.startswith("digraph")
+
+
+def test_the_output_extension_chooses_the_format_when_none_is_given(tmp_path):
+    """`-o g.png` alone used to get DOT text under a .png name."""
+    for name, start in [("g.png", b"\x89PNG\r\n\x1a\n"), ("g.svg", b"<?xml"), ("g.gv", b"digraph"), ("g.txt", b"digraph")]:
+        out = tmp_path / name
+        result = CliRunner().invoke(main, ["graph", str(EXAMPLES / "single_light.sculpt"), "-o", str(out)])
+        assert result.exit_code == 0, result.output
+        assert out.read_bytes().lstrip().startswith(start), name
+
+
+def test_a_format_that_contradicts_the_extension_is_refused(tmp_path):
+    out = tmp_path / "g.png"
+    result = CliRunner().invoke(main, ["graph", str(EXAMPLES / "single_light.sculpt"), "--format", "svg", "-o", str(out)])
+    assert result.exit_code == 2 and "names a .png file but --format is svg" in result.output
+    assert not out.exists()
