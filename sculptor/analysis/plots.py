@@ -197,5 +197,6 @@ def image_format(out: str | os.PathLike) -> str:
     if not suffix:
         return "png"
     if suffix not in FORMATS:
-        raise AnalysisError(f"{out}: cannot draw a .{suffix} file; name the output .png, .svg or .pdf")
+        names = [f".{f}" for f in FORMATS]
+        raise AnalysisError(f"{out}: cannot draw a .{suffix} file; name the output {', '.join(names[:-1])} or {names[-1]}")
     return suffix
