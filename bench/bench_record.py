@@ -12,7 +12,12 @@ ticks), the benchmark of bench_simulate.py, run four ways in every repeat
   engine's state saved every 120 s and at the end;
 - **writer discarding** (with ``--arms``, a diagnosis): recording as above, but
   the writer process replaced by ``cat > /dev/null``, which costs next to no
-  CPU: what the simulating side pays, without the writer running beside it.
+  CPU: what the simulating side pays, without the writer running beside it;
+- **busy neighbour** (with ``--arms``, a diagnosis): no sink, but a Python
+  busy loop runs in another process for the whole run: how much any
+  CPU-bound process beside the run slows it. Near 0 % when the machine's
+  CPUs are separate cores; where they are hyperthreads of one core, the
+  writer's CPU time is paid at that rate by the simulation it runs beside.
 
 This 2-vCPU virtual machine is shared: the same run's wall time moves by
 10-30 % from minute to minute. So each repeat's arms run back to back and
@@ -31,6 +36,8 @@ import os
 import random
 import resource
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -38,7 +45,7 @@ from pathlib import Path
 from sculptor.record import Recorder, SessionInfo
 from sculptor.runtime.records import TickBlock
 
-ARMS = ("no sink", "blocks dropped", "recording", "recording + snapshots", "writer discarding")
+ARMS = ("no sink", "blocks dropped", "recording", "recording + snapshots", "writer discarding", "busy neighbour")
 DEFAULT_ARMS = ARMS[:4]
 TESTBED = Path(__file__).resolve().parents[1] / "examples" / "testbed.sculpt"
 
@@ -60,8 +67,11 @@ def testbed(arm: str, graph, path: Path) -> tuple[float, float, float]:
     """Wall and CPU seconds of the 900 s test-bed simulation run as ``arm``, and the writer's CPU seconds."""
     from sculptor.runtime.simulate import simulate
 
-    sink, snapshot = None, None
-    if arm == "blocks dropped":
+    sink, snapshot, neighbour = None, None, None
+    if arm == "busy neighbour":
+        neighbour = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+        time.sleep(0.2)  # running, not starting up
+    elif arm == "blocks dropped":
         sink = DropBlocks()
     elif arm == "writer discarding":
         sink = discarding_recorder(path, graph)
@@ -74,6 +84,9 @@ def testbed(arm: str, graph, path: Path) -> tuple[float, float, float]:
     summary = simulate(graph, duration=900.0, seed=0, sink=sink, snapshot=snapshot)
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if neighbour is not None:
+        neighbour.kill()
+        neighbour.wait()
     assert summary.node_ticks == 58_320, summary.node_ticks
     return wall, cpu, after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime
 
@@ -155,7 +168,7 @@ def main() -> None:
         walls = [r[0] for r in rows]
         line = (f"  {arm:22} wall median {statistics.median(walls):.3f} s (min {min(walls):.3f}, max {max(walls):.3f})"
                 f"  CPU median {statistics.median(r[1] for r in rows):.3f} s")
-        if arm not in ("no sink", "blocks dropped"):  # the arms with a writer process
+        if arm not in ("no sink", "blocks dropped", "busy neighbour"):  # the arms with a writer process
             line += f"  writer CPU median {statistics.median(r[2] for r in rows):.3f} s"
         print(line)
     for arm in arms[1:]:

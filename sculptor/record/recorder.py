@@ -72,11 +72,14 @@ class Recorder:
         A partly filled batch is sent within twice this many seconds (by a timer thread).
     commit_interval : float
         Wall seconds between the writer's commits at most (crash-loss bound).
+    wal_restart : float
+        Wall seconds between the writer's full checkpoints, after which the WAL starts afresh
+        (bounds the ``-wal`` file to about this long's rows).
     """
 
     def __init__(self, path: Path, session: int, info: SessionInfo, snapshots: dict[str, Snapshot],
                  resumed_from: int | None, node_ids: dict[str, int], batch_size: int, batch_age: float,
-                 commit_interval: float) -> None:
+                 commit_interval: float, wal_restart: float) -> None:
         self.path = path
         self.session = session
         self.snapshots = snapshots
@@ -98,7 +101,8 @@ class Recorder:
         self._closed = False
         self._flushes = 0
         self._proc = subprocess.Popen(
-            [sys.executable, "-m", "sculptor.record.writer", str(path.absolute()), str(session), repr(commit_interval)],
+            [sys.executable, "-m", "sculptor.record.writer", str(path.absolute()), str(session), repr(commit_interval),
+             repr(wal_restart)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=_PACKAGE_ROOT)
         _widen(self._proc.stdin)
         self._send(wire.NAMES, wire.encode_json({"nodes": [], "engines": [[i, e] for e, i in ENGINE_CODES.items()]}))
@@ -108,17 +112,17 @@ class Recorder:
     # ------------------------------------------------------------ opening
     @classmethod
     def create(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = BATCH_SIZE,
-               batch_age: float = 0.1, commit_interval: float = 0.25) -> Recorder:
+               batch_age: float = 0.1, commit_interval: float = 0.25, wal_restart: float = 5.0) -> Recorder:
         """Start a new session, in a new file or appended to an existing log."""
         path = Path(path)
         if not path.exists():
             _new_file(path)
         conn = _open_for_writing(path)
-        return cls._start(path, conn, info, {}, None, batch_size, batch_age, commit_interval)
+        return cls._start(path, conn, info, {}, None, batch_size, batch_age, commit_interval, wal_restart)
 
     @classmethod
     def resume(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = BATCH_SIZE,
-               batch_age: float = 0.1, commit_interval: float = 0.25) -> Recorder:
+               batch_age: float = 0.1, commit_interval: float = 0.25, wal_restart: float = 5.0) -> Recorder:
         """Start a new session that continues from the newest snapshots in ``path``.
 
         The snapshots are in :attr:`snapshots` (node name -> :class:`Snapshot`)
@@ -136,10 +140,10 @@ class Recorder:
             raise LogFileError(path, "holds no engine snapshots to resume from",
                                "Resume from a log of a run that ran long enough to save state (or ended cleanly).")
         resumed = max(s.session for s in snaps.values())
-        return cls._start(path, conn, info, snaps, resumed, batch_size, batch_age, commit_interval)
+        return cls._start(path, conn, info, snaps, resumed, batch_size, batch_age, commit_interval, wal_restart)
 
     @classmethod
-    def _start(cls, path, conn, info, snaps, resumed, batch_size, batch_age, commit_interval) -> Recorder:
+    def _start(cls, path, conn, info, snaps, resumed, batch_size, batch_age, commit_interval, wal_restart) -> Recorder:
         try:
             cur = conn.execute(
                 "INSERT INTO sessions (started, source, source_hash, graph, seed, scenario, links, profile,"
@@ -152,7 +156,8 @@ class Recorder:
             raise corrupted(path, exc) from None
         finally:
             conn.close()
-        return cls(path, cur.lastrowid, info, snaps, resumed, nodes, batch_size, batch_age, commit_interval)
+        return cls(path, cur.lastrowid, info, snaps, resumed, nodes, batch_size, batch_age, commit_interval,
+                   wal_restart)
 
     # ------------------------------------------------------------ the tick loop's side
     def ticks(self, block: TickBlock) -> None:

@@ -1,10 +1,11 @@
 """The writer process: reads frames from stdin and writes them into the log.
 
 Run by :class:`sculptor.record.Recorder` as ``python -m sculptor.record.writer
-PATH SESSION INTERVAL``. A separate process keeps SQLite and the row
+PATH SESSION INTERVAL RESTART``. A separate process keeps SQLite and the row
 building off the tick loop's interpreter (the thesis' Data Saver was a
 process for the same reason, appendix B.2). It commits at least every
-INTERVAL seconds while frames arrive, commits and answers on stdout for a
+INTERVAL seconds while frames arrive, lets the WAL start afresh every
+RESTART seconds (:func:`_backfill`), commits and answers on stdout for a
 flush frame, and commits everything at the end of stdin, also when the
 recorder's process was killed.
 """
@@ -99,7 +100,9 @@ class Checkpointer:
     SQLite's automatic checkpoint runs inside the commit that fills the WAL
     and waits for its fsync: 20-95 ms on this machine's disk, long enough
     for the pipe to fill and the run to stall (docs/benchmarks.md, ``## record``).
-    A passive checkpoint here never blocks the writer, which goes on appending.
+    A passive checkpoint here never blocks the writer, which goes on appending;
+    but then it never copies the frames of the writer's open transaction, so
+    the writer itself ends it with :func:`_backfill` now and then.
     """
 
     def __init__(self, path: str, every: float = 1.0) -> None:
@@ -122,8 +125,26 @@ class Checkpointer:
         self._conn.close()
 
 
-def run(path: str, session: int, interval: float) -> None:
-    """Write frames from stdin into ``path`` until stdin ends."""
+def _backfill(conn: sqlite3.Connection) -> bool:
+    """Copy what is left of the WAL into the database, between two of the writer's transactions;
+    True when all of it is there, so the next transaction starts the WAL from its beginning.
+
+    SQLite starts the WAL afresh only when a transaction begins with every
+    frame copied. A writer that nearly always has a transaction open (frames
+    arriving faster than it commits: the test bed simulated at 50 times real
+    time or faster) seldom or never gives the Checkpointer's thread that
+    moment, and the WAL grew as large as the log itself (177 MB after 32 s of
+    a 4-hour test-bed simulation; in real time it stayed near 100 KB). Most
+    frames are copied already, so this costs the rest and an fsync (20-95 ms
+    here), which the pipe's buffer absorbs.
+    """
+    busy, frames, copied = conn.execute("PRAGMA wal_checkpoint(PASSIVE)").fetchone()
+    return not busy and frames == copied
+
+
+def run(path: str, session: int, interval: float, restart: float = 5.0) -> None:
+    """Write frames from stdin into ``path`` until stdin ends, committing every ``interval``
+    seconds and starting the WAL afresh every ``restart`` seconds (wall clock)."""
     conn = sqlite3.connect(path, isolation_level=None)
     conn.execute("PRAGMA busy_timeout = 5000")
     conn.execute("PRAGMA synchronous = NORMAL")
@@ -133,7 +154,7 @@ def run(path: str, session: int, interval: float) -> None:
     frames: queue.Queue = queue.Queue(maxsize=8)  # bounded: the pipe fills and the recorder waits
     threading.Thread(target=_reader, args=(sys.stdin.buffer, frames), daemon=True).start()
     conn.execute("BEGIN")
-    last = time.monotonic()
+    last = restarted = time.monotonic()
     dirty = False
     while True:
         try:
@@ -155,8 +176,10 @@ def run(path: str, session: int, interval: float) -> None:
             dirty = True
         if dirty and time.monotonic() - last >= interval:
             conn.execute("COMMIT")
-            conn.execute("BEGIN")
             last, dirty = time.monotonic(), False
+            if last - restarted >= restart and _backfill(conn):
+                restarted = last
+            conn.execute("BEGIN")
     conn.execute("COMMIT")
     checkpointer.close()
     _leave_wal(conn)
@@ -181,7 +204,7 @@ if __name__ == "__main__":
     # which ends this process's input; dying here first would lose the last rows.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        run(sys.argv[1], int(sys.argv[2]), float(sys.argv[3]))
+        run(sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]))
     except Exception as exc:  # the recorder turns this line into a RecorderError
         traceback.print_exc()
         sys.stderr.write(f"{FAILURE}{type(exc).__name__}: {exc}\n")

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from sculptor.record import LogReader
+from sculptor.record import LogReader, Recorder, SessionInfo
 from sculptor.record.writer import Checkpointer
 
 WRITER = Path(__file__).with_name("crash_writer.py")
@@ -105,3 +105,26 @@ def test_the_writers_checkpoints_keep_the_wal_small_without_waiting_in_a_commit(
     with sqlite3.connect(tmp_path / "checked.sqlite") as db:
         assert db.execute("SELECT count(*) FROM t").fetchone()[0] == 2000
         assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+
+
+def test_a_writer_that_always_has_a_transaction_open_still_starts_the_wal_afresh(tmp_path, make_tick):
+    """Rows arrive every few ms while the writer commits every 0.2 s, so a transaction is open
+    almost all the time and the Checkpointer's thread alone never lets SQLite restart the WAL:
+    it grew as large as the log. With the writer's own full checkpoint every 0.3 s, the -wal
+    file stays at a few restarts' worth of rows: under a quarter of the log after 4 s."""
+    path = tmp_path / "busy.sqlite"
+    rec = Recorder.create(path, SessionInfo(source="busy writer"), batch_size=16, commit_interval=0.2, wal_restart=0.3)
+    largest, i, start = 0, 0, time.monotonic()
+    while time.monotonic() - start < 4.0:
+        rec.tick(make_tick(i * 0.01, f"c1.n{i % 20}", (i % 100) / 100, sensors=[0.5] * 40))
+        i += 1
+        if i % 16 == 0:
+            wal = Path(f"{path}-wal")
+            largest = max(largest, wal.stat().st_size if wal.exists() else 0)
+            time.sleep(max(0.0, start + i / 3000 - time.monotonic()))  # ~3,000 rows a second
+    rec.close()
+    assert i > 3000
+    assert os.path.getsize(path) > 2_000_000  # ~600 bytes a row
+    assert largest < os.path.getsize(path) / 4
+    with LogReader(path) as log:
+        assert log.query("SELECT count(*) FROM ticks") == [(i,)]
