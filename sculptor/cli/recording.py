@@ -47,6 +47,7 @@ def open_log(file: Path, graph: Graph, *, seed: int, backend: str, scenario: str
         return None, None
     from sculptor.runtime.recording import open_recording  # numpy and the recorder only for a recorded run
 
+    _say_if_slow_to_check(resume or log)
     try:
         rec = open_recording(file, graph, seed=seed, backend=backend, scenario=scenario, log=log, resume=resume)
     except LogFileError as exc:
@@ -59,3 +60,17 @@ def open_log(file: Path, graph: Graph, *, seed: int, backend: str, scenario: str
         err.print(f"warning: {resume} holds engines of nodes this sculpture lacks: {', '.join(rec.stray)}",
                   markup=False)
     return rec.recorder, rec.learners
+
+
+#: Logs this large take a noticeable time to check before a run appends to them (~2 s per GB, cached).
+_SLOW_CHECK_BYTES = 256 * 2**20
+
+
+def _say_if_slow_to_check(path: Path | None) -> None:
+    """Say why the run waits: the whole log is checked before a session is appended to it."""
+    try:
+        size = path.stat().st_size if path is not None else 0
+    except OSError:
+        return  # a missing or unreadable log is reported by the recorder
+    if size >= _SLOW_CHECK_BYTES:
+        err.print(f"checking {path} ({size / 1e9:.1f} GB) before appending to it ...", markup=False)

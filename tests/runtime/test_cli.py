@@ -142,6 +142,21 @@ def test_an_explicit_log_in_a_missing_folder_is_refused_not_created(tmp_path):
     assert not (tmp_path / "typo").exists()
 
 
+def test_appending_to_a_large_log_says_it_is_checking_it_first(tmp_path):
+    """The whole file is checked before a session is appended (~2 s per GB): a run that would
+    wait silently says why. A sparse file of that size is no log, so the check then refuses it."""
+    big = tmp_path / "week.sqlite"
+    with open(big, "wb") as fh:
+        fh.truncate(300 * 2**20)
+    r = _run(PRESCRIBED, "--steps", "2", "--log", str(big))
+    assert f"checking {big} (0.3 GB) before appending to it" in r.stderr
+    assert r.exit_code == 2 and "Traceback" not in r.stderr
+    small = tmp_path / "day.sqlite"
+    assert _run(PRESCRIBED, "--steps", "2", "--log", str(small)).exit_code == 0
+    r = _run(PRESCRIBED, "--steps", "2", "--log", str(small))
+    assert r.exit_code == 0 and "checking" not in r.stderr
+
+
 def test_the_default_log_gets_its_folders(tmp_path):
     r = CliRunner().invoke(main, ["simulate", PRESCRIBED, "--steps", "2"], env={"XDG_DATA_HOME": str(tmp_path / "data")})
     assert r.exit_code == 0, r.stderr
