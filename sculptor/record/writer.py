@@ -101,8 +101,9 @@ class Checkpointer:
     and waits for its fsync: 20-95 ms on this machine's disk, long enough
     for the pipe to fill and the run to stall (docs/benchmarks.md, ``## record``).
     A passive checkpoint here never blocks the writer, which goes on appending;
-    but then it never copies the frames of the writer's open transaction, so
-    the writer itself ends it with :func:`_backfill` now and then.
+    so it seldom lands in the moment SQLite needs to start the WAL afresh (no
+    transaction open, every frame copied), and the writer makes that moment
+    itself now and then (:func:`_backfill`).
     """
 
     def __init__(self, path: str, every: float = 1.0) -> None:
