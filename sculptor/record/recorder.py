@@ -100,6 +100,7 @@ class Recorder:
         self._lock = threading.Lock()
         self._closed = False
         self._flushes = 0
+        self._reason: str | None = None  # why the writer stopped, once read from its stderr
         self._proc = subprocess.Popen(
             [sys.executable, "-m", "sculptor.record.writer", str(path.absolute()), str(session), repr(commit_interval),
              repr(wal_restart)],
@@ -298,6 +299,13 @@ class Recorder:
                 seen = self._sent
 
     def _failure(self) -> RecorderError:
+        """The error to raise for a writer that stopped: its reason is read once and kept, since
+        the timer thread may meet the failure first and the tick loop raises it afterwards."""
+        if self._reason is None:
+            self._reason = self._writer_reason()
+        return RecorderError(f"{self.path}: recording failed: {self._reason}")
+
+    def _writer_reason(self) -> str:
         try:
             self._proc.wait(timeout=5)
             detail = self._proc.stderr.read().decode(errors="replace").strip().splitlines()
@@ -307,7 +315,18 @@ class Recorder:
         reason = reasons[-1] if reasons else f"the writer process stopped (exit status {self._proc.returncode})"
         if not reasons and detail:  # it died before it could say why (an import failed, say)
             reason += f": {detail[-1].strip()}"
-        return RecorderError(f"{self.path}: recording failed: {reason}")
+        for symptom, hint in _HINTS.items():
+            if symptom in reason:
+                return f"{reason} ({hint})"
+        return reason
+
+
+#: What to do about the writer's commonest failures (SQLite's messages, as the writer reports them).
+_HINTS = {
+    "database or disk is full": "free some space on the log's disk, or record elsewhere with --log",
+    "disk I/O error": "the disk may be full, removed or failing, or the file larger than this system allows;"
+                      " free some space or record elsewhere with --log",
+}
 
 
 def _ids(names: tuple, ids: dict, new: list, required: str | None) -> list[int]:
