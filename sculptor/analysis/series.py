@@ -23,7 +23,8 @@ def learning_node(log: LogReader, session: int, node: str | None) -> str:
         return node
     row = log.query("SELECT node FROM ticks WHERE session = ? AND region IS NOT NULL LIMIT 1", (session,))
     if not row:
-        raise AnalysisError(f"session {session} has no CBLA ticks; choose a node with --node")
+        raise AnalysisError(f"session {session} has no CBLA ticks: its nodes ran prescribed rules, so this figure"
+                            " has no learner to show (--kind activation draws any session)")
     return names[row[0][0]]
 
 

@@ -120,6 +120,19 @@ def test_exemplars_need_a_snapshot(tmp_path):
         plot(path, "exemplars", tmp_path / "x.png")
 
 
+def test_a_session_without_a_learner_says_which_figure_it_can_draw(tmp_path):
+    path = tmp_path / "rules.sqlite"
+    with Recorder.create(path, SessionInfo()) as rec:
+        for k in range(20):
+            rec.tick({"time": k * 0.5, "node": "c1.fin", "engine": "prescribed", "sensors": [0.0], "output": k % 2})
+    for kind in ("exemplars", "action", "error", "action-value"):
+        with pytest.raises(AnalysisError, match=r"no CBLA ticks: its nodes ran prescribed rules.*--kind activation"):
+            plot(path, kind, tmp_path / f"{kind}.png")
+        assert not (tmp_path / f"{kind}.png").exists()
+    plot(path, "activation", tmp_path / "activation.png")
+    assert _ink(tmp_path / "activation.png") > 0.02
+
+
 def test_one_panel_per_node(engine_log, tmp_path):
     path, _ = engine_log
     out = tmp_path / "two.png"
