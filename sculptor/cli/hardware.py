@@ -30,9 +30,9 @@ from sculptor.cli import main
 from sculptor.cli.console import err, out
 from sculptor.cli.options import DURATION, links_option, profile_option, seed_option
 from sculptor.cli.recording import check_log_options, log_options, open_log
+from sculptor.cli.stopping import stopped_like_ctrl_c
 from sculptor.graph import Graph
 
-EXIT_INTERRUPTED = 130
 FILE = click.Path(exists=True, dir_okay=False, path_type=Path)
 
 
@@ -216,7 +216,7 @@ def _live_view(state: LiveState) -> Group:
 @click.option("--live/--no-live", default=True, show_default=True, help="Show the live view on stderr.")
 def run(file: Path, links, profile, seed: int, duration, engine, log: Path | None, no_log: bool,
         resume: Path | None, live: bool) -> None:
-    """Run FILE in real time on its boards; Ctrl-C sets every output safe and stops."""
+    """Run FILE in real time on its boards; Ctrl-C (or SIGTERM) sets every output safe and stops."""
     from sculptor.backends.teensy.backend import TeensyBackend
 
     check_log_options(log, no_log, resume)
@@ -224,13 +224,14 @@ def run(file: Path, links, profile, seed: int, duration, engine, log: Path | Non
     recorder, learners = open_log(file, graph, seed=seed, backend="teensy", log=log, no_log=no_log, resume=resume)
     with _reported():
         try:
-            summary = _run(graph, TeensyBackend(), duration, seed, engine, recorder, learners, live)
+            with stopped_like_ctrl_c() as stop:
+                summary = _run(graph, TeensyBackend(), duration, seed, engine, recorder, learners, live)
         except ValueError as exc:  # the runtime refusing the graph (an I/O period it cannot keep ...)
             err.print(f"error: {exc}", markup=False)
             sys.exit(2)
     _print_summary(summary, recorder)
     if summary.interrupted:
-        sys.exit(EXIT_INTERRUPTED)
+        sys.exit(stop.exit_code)
 
 
 def _run(graph, backend, duration, seed, engine, recorder, learners, live: bool):

@@ -19,9 +19,8 @@ from sculptor.cli.console import err, out
 from sculptor.cli.options import links_option, profile_option, seed_option
 from sculptor.cli.options import DURATION
 from sculptor.cli.recording import check_log_options, log_options, open_log
+from sculptor.cli.stopping import stopped_like_ctrl_c
 from sculptor.runtime.simulate import Progress, RunSummary, SpeedError, parse_speed, simulate as run_simulation
-
-EXIT_INTERRUPTED = 130
 
 
 def find_scenario(name: str, sculpt: Path) -> Path:
@@ -85,7 +84,8 @@ def simulate(file, scenario_name, duration, steps, seed, links, profile, engine,
     recorder, learners = open_log(file, graph, seed=seed, backend="sim", scenario=scenario_name, log=log,
                                   no_log=no_log, resume=resume)
     try:
-        summary = _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learners)
+        with stopped_like_ctrl_c() as stop:
+            summary = _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learners)
     except ValueError as exc:  # a graph the runtime refuses, a bad duration ...
         err.print(f"error: {exc}", markup=False)
         sys.exit(2)
@@ -94,7 +94,7 @@ def simulate(file, scenario_name, duration, steps, seed, links, profile, engine,
         sys.exit(1)
     _print_summary(summary, recorder)
     if summary.interrupted:
-        sys.exit(EXIT_INTERRUPTED)
+        sys.exit(stop.exit_code)
 
 
 def _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learners) -> RunSummary:

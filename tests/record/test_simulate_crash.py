@@ -26,6 +26,7 @@ from sculptor.cbla import CBLAEngine
 from sculptor.lang import compile_file
 from sculptor.record import LogReader, latest_snapshots
 from sculptor.runtime.recording import open_recording
+from tests.interrupt import default_sigint
 
 ROOT = Path(__file__).resolve().parents[2]
 SCULPT = ROOT / "examples" / "single_light.sculpt"
@@ -134,23 +135,26 @@ def _assert_resume_restores_the_snapshots(log: Path, copy: Path, snaps: dict) ->
             np.testing.assert_array_equal(array, snap.arrays[name], err_msg=f"{node}: {name}")
 
 
-def test_ctrl_c_ends_the_session_cleanly(tmp_path):
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_or_sigterm_ends_the_session_cleanly(tmp_path, signum, code):
+    """Ctrl-C reaches the terminal's foreground group, `systemctl stop`'s SIGTERM every process of
+    the service: both end the run as asked, writer included, with every row and the exit snapshot."""
     log = tmp_path / "run.sqlite"
     proc = subprocess.Popen([str(SCULPTOR), "simulate", str(SCULPT), "--log", str(log), "--speed", "x20",
                              "--duration", "100000s"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=default_sigint)
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and not (log.exists() and _committed(log)):
             time.sleep(0.05)
         time.sleep(0.5)
-        os.killpg(proc.pid, signal.SIGINT)  # what a terminal sends to the foreground group
+        os.killpg(proc.pid, signum)  # to the whole group, the writer process too
         _, stderr = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:  # a failed wait must not leave a 100000 s run behind
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-    assert proc.returncode == 130, stderr
+    assert proc.returncode == code, stderr
     assert b"Traceback" not in stderr and b"recording failed" not in stderr
     with LogReader(log) as reader:
         s = reader.session(1)

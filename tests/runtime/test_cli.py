@@ -9,6 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from sculptor.cli import main
+from tests.interrupt import default_sigint
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 PRESCRIBED = str(EXAMPLES / "prescribed.sculpt")
@@ -82,7 +83,7 @@ def test_ctrl_c_ends_a_run_cleanly(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-c", "from sculptor.cli import main; main()", "simulate", PRESCRIBED, "--speed", "realtime", "--duration", "60s",
          "--log", str(log)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint,
     )
     deadline = time.monotonic() + 60
     while not log.exists() and time.monotonic() < deadline:

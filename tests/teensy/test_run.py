@@ -19,6 +19,7 @@ from sculptor.backends.teensy.live import run_on_boards
 from sculptor.backends.teensy.session import LinkOptions
 from sculptor.lang import compile_source
 from sculptor.runtime.records import ListSink
+from tests.interrupt import default_sigint
 
 from .faultproxy import FaultProxy
 
@@ -125,22 +126,24 @@ def test_a_fatal_error_sets_every_output_safe_before_it_surfaces(board):
     assert board.switched_off_by_host(LED)  # at once, not by the board's own 200 ms host timeout
 
 
-def test_ctrl_c_sets_every_output_safe_and_exits_130(board, tmp_path):
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_or_sigterm_sets_every_output_safe(board, tmp_path, signum, code):
+    """SIGTERM (`systemctl stop`, `kill`) stops a run as Ctrl-C does, exiting 128 + the signal's number."""
     board.set_input(ALS, 2000)
     sculpt = tmp_path / "light.sculpt"
     sculpt.write_text('sculpture "ctrl-c"\n' + CLUSTER.format(name="c0", port=board.pty))
     sculptor = Path(sys.executable).parent / "sculptor"  # the installed console script
     proc = subprocess.Popen([str(sculptor), "run", str(sculpt), "--no-live", "--no-log"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
     try:
         assert board.wait_for(lambda: board.output(LED) == 4095, timeout=10.0)
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(signum)
         stdout, stderr = proc.communicate(timeout=10)
     finally:
         if proc.poll() is None:  # a failed wait must not leave a run without end behind
             proc.kill()
             proc.wait()
-    assert proc.returncode == 130, stderr
+    assert proc.returncode == code, stderr
     assert "interrupted: outputs set safe" in stdout and "Traceback" not in stderr
     assert board.wait_for(lambda: board.output(LED) == 0, timeout=1.0) and board.switched_off_by_host(LED)
 
