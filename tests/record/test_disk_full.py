@@ -16,7 +16,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 SCULPTOR = Path(sys.executable).with_name("sculptor")
-LIMIT = 2 * 2**20  # bytes any one file may grow to: ~100 simulated seconds of the test bed
+#: Bytes any one file (the log, its WAL) may grow to: at full speed 2-3 wall seconds of the test bed,
+#: so several commits come first (with 2 MiB the first 0.25 s could fill it, still uncommitted).
+LIMIT = 16 * 2**20
 
 
 def _limit_file_size() -> None:
@@ -37,4 +39,6 @@ def test_a_run_whose_log_cannot_grow_stops_with_the_reason_and_keeps_its_rows(tm
     with sqlite3.connect(f"file:{log}?mode=ro", uri=True) as db:
         assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
         count, last = db.execute("SELECT count(*), max(time) FROM ticks").fetchone()
-    assert count > 5_000 and last > 60.0  # what was committed before the disk filled is there
+    # what was committed before the disk filled is there (how much, between the database and its
+    # WAL, depends on when the checkpoints ran)
+    assert count > 20_000 and last > 300.0
