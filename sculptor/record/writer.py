@@ -143,7 +143,7 @@ def _backfill(conn: sqlite3.Connection) -> bool:
     return not busy and frames == copied
 
 
-def run(path: str, session: int, interval: float, restart: float = 5.0) -> None:
+def run(path: str, session: int, interval: float, restart: float) -> None:
     """Write frames from stdin into ``path`` until stdin ends, committing every ``interval``
     seconds and starting the WAL afresh every ``restart`` seconds (wall clock)."""
     conn = sqlite3.connect(path, isolation_level=None)
