@@ -216,7 +216,7 @@ def _live_view(state: LiveState) -> Group:
 @click.option("--live/--no-live", default=True, show_default=True, help="Show the live view on stderr.")
 def run(file: Path, links, profile, seed: int, duration, engine, log: Path | None, no_log: bool,
         resume: Path | None, live: bool) -> None:
-    """Run FILE in real time on its boards; Ctrl-C (or SIGTERM) sets every output safe and stops."""
+    """Run FILE in real time on its boards; Ctrl-C (SIGTERM, SIGHUP) sets every output safe and stops."""
     from sculptor.backends.teensy.backend import TeensyBackend
 
     check_log_options(log, no_log, resume)

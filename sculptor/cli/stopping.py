@@ -1,10 +1,12 @@
-"""SIGTERM stops a run the way Ctrl-C does: outputs set safe, engines saved, the log's session ended.
+"""SIGTERM and SIGHUP stop a run the way Ctrl-C does: outputs set safe, engines saved, the session ended.
 
-``systemctl stop``, ``kill PID`` and most process supervisors send SIGTERM,
-and Python's default for it ends the process at once: the boards were left
-to their own host timeout, the session stayed open in the log and the rows
-in flight were lost. The exit status is the shell's 128 + the signal's
-number (130 for Ctrl-C, 143 for SIGTERM).
+``systemctl stop``, ``kill PID`` and most process supervisors send SIGTERM;
+a terminal that is closed (or an ssh connection that drops) sends SIGHUP.
+Python's default for both ends the process at once: the boards were left
+to their own host timeout, the engines' learning since their last periodic
+snapshot was lost, the session stayed open in the log and the rows in
+flight were lost. The exit status is the shell's 128 + the signal's number
+(130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP).
 """
 
 from __future__ import annotations
@@ -15,9 +17,13 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 
 
+#: The signals turned into Ctrl-C while a run is on.
+SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+
+
 @dataclass
 class Stop:
-    """The signal that stopped an interrupted run: Ctrl-C's SIGINT unless a SIGTERM came."""
+    """The signal that stopped an interrupted run: Ctrl-C's SIGINT unless one of :data:`SIGNALS` came."""
 
     signum: int = signal.SIGINT
 
@@ -28,17 +34,18 @@ class Stop:
 
 @contextmanager
 def stopped_like_ctrl_c() -> Iterator[Stop]:
-    """While inside, SIGTERM raises KeyboardInterrupt (once: a second one must not break the clean stop)."""
+    """While inside, SIGTERM and SIGHUP raise KeyboardInterrupt (once: another must not break the clean stop)."""
     stop = Stop()
 
-    def on_sigterm(signum: int, frame: object) -> None:
-        if stop.signum == signal.SIGTERM:
+    def on_signal(signum: int, frame: object) -> None:
+        if stop.signum in SIGNALS:
             return
         stop.signum = signum
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, on_sigterm)
+    previous = {signum: signal.signal(signum, on_signal) for signum in SIGNALS}
     try:
         yield stop
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)

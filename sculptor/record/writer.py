@@ -201,11 +201,12 @@ def _leave_wal(conn: sqlite3.Connection) -> None:
 FAILURE = "sculptor-writer-error: "
 
 if __name__ == "__main__":
-    # Ctrl-C reaches the whole process group, and `systemctl stop` sends SIGTERM to every
-    # process of the service: the run stops and closes its recorder, which ends this
-    # process's input; dying here first would lose the last rows. It never outlives its input.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    # Ctrl-C and a closed terminal's SIGHUP reach the whole process group, and `systemctl stop`
+    # sends SIGTERM to every process of the service: the run stops and closes its recorder,
+    # which ends this process's input; dying here first would lose the last rows. It never
+    # outlives its input.
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_IGN)
     try:
         run(sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]))
     except Exception as exc:  # the recorder turns this line into a RecorderError

@@ -135,10 +135,12 @@ def _assert_resume_restores_the_snapshots(log: Path, copy: Path, snaps: dict) ->
             np.testing.assert_array_equal(array, snap.arrays[name], err_msg=f"{node}: {name}")
 
 
-@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["ctrl-c", "sigterm"])
-def test_ctrl_c_or_sigterm_ends_the_session_cleanly(tmp_path, signum, code):
-    """Ctrl-C reaches the terminal's foreground group, `systemctl stop`'s SIGTERM every process of
-    the service: both end the run as asked, writer included, with every row and the exit snapshot."""
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)],
+                         ids=["ctrl-c", "sigterm", "sighup"])
+def test_ctrl_c_sigterm_or_sighup_ends_the_session_cleanly(tmp_path, signum, code):
+    """Ctrl-C and a closed terminal's SIGHUP reach the terminal's foreground group, `systemctl stop`'s
+    SIGTERM every process of the service: each ends the run cleanly, the writer finishing its
+    work, with every row and the exit snapshot."""
     log = tmp_path / "run.sqlite"
     proc = subprocess.Popen([str(SCULPTOR), "simulate", str(SCULPT), "--log", str(log), "--speed", "x20",
                              "--duration", "100000s"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,

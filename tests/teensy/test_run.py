@@ -126,9 +126,11 @@ def test_a_fatal_error_sets_every_output_safe_before_it_surfaces(board):
     assert board.switched_off_by_host(LED)  # at once, not by the board's own 200 ms host timeout
 
 
-@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["ctrl-c", "sigterm"])
-def test_ctrl_c_or_sigterm_sets_every_output_safe(board, tmp_path, signum, code):
-    """SIGTERM (`systemctl stop`, `kill`) stops a run as Ctrl-C does, exiting 128 + the signal's number."""
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)],
+                         ids=["ctrl-c", "sigterm", "sighup"])
+def test_ctrl_c_sigterm_or_sighup_sets_every_output_safe(board, tmp_path, signum, code):
+    """SIGTERM (`systemctl stop`, `kill`) and SIGHUP (the terminal closed) stop a run as Ctrl-C does,
+    exiting 128 + the signal's number."""
     board.set_input(ALS, 2000)
     sculpt = tmp_path / "light.sculpt"
     sculpt.write_text('sculpture "ctrl-c"\n' + CLUSTER.format(name="c0", port=board.pty))
