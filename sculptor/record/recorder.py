@@ -300,7 +300,8 @@ class Recorder:
 
     def _failure(self) -> RecorderError:
         """The error to raise for a writer that stopped: its reason is read once and kept, since
-        the timer thread may meet the failure first and the tick loop raises it afterwards."""
+        one failure is met several times (by the timer thread or the tick loop, then by close,
+        whose error is the one shown) and stderr can be read only once."""
         if self._reason is None:
             self._reason = self._writer_reason()
         return RecorderError(f"{self.path}: recording failed: {self._reason}")
