@@ -23,6 +23,7 @@ import tempfile
 import threading
 import time as _time
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +55,19 @@ _PIPE_BYTES = 1 << 20
 _PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 
 
+@dataclass(frozen=True)
+class Pacing:
+    """How a recorder batches, and how its writer commits and checkpoints (see :class:`Recorder`)."""
+
+    batch_size: int = BATCH_SIZE
+    batch_age: float = 0.1
+    commit_interval: float = 0.25
+    wal_restart: float = 5.0
+
+
+_PACED = Pacing()  # the defaults of create() and resume()
+
+
 class RecorderError(RuntimeError):
     """The writer process failed (disk full, file removed ...); the run should stop."""
 
@@ -64,7 +78,7 @@ class Recorder:
     Use :meth:`create` for a new session and :meth:`resume` to continue from
     the newest snapshots; both return an open recorder (also a context manager).
 
-    Parameters
+    Parameters of :meth:`create` and :meth:`resume` (kept as a :class:`Pacing`)
     ----------
     batch_size : int
         Rows collected before a batch is sent to the writer (records: at most :data:`RECORD_BATCH`).
@@ -78,8 +92,7 @@ class Recorder:
     """
 
     def __init__(self, path: Path, session: int, info: SessionInfo, snapshots: dict[str, Snapshot],
-                 resumed_from: int | None, node_ids: dict[str, int], batch_size: int, batch_age: float,
-                 commit_interval: float, wal_restart: float) -> None:
+                 resumed_from: int | None, node_ids: dict[str, int], pacing: Pacing) -> None:
         self.path = path
         self.session = session
         self.snapshots = snapshots
@@ -94,16 +107,16 @@ class Recorder:
         self._blocks = False
         self._rows = 0  # rows in the batch of blocks
         self._sent = 0  # batches sent so far: the timer sends only when this has not moved
-        self._size = batch_size
-        self._record_size = min(batch_size, RECORD_BATCH)
-        self._age = batch_age
+        self._size = pacing.batch_size
+        self._record_size = min(pacing.batch_size, RECORD_BATCH)
+        self._age = pacing.batch_age
         self._lock = threading.Lock()
         self._closed = False
         self._flushes = 0
         self._reason: str | None = None  # why the writer stopped, once read from its stderr
         self._proc = subprocess.Popen(
-            [sys.executable, "-m", "sculptor.record.writer", str(path.absolute()), str(session), repr(commit_interval),
-             repr(wal_restart)],
+            [sys.executable, "-m", "sculptor.record.writer", str(path.absolute()), str(session),
+             repr(pacing.commit_interval), repr(pacing.wal_restart)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=_PACKAGE_ROOT)
         _widen(self._proc.stdin)
         self._send(wire.NAMES, wire.encode_json({"nodes": [], "engines": [[i, e] for e, i in ENGINE_CODES.items()]}))
@@ -112,18 +125,20 @@ class Recorder:
 
     # ------------------------------------------------------------ opening
     @classmethod
-    def create(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = BATCH_SIZE,
-               batch_age: float = 0.1, commit_interval: float = 0.25, wal_restart: float = 5.0) -> Recorder:
+    def create(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = _PACED.batch_size,
+               batch_age: float = _PACED.batch_age, commit_interval: float = _PACED.commit_interval,
+               wal_restart: float = _PACED.wal_restart) -> Recorder:
         """Start a new session, in a new file or appended to an existing log."""
         path = Path(path)
         if not path.exists():
             _new_file(path)
         conn = _open_for_writing(path)
-        return cls._start(path, conn, info, {}, None, batch_size, batch_age, commit_interval, wal_restart)
+        return cls._start(path, conn, info, {}, None, Pacing(batch_size, batch_age, commit_interval, wal_restart))
 
     @classmethod
-    def resume(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = BATCH_SIZE,
-               batch_age: float = 0.1, commit_interval: float = 0.25, wal_restart: float = 5.0) -> Recorder:
+    def resume(cls, path: str | os.PathLike, info: SessionInfo, *, batch_size: int = _PACED.batch_size,
+               batch_age: float = _PACED.batch_age, commit_interval: float = _PACED.commit_interval,
+               wal_restart: float = _PACED.wal_restart) -> Recorder:
         """Start a new session that continues from the newest snapshots in ``path``.
 
         The snapshots are in :attr:`snapshots` (node name -> :class:`Snapshot`)
@@ -141,10 +156,11 @@ class Recorder:
             raise LogFileError(path, "holds no engine snapshots to resume from",
                                "Resume from a log of a run that ran long enough to save state (or ended cleanly).")
         resumed = max(s.session for s in snaps.values())
-        return cls._start(path, conn, info, snaps, resumed, batch_size, batch_age, commit_interval, wal_restart)
+        return cls._start(path, conn, info, snaps, resumed,
+                          Pacing(batch_size, batch_age, commit_interval, wal_restart))
 
     @classmethod
-    def _start(cls, path, conn, info, snaps, resumed, batch_size, batch_age, commit_interval, wal_restart) -> Recorder:
+    def _start(cls, path, conn, info, snaps, resumed, pacing: Pacing) -> Recorder:
         try:
             cur = conn.execute(
                 "INSERT INTO sessions (started, source, source_hash, graph, seed, scenario, links, profile,"
@@ -157,8 +173,7 @@ class Recorder:
             raise corrupted(path, exc) from None
         finally:
             conn.close()
-        return cls(path, cur.lastrowid, info, snaps, resumed, nodes, batch_size, batch_age, commit_interval,
-                   wal_restart)
+        return cls(path, cur.lastrowid, info, snaps, resumed, nodes, pacing)
 
     # ------------------------------------------------------------ the tick loop's side
     def ticks(self, block: TickBlock) -> None:
