@@ -1,7 +1,7 @@
 """The recorder's side of the wire: tick batches and snapshots into frame payloads.
 
 Runs on the tick loop's thread once per batch. A batch of the runtime's
-tick blocks is already packed: :func:`join_blocks` only joins their bytes.
+tick blocks is already packed: :func:`block_parts` only lists their bytes.
 A batch of records (:meth:`sculptor.record.Recorder.tick`, for callers
 outside the runtime) is packed the same way by :func:`encode_ticks`, in a
 few C-level passes (attrgetter, zip, numpy from lists). The layout is
@@ -62,17 +62,17 @@ def encode_ticks(cols: Sequence[tuple], node_ids: Sequence[int], engine_ids: Seq
                      fs.tobytes(), fp.tobytes()])
 
 
-def join_blocks(blocks: Sequence[Any], node_ids: Sequence[bytes], widths: Sequence[bytes]) -> bytes:
-    """A batch of the runtime's tick blocks as one tick-batch payload: their bytes joined, nothing converted.
+def block_parts(blocks: Sequence[Any], node_ids: Sequence[bytes], widths: Sequence[bytes]) -> list[bytes]:
+    """A batch of the runtime's tick blocks as the pieces of one tick-batch payload, in order: the
+    blocks' own bytes, nothing joined or converted (the pipe write gathers them, :func:`wire.write_frame`).
 
     ``node_ids[k]`` and ``widths[k]`` are the ids of block ``k``'s nodes and
     their sensor counts, as :func:`int32` bytes.
     """
-    rows = b"".join([b.rows for b in blocks])
-    sensors = b"".join([b.sensors for b in blocks])
-    predictions = b"".join([b.predictions for b in blocks])
-    head = BATCH.pack(len(rows) // (8 * len(ROW_FIELDS)), (len(sensors) + len(predictions)) >> 3)
-    return b"".join([head, rows, *node_ids, *widths, sensors, predictions])
+    rows = [b.rows for b in blocks]
+    vectors = [b.sensors for b in blocks] + [b.predictions for b in blocks]
+    head = BATCH.pack(sum(map(len, rows)) // (8 * len(ROW_FIELDS)), sum(map(len, vectors)) >> 3)
+    return [head, *rows, *node_ids, *widths, *vectors]
 
 
 def int32(values: Sequence[int]) -> bytes:

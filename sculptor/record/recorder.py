@@ -2,9 +2,9 @@
 
 The tick loop only appends the runtime's tick block (already packed bytes)
 or a record to a batch (no clock, no conversion); every ``batch_size`` rows
-the blocks' bytes are joined, or the records packed in a few C-level calls,
-into one frame (:mod:`sculptor.record.encode`; a timer thread sends a batch that
-waited ``batch_age`` seconds) and goes down a pipe to a writer process
+the blocks' bytes, gathered by one ``writev`` rather than joined, or the records
+packed in a few C-level calls, go as one frame (:mod:`sculptor.record.encode`; a
+timer thread sends a batch that waited ``batch_age`` seconds) down a pipe to a writer process
 (:mod:`sculptor.record.writer`), which builds the rows and commits at least
 every ``commit_interval`` seconds, so a ``kill -9`` loses well under a second. The pipe and the writer's queue are
 bounded: when the disk falls behind, :meth:`Recorder.ticks` (and ``tick``) blocks until the
@@ -274,23 +274,24 @@ class Recorder:
                 ids = _ids(layout.nodes, self._node_ids, new_nodes, "node")
                 layouts[layout] = encode.int32(ids), encode.int32(layout.widths)
             ids, widths = zip(*[layouts[b.layout] for b in batch])
-            payload = encode.join_blocks(batch, ids, widths)
+            parts = encode.block_parts(batch, ids, widths)
         else:
             cols = encode.batch_columns(batch)
             node_ids = _ids(cols[1], self._node_ids, new_nodes, "node")
             engine_ids = _ids(cols[2], self._engine_ids, new_engines, None)
-            payload = encode.encode_ticks(cols, node_ids, engine_ids)
+            parts = [encode.encode_ticks(cols, node_ids, engine_ids)]
         if new_nodes or new_engines:
             self._send(wire.NAMES, wire.encode_json({
                 "nodes": [[self._node_ids[n], n, self._clusters.get(n)] for n in new_nodes],
                 "engines": [[self._engine_ids[e], e] for e in new_engines]}))
-        self._send(wire.TICKS, payload)
+        self._send(wire.TICKS, *parts)
 
-    def _send(self, kind: bytes, payload: bytes) -> None:
+    def _send(self, kind: bytes, *payload: bytes) -> None:
+        """Write one frame whose payload is ``payload``'s pieces end to end (written straight to the
+        pipe, past ``stdin``'s buffer, which therefore stays empty)."""
         started = _time.monotonic()
         try:
-            self._proc.stdin.write(wire.frame(kind, payload))
-            self._proc.stdin.flush()
+            wire.write_frame(self._proc.stdin.fileno(), kind, payload)
         except (BrokenPipeError, ValueError, OSError):
             raise self._failure() from None
         if _time.monotonic() - started > 0.01:

@@ -13,9 +13,11 @@ it); the writer stores vectors little-endian. No pickle.
 from __future__ import annotations
 
 import json
+import os
 import struct
 import sys
 from array import array
+from collections.abc import Sequence
 from typing import Any, BinaryIO, NamedTuple
 
 from sculptor.record.vectors import little, split
@@ -33,6 +35,7 @@ ROW_FIELDS = ("time", "output", "error", "region", "regions", "action_value", "b
 #: A tick batch's header: rows, vector values.
 BATCH = struct.Struct("=II")
 _HEAD = struct.Struct("<cI")
+_IOV_MAX = os.sysconf("SC_IOV_MAX") if "SC_IOV_MAX" in getattr(os, "sysconf_names", {}) else 16
 
 TICKS, NAMES, EVENT, SNAPSHOT, FLUSH, END = b"T", b"N", b"E", b"S", b"F", b"X"
 
@@ -47,9 +50,34 @@ class TickBatch(NamedTuple):
     predictions: list[bytearray | None]
 
 
-def frame(kind: bytes, payload: bytes) -> bytes:
-    """One frame's bytes."""
-    return _HEAD.pack(kind, len(payload)) + payload
+def write_frame(fd: int, kind: bytes, parts: Sequence[bytes]) -> None:
+    """Write one frame, whose payload is ``parts`` end to end, to the file descriptor ``fd``.
+
+    The pieces are gathered by the kernel (``writev``) rather than joined here:
+    a tick batch is ~90 KB in ~130 pieces, which joining copied three times.
+    """
+    buffers = [_HEAD.pack(kind, sum(map(len, parts))), *parts]
+    while buffers:
+        chunk = buffers[:_IOV_MAX]
+        written = _gather(fd, chunk)
+        if written == sum(map(len, chunk)):
+            del buffers[:_IOV_MAX]
+            continue
+        # a signal interrupted the write part of the way: go on from the first byte not written
+        views = list(map(memoryview, buffers))
+        for k, view in enumerate(views):
+            if written < len(view):
+                buffers = [view[written:], *views[k + 1:]]
+                break
+            written -= len(view)
+
+
+def _write_joined(fd: int, buffers: list) -> int:
+    """``writev`` where the system has none (Windows): the buffers joined, then written."""
+    return os.write(fd, b"".join(buffers))
+
+
+_gather = getattr(os, "writev", _write_joined)
 
 
 def read_frame(stream: BinaryIO) -> tuple[bytes, bytes] | None:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import io
 import json
+import os
+import threading
 
 import numpy as np
 import pytest
@@ -106,3 +108,39 @@ def test_snapshot_frames_keep_their_arrays():
     for name, data in blobs:
         loaded = np.load(io.BytesIO(data), allow_pickle=False)
         assert loaded.dtype == arrays[name].dtype and np.array_equal(loaded, arrays[name])
+
+
+def _sent_through_a_pipe(parts, monkeypatch=None, gather=None):
+    """The bytes a reader gets from a real pipe when one frame of ``parts`` is written to it."""
+    if gather is not None:
+        monkeypatch.setattr(wire, "_gather", gather)
+    read_end, write_end = os.pipe()
+    chunks: list[bytes] = []
+    reader = threading.Thread(target=lambda: chunks.extend(iter(lambda: os.read(read_end, 65536), b"")))
+    reader.start()
+    wire.write_frame(write_end, wire.TICKS, parts)
+    os.close(write_end)
+    reader.join()
+    os.close(read_end)
+    return b"".join(chunks)
+
+
+def test_a_frame_of_more_pieces_than_one_writev_takes_arrives_whole():
+    parts = [bytes([k % 251]) * (k % 7) for k in range(3 * wire._IOV_MAX + 5)]
+    got = _sent_through_a_pipe(parts)
+    kind, payload = wire.read_frame(io.BytesIO(got))
+    assert (kind, payload) == (wire.TICKS, b"".join(parts))
+
+
+def test_a_write_cut_short_goes_on_from_the_first_byte_not_written(monkeypatch):
+    # a signal can end writev part of the way; this gather never writes more than 1,000 bytes at a time
+    calls = []
+
+    def short_writev(fd, buffers):
+        calls.append(len(buffers))
+        return os.write(fd, b"".join(buffers)[:1000])
+
+    parts = [os.urandom(n) for n in (3, 1500, 0, 999, 1, 4000)]
+    got = _sent_through_a_pipe(parts, monkeypatch, short_writev)
+    assert got == wire._HEAD.pack(wire.TICKS, sum(map(len, parts))) + b"".join(parts)
+    assert len(calls) == 7  # 6,508 bytes, 1,000 at a time
