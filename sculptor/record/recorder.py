@@ -286,12 +286,12 @@ class Recorder:
                 "engines": [[self._engine_ids[e], e] for e in new_engines]}))
         self._send(wire.TICKS, *parts)
 
-    def _send(self, kind: bytes, *payload: bytes) -> None:
-        """Write one frame whose payload is ``payload``'s pieces end to end (written straight to the
+    def _send(self, kind: bytes, *parts: bytes) -> None:
+        """Write one frame whose payload is ``parts`` end to end (written straight to the
         pipe, past ``stdin``'s buffer, which therefore stays empty)."""
         started = _time.monotonic()
         try:
-            wire.write_frame(self._proc.stdin.fileno(), kind, payload)
+            wire.write_frame(self._proc.stdin.fileno(), kind, parts)
         except (BrokenPipeError, ValueError, OSError):
             raise self._failure() from None
         if _time.monotonic() - started > 0.01:
