@@ -25,7 +25,11 @@ the overhead is given as the median, over repeats, of each repeat's ratio to
 its own "no sink" run, with the quartiles of those ratios; beside it the
 geometric mean of the ratios with a 95 % bootstrap confidence interval
 (10,000 resamples of the repeats, seeded) and the ratio of the arms'
-medians. Also: the simulating process's CPU time and the writer process's.
+medians. Also: the simulating process's CPU time, the writer process's, and
+the machine's steal time during the run (the time the hypervisor ran
+something else while this VM's CPUs wanted to run, summed over its CPUs,
+from /proc/stat): on this VM it grows whenever the writer keeps the second
+CPU busy, and that time is taken from the simulation too.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from sculptor.record import Recorder, SessionInfo
@@ -63,8 +68,28 @@ class DropBlocks:
         pass
 
 
-def testbed(arm: str, graph, path: Path) -> tuple[float, float, float]:
-    """Wall and CPU seconds of the 900 s test-bed simulation run as ``arm``, and the writer's CPU seconds."""
+@dataclass(frozen=True)
+class Run:
+    """One test-bed run's seconds."""
+
+    wall: float
+    cpu: float  # the simulating process's
+    writer_cpu: float  # its child processes' (the writer's)
+    steal: float  # the machine's, over all its CPUs (NaN where /proc/stat has none)
+
+
+def steal_seconds() -> float:
+    """The machine's steal time so far, summed over its CPUs (Linux; NaN elsewhere)."""
+    try:
+        with open("/proc/stat") as stat:
+            fields = stat.readline().split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return math.nan
+
+
+def testbed(arm: str, graph, path: Path) -> Run:
+    """The seconds of the 900 s test-bed simulation run as ``arm``."""
     from sculptor.runtime.simulate import simulate
 
     sink, snapshot, neighbour = None, None, None
@@ -80,15 +105,15 @@ def testbed(arm: str, graph, path: Path) -> tuple[float, float, float]:
         if arm.endswith("snapshots"):
             snapshot = sink.snapshot  # (node, meta, arrays, t): the runtime's snapshot handler
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start, cpu = time.perf_counter(), time.process_time()
+    steal, start, cpu = steal_seconds(), time.perf_counter(), time.process_time()
     summary = simulate(graph, duration=900.0, seed=0, sink=sink, snapshot=snapshot)
-    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    wall, cpu, steal = time.perf_counter() - start, time.process_time() - cpu, steal_seconds() - steal
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if neighbour is not None:
         neighbour.kill()
         neighbour.wait()
     assert summary.node_ticks == 58_320, summary.node_ticks
-    return wall, cpu, after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime
+    return Run(wall, cpu, after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime, steal)
 
 
 def discarding_recorder(path: Path, graph) -> Recorder:
@@ -156,7 +181,7 @@ def main() -> None:
 
     graph = compile_file(TESTBED).graph
     print(f"load average at start: {os.getloadavg()[0]:.2f}")
-    runs: dict[str, list[tuple[float, float, float]]] = {arm: [] for arm in arms}
+    runs: dict[str, list[Run]] = {arm: [] for arm in arms}
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeat):
             for arm in arms[k % len(arms):] + arms[:k % len(arms)]:
@@ -165,17 +190,17 @@ def main() -> None:
     base = runs["no sink"]
     print(f"examples/testbed.sculpt, 900 s simulated, 58,320 node ticks, {args.repeat} repeats")
     for arm, rows in runs.items():
-        walls = [r[0] for r in rows]
+        walls = [r.wall for r in rows]
         line = (f"  {arm:22} wall median {statistics.median(walls):.3f} s (min {min(walls):.3f}, max {max(walls):.3f})"
-                f"  CPU median {statistics.median(r[1] for r in rows):.3f} s")
+                f"  CPU median {statistics.median(r.cpu for r in rows):.3f} s")
         if arm not in ("no sink", "blocks dropped", "busy neighbour"):  # the arms with a writer process
-            line += f"  writer CPU median {statistics.median(r[2] for r in rows):.3f} s"
-        print(line)
+            line += f"  writer CPU median {statistics.median(r.writer_cpu for r in rows):.3f} s"
+        print(line + f"  steal median {statistics.median(r.steal for r in rows):.3f} s")
     for arm in arms[1:]:
-        ratios = [r[0] / b[0] for r, b in zip(runs[arm], base)]
+        ratios = [r.wall / b.wall for r, b in zip(runs[arm], base)]
         lo, hi = _quartiles([100 * (r - 1) for r in ratios])
         mean, ci_lo, ci_hi = geometric_mean_ci(ratios)
-        medians = 100 * (statistics.median(r[0] for r in runs[arm]) / statistics.median(b[0] for b in base) - 1)
+        medians = 100 * (statistics.median(r.wall for r in runs[arm]) / statistics.median(b.wall for b in base) - 1)
         print(f"  {arm} over no sink: {100 * (statistics.median(ratios) - 1):+.1f} % median of the repeats' ratios"
               f" (quartiles {lo:+.1f} to {hi:+.1f} %); geometric mean {mean:+.1f} % (95 % CI {ci_lo:+.1f} to"
               f" {ci_hi:+.1f} %); ratio of medians {medians:+.1f} %")
