@@ -110,10 +110,8 @@ def test_snapshot_frames_keep_their_arrays():
         assert loaded.dtype == arrays[name].dtype and np.array_equal(loaded, arrays[name])
 
 
-def _sent_through_a_pipe(parts, monkeypatch=None, gather=None):
+def _sent_through_a_pipe(parts):
     """The bytes a reader gets from a real pipe when one frame of ``parts`` is written to it."""
-    if gather is not None:
-        monkeypatch.setattr(wire, "_gather", gather)
     read_end, write_end = os.pipe()
     chunks: list[bytes] = []
     reader = threading.Thread(target=lambda: chunks.extend(iter(lambda: os.read(read_end, 65536), b"")))
@@ -140,7 +138,8 @@ def test_a_write_cut_short_goes_on_from_the_first_byte_not_written(monkeypatch):
         calls.append(len(buffers))
         return os.write(fd, b"".join(buffers)[:1000])
 
+    monkeypatch.setattr(wire, "_gather", short_writev)
     parts = [os.urandom(n) for n in (3, 1500, 0, 999, 1, 4000)]
-    got = _sent_through_a_pipe(parts, monkeypatch, short_writev)
+    got = _sent_through_a_pipe(parts)
     assert got == wire._HEAD.pack(wire.TICKS, sum(map(len, parts))) + b"".join(parts)
     assert len(calls) == 7  # 6,508 bytes, 1,000 at a time
