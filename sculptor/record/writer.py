@@ -12,6 +12,7 @@ recorder's process was killed.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import queue
@@ -21,12 +22,17 @@ import sys
 import threading
 import time
 import traceback
-from itertools import repeat
+from itertools import chain, repeat
 
 from sculptor.record import wire
 from sculptor.record.vectors import to_little
 
-_INSERT_TICK = "INSERT INTO ticks VALUES (" + ",".join("?" * 17) + ")"
+_TICK_COLUMNS = 17
+_TICK_ROW = "(" + ",".join("?" * _TICK_COLUMNS) + ")"
+#: Rows per INSERT statement: a statement of many rows costs the writer a third less per row than
+#: ``executemany`` of one row each (docs/benchmarks.md, ``## record``). 64 rows are 1,088 values, more
+#: than the 999 variables SQLite builds before 3.32 allow, so the writer caps it by its build's limit.
+_ROWS_PER_INSERT = 64
 _INSERT_BLOCK = "INSERT INTO tick_blocks VALUES (?,?,?,?,?,?,?)"
 
 
@@ -39,6 +45,8 @@ class Writer:
         self.by_name: dict[str, int] = dict(conn.execute("SELECT name, id FROM nodes"))
         self.nodes = {nid: nid for nid in self.by_name.values()}  # recorder's node id -> nodes.id
         self.engines: dict[int, str] = {}
+        limit = conn.getlimit(sqlite3.SQLITE_LIMIT_VARIABLE_NUMBER)
+        self._rows_per_insert = max(1, min(_ROWS_PER_INSERT, limit // _TICK_COLUMNS))
 
     def apply(self, kind: bytes, payload: bytes) -> None:
         """Write one frame (inside the caller's transaction)."""
@@ -64,10 +72,14 @@ class Writer:
         batch = wire.decode_ticks(payload)
         f = batch.floats
         nodes = list(map(self.nodes.__getitem__, batch.nodes))
-        self.conn.executemany(_INSERT_TICK, zip(
+        values = tuple(chain.from_iterable(zip(
             repeat(self.session), f["time"], nodes, map(self.engines.get, batch.engines), batch.sensors,
             f["output"], batch.predictions, f["error"], f["region"], f["regions"], f["action_value"],
-            f["best_action"], f["epsilon"], f["explored"], f["relative_action_value"], f["m_max"], f["idle"]))
+            f["best_action"], f["epsilon"], f["explored"], f["relative_action_value"], f["m_max"], f["idle"])))
+        step = self._rows_per_insert * _TICK_COLUMNS
+        for start in range(0, len(values), step):
+            chunk = values[start:start + step]
+            self.conn.execute(_insert_ticks(len(chunk) // _TICK_COLUMNS), chunk)
         self.conn.execute(_INSERT_BLOCK, (self.session, min(f["time"]), max(f["time"]), len(nodes),
                                           to_little("i", nodes), to_little("d", f["time"]), to_little("d", f["output"])))
 
@@ -85,6 +97,12 @@ class Writer:
                                     (name, cluster or name.split(".", 1)[0])).lastrowid
             self.by_name[name] = nid
         return nid
+
+
+@functools.cache
+def _insert_ticks(rows: int) -> str:
+    """The INSERT statement of ``rows`` tick rows (a batch needs two sizes: full chunks and its rest)."""
+    return "INSERT INTO ticks VALUES " + ",".join([_TICK_ROW] * rows)
 
 
 def _reader(stream, frames: queue.Queue) -> None:

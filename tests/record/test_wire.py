@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import sqlite3
 import threading
 
 import numpy as np
@@ -83,6 +84,26 @@ def test_every_field_round_trips_into_sqlite(log, records):
     assert np.frombuffer(nodes, "<i4").tolist() == [row[1] for row in rows]
     assert np.frombuffer(times, "<f8").tolist() == [r["time"] for r in records]
     assert [None if np.isnan(v) else v for v in np.frombuffer(outputs, "<f8").tolist()] == [r["output"] for r in records]
+
+
+@pytest.mark.parametrize("variables", [32766, 999, 40, 17])
+def test_a_batch_longer_than_one_insert_statement_is_stored_whole_and_in_order(log, variables):
+    """The writer inserts up to 64 rows per statement, fewer where the SQLite build allows fewer variables."""
+    conn, _ = log
+    default = conn.setlimit(sqlite3.SQLITE_LIMIT_VARIABLE_NUMBER, variables)
+    try:
+        writer = Writer(conn, 1)
+        writer.apply(wire.NAMES, wire.encode_json({"nodes": [[1, "a", None], [2, "b.c", None]],
+                                                   "engines": [[1, "cbla"], [2, "prescribed"], [3, None]]}))
+        records = [{"time": 0.5 * k, "node": "a" if k % 3 else "b.c", "engine": "cbla",
+                    "sensors": [k / 1000.0] * (k % 4), "output": k / 150.0, "region": k} for k in range(150)]
+        rows, _ = _store((conn, writer), records)
+    finally:
+        conn.setlimit(sqlite3.SQLITE_LIMIT_VARIABLE_NUMBER, default)
+    stored = [dict(zip(COLUMNS, row)) for row in rows]
+    assert [(s["time"], s["region"], s["output"]) for s in stored] == [(0.5 * k, k, k / 150.0) for k in range(150)]
+    assert [s["node"] for s in stored] == [1 if k % 3 else 2 for k in range(150)]
+    assert [from_blob(s["sensors"]) for s in stored] == [r["sensors"] for r in records]
 
 
 def test_numpy_values_vector_outputs_and_non_finite_sensors(log):
