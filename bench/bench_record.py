@@ -30,11 +30,17 @@ the machine's steal time during the run (the time the hypervisor ran
 something else while this VM's CPUs wanted to run, summed over its CPUs,
 from /proc/stat): on this VM it grows whenever the writer keeps the second
 CPU busy, and that time is taken from the simulation too.
+
+``--save FILE`` appends every repeat's figures to FILE (one JSON object per
+line); ``--pool FILE ...`` prints the same summary over the repeats saved by
+several runs, without running anything: the estimate of a longer spell
+than one run, with one interval over all its repeats.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import random
@@ -44,7 +50,8 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
+from datetime import datetime, timezone
 from pathlib import Path
 
 from sculptor.record import Recorder, SessionInfo
@@ -171,7 +178,17 @@ def main() -> None:
     ap.add_argument("--arms", default=",".join(DEFAULT_ARMS),
                     help=f"comma-separated arms to run, of: {', '.join(ARMS)} (\"no sink\" always runs)")
     ap.add_argument("--no-pack", action="store_true", help="skip timing TickBlock.pack")
+    ap.add_argument("--save", type=Path, metavar="FILE", help="append every repeat's figures to FILE (JSON lines)")
+    ap.add_argument("--pool", type=Path, nargs="+", metavar="FILE",
+                    help="summarise the repeats saved in these files instead of running")
     args = ap.parse_args()
+    if args.pool:
+        try:
+            repeats = load_repeats(args.pool)
+        except (OSError, ValueError) as exc:
+            ap.error(f"--pool: cannot read the saved repeats: {exc}")
+        report(repeats, f"saved in {', '.join(map(str, args.pool))}")
+        return
     chosen = [a.strip() for a in args.arms.split(",")]
     unknown = [a for a in chosen if a not in ARMS]
     if unknown:
@@ -181,14 +198,55 @@ def main() -> None:
 
     graph = compile_file(TESTBED).graph
     print(f"load average at start: {os.getloadavg()[0]:.2f}")
-    runs: dict[str, list[Run]] = {arm: [] for arm in arms}
+    repeats: list[dict[str, Run]] = []
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.repeat):
+            repeat: dict[str, Run] = {}
             for arm in arms[k % len(arms):] + arms[:k % len(arms)]:
-                runs[arm].append(testbed(arm, graph, Path(tmp) / f"tb{k}.sqlite"))
+                repeat[arm] = testbed(arm, graph, Path(tmp) / f"tb{k}.sqlite")
                 (Path(tmp) / f"tb{k}.sqlite").unlink(missing_ok=True)
+            repeats.append(repeat)
+            if args.save:
+                save_repeat(args.save, repeat)
+    report(repeats)
+    if not args.no_pack:
+        packs = [pack_cost(graph) for _ in range(3)]
+        print(f"  TickBlock.pack: {statistics.median(packs):.3f} s per run (min {min(packs):.3f}),"
+              f" {statistics.median(packs) / 58_320 * 1e6:.2f} us per node tick")
+    print(f"load average at end: {os.getloadavg()[0]:.2f}")
+
+
+def save_repeat(path: Path, repeat: dict[str, Run]) -> None:
+    """Append one repeat's runs to ``path`` as a JSON line, with the time it ended (UTC)."""
+    line = {"utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "runs": {arm: asdict(run) for arm, run in repeat.items()}}
+    with path.open("a") as out:
+        out.write(json.dumps(line) + "\n")
+
+
+def load_repeats(paths: list[Path]) -> list[dict[str, Run]]:
+    """The repeats saved in ``paths``, keeping the arms that every one of them ran."""
+    repeats = []
+    for path in paths:
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            if line.strip():
+                try:
+                    repeats.append({arm: Run(**run) for arm, run in json.loads(line)["runs"].items()})
+                except (ValueError, KeyError, TypeError, AttributeError):
+                    raise ValueError(f"{path}, line {number}, is not a repeat written by --save") from None
+    if not repeats:
+        raise ValueError("no repeats in them")
+    common = set.intersection(*(set(r) for r in repeats))
+    return [{arm: r[arm] for arm in ARMS if arm in common} for r in repeats]
+
+
+def report(repeats: list[dict[str, Run]], source: str = "") -> None:
+    """Each arm's medians, and every arm's overhead over its repeats' own "no sink" runs."""
+    arms = [arm for arm in ARMS if arm in repeats[0]]
+    runs = {arm: [r[arm] for r in repeats] for arm in arms}
     base = runs["no sink"]
-    print(f"examples/testbed.sculpt, 900 s simulated, 58,320 node ticks, {args.repeat} repeats")
+    print(f"examples/testbed.sculpt, 900 s simulated, 58,320 node ticks, {len(repeats)} repeats"
+          + (f" {source}" if source else ""))
     for arm, rows in runs.items():
         walls = [r.wall for r in rows]
         line = (f"  {arm:22} wall median {statistics.median(walls):.3f} s (min {min(walls):.3f}, max {max(walls):.3f})"
@@ -204,11 +262,6 @@ def main() -> None:
         print(f"  {arm} over no sink: {100 * (statistics.median(ratios) - 1):+.1f} % median of the repeats' ratios"
               f" (quartiles {lo:+.1f} to {hi:+.1f} %); geometric mean {mean:+.1f} % (95 % CI {ci_lo:+.1f} to"
               f" {ci_hi:+.1f} %); ratio of medians {medians:+.1f} %")
-    if not args.no_pack:
-        packs = [pack_cost(graph) for _ in range(3)]
-        print(f"  TickBlock.pack: {statistics.median(packs):.3f} s per run (min {min(packs):.3f}),"
-              f" {statistics.median(packs) / 58_320 * 1e6:.2f} us per node tick")
-    print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
