@@ -27,7 +27,7 @@ from itertools import chain, repeat
 from sculptor.record import wire
 from sculptor.record.vectors import to_little
 
-_TICK_COLUMNS = 17
+_TICK_COLUMNS = 1 + len(wire.TICK_FIELDS)  # the session, then a tick record's fields
 _TICK_ROW = "(" + ",".join("?" * _TICK_COLUMNS) + ")"
 #: Rows per INSERT statement: a statement of many rows costs the writer a third less per row than
 #: ``executemany`` of one row each (docs/benchmarks.md, ``## record``). 64 rows are 1,088 values, more

@@ -31,6 +31,10 @@ record = st.fixed_dictionaries({
 COLUMNS = ("time", "node", "engine", "sensors", "output", "prediction", "error", "region", "regions",
            "action_value", "best_action", "epsilon", "explored", "relative_action_value", "m_max", "idle")
 
+#: The names frame of the test log: nodes 'a' (id 1) and 'b.c' (id 2), and the engine codes.
+NAMES = wire.encode_json({"nodes": [[1, "a", None], [2, "b.c", None]],
+                          "engines": [[1, "cbla"], [2, "prescribed"], [3, None]]})
+
 
 @pytest.fixture(scope="module")
 def log(tmp_path_factory):
@@ -41,8 +45,7 @@ def log(tmp_path_factory):
     conn.execute("INSERT INTO sessions (started, version) VALUES (0, 'test')")
     writer = Writer(conn, 1)
     conn.execute("BEGIN")
-    writer.apply(wire.NAMES, wire.encode_json({"nodes": [[1, "a", None], [2, "b.c", None]],
-                                               "engines": [[1, "cbla"], [2, "prescribed"], [3, None]]}))
+    writer.apply(wire.NAMES, NAMES)
     conn.execute("COMMIT")
     yield conn, writer
     conn.close()
@@ -93,8 +96,7 @@ def test_a_batch_longer_than_one_insert_statement_is_stored_whole_and_in_order(l
     default = conn.setlimit(sqlite3.SQLITE_LIMIT_VARIABLE_NUMBER, variables)
     try:
         writer = Writer(conn, 1)
-        writer.apply(wire.NAMES, wire.encode_json({"nodes": [[1, "a", None], [2, "b.c", None]],
-                                                   "engines": [[1, "cbla"], [2, "prescribed"], [3, None]]}))
+        writer.apply(wire.NAMES, NAMES)
         records = [{"time": 0.5 * k, "node": "a" if k % 3 else "b.c", "engine": "cbla",
                     "sensors": [k / 1000.0] * (k % 4), "output": k / 150.0, "region": k} for k in range(150)]
         rows, _ = _store((conn, writer), records)
