@@ -17,7 +17,9 @@ prescribed thresholds)
   (chosen name or None), ``profiles`` (all declared names).
 - ``Board``: ``name``, ``cluster`` (or None), ``model`` ("teensy3.2" ...),
   ``serial`` (USB serial number or None), ``port`` (e.g. "/dev/ttyACM0" or
-  None), ``protocol`` (firmware protocol version, int).
+  None), ``protocol`` (firmware protocol version, int), ``ceilings`` (the
+  board's SMA ceilings, :class:`sculptor.safety.ceilings.Ceilings` in ms and
+  permille; graphs without it get the default ceilings).
 - ``Device``: ``name`` (qualified, e.g. ``c1.f0.ir_f``), ``kind`` (one of
   :data:`DEVICE_KINDS`), ``board``, ``pin`` (port/pin label as a string, or
   None), ``address`` (I2C bus address or None), ``range`` (lo, hi) in
@@ -65,7 +67,12 @@ import typing
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from sculptor.safety.ceilings import DEFAULT_CEILINGS, Ceilings
+
 SCHEMA_VERSION = 1
+
+BOARD_PROTOCOL = 2
+"""The board protocol version this sculptor speaks (docs/protocol.md); a board declares the one it expects."""
 
 DEVICE_KINDS = (
     "led",
@@ -103,6 +110,7 @@ class Board:
     port: str | None
     protocol: int
     span: Span | None = None
+    ceilings: Ceilings = DEFAULT_CEILINGS
 
 
 @dataclass(frozen=True)
@@ -363,6 +371,7 @@ def from_data(tp: Any, data: Any) -> Any:
 
 __all__ = [
     "SCHEMA_VERSION",
+    "BOARD_PROTOCOL",
     "DEVICE_KINDS",
     "SENSOR_KINDS",
     "ACTUATOR_KINDS",

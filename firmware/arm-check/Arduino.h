@@ -7,6 +7,12 @@
 
 #define OUTPUT 1
 #define LOW 0
+#define HIGH 1
+#define PORT_PCR_MUX(n) (((n) & 7) << 8)
+// Teensyduino's pin register macros (core_pins.h): the pin's bit-band aliases and its PORT_PCR.
+#define portConfigRegister(pin) (sculptor_arm_check_pcr(pin))
+#define portSetRegister(pin) (sculptor_arm_check_bitband(pin, 32))
+#define portModeRegister(pin) (sculptor_arm_check_bitband(pin, 160))
 #define A0 14
 #define A1 15
 #define A2 16
@@ -21,7 +27,10 @@
 #define A11 35
 
 extern "C" {
+volatile uint32_t* sculptor_arm_check_pcr(uint8_t pin);
+volatile uint8_t* sculptor_arm_check_bitband(uint8_t pin, uint32_t offset);
 uint32_t millis(void);
+uint32_t micros(void);
 void delayMicroseconds(uint32_t usec);
 void pinMode(uint8_t pin, uint8_t mode);
 void digitalWrite(uint8_t pin, uint8_t val);

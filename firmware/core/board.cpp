@@ -7,16 +7,40 @@ namespace {
 constexpr uint32_t kSaveEveryMs = 10u * 60u * 1000u;  // and whenever the host goes silent
 
 bool in_range(uint32_t v, const Range& r) { return v == 0 || (v >= r.lo && v <= r.hi); }
-uint32_t or_default(uint32_t v, const Range& r) { return v == 0 ? r.fallback : v; }
+uint32_t or_default(uint32_t v, uint32_t fallback) { return v == 0 ? fallback : v; }
+
+// A port's limits from its CONFIGURE entry: each 0 field is the layout's ceiling.
+SmaLimits limits_of(const PortConfig& p, const Layout& l) {
+  return {or_default(p.max_on_ms, l.max_on_ms), or_default(p.min_cool_ms, l.min_cool_ms),
+          or_default(p.duty_permille, l.duty_permille), l.window_ms};
+}
+
+// A host may only tighten: a shorter on-time, a cool-down ratio at least the
+// layout's (compared exactly, in integers), a lower duty.
+bool tightens(const SmaLimits& s, const Layout& l) {
+  return s.max_on_ms <= l.max_on_ms && s.duty_permille <= l.duty_permille &&
+         uint64_t{s.min_cool_ms} * l.max_on_ms >= uint64_t{l.min_cool_ms} * s.max_on_ms;
+}
 
 }  // namespace
 
 void Board::begin() {
-  for (uint8_t p = 0; p < kOutputPorts; ++p) hal_.write_output(p, 0);
+  for (uint8_t p = 0; p < kOutputPorts; ++p) {
+    if (!hal_.write_output(p, 0)) failing_ |= uint32_t{1} << p;
+  }
+  if (failing_) disabled_ = hal_.outputs_enable(false);
   hal_.watchdog_begin(kWatchdogMs);
   const uint32_t now = hal_.millis();
   last_rx_ = last_enforce_ = sweep_start_ = saved_at_ = now;
   hal_.note("boot", hal_.reset_cause());
+  Layout stored{};
+  layout_stored_ = layout_store_.load(hal_, &stored);
+  const Layout built = hal_.default_layout();
+  layout_ = layout_stored_ ? stored : layout_valid(built) ? built : kSafeLayout;
+  // After any reset every limited port may still be hot, and its last duty
+  // window is unknown: it stays off until both have surely passed.
+  const uint32_t hold = hal_.wires_known_cold() ? 0 : boot_hold_ms(layout_);
+  for (uint8_t p = 0; p < kOutputPorts; ++p) limiter_[p].reset(ceilings(layout_), now, is_limited(layout_, p) ? hold : 0);
   if (store_.load(hal_, counters_)) hal_.note("counters_loaded", 0);
 }
 
@@ -30,63 +54,85 @@ void Board::poll() {
     if (r == FrameDecoder::kRejected) on_rejected();
   }
   const uint32_t now = hal_.millis();
-  if (state_ == kStateRunning && now - last_rx_ > host_timeout_ms_) {
-    state_ = kStateSafe;
-    ++host_timeouts_;
-    flags_ |= kFlagTimedOut;
-    hal_.note("safe", now - last_rx_);
-    send_error(kErrHostTimeout, 0, kUnsolicitedSeq);
-    unsaved_ = true;
-    saved_at_ = now - kSaveEveryMs;  // the show may be over: save now
-  }
+  if (state_ == kStateRunning && now - last_rx_ > host_timeout_ms_) end_session(now);
   enforce(now);
   sample(now);
+  if (!unsaved_) saved_at_ = now;  // a difference of recent readings: right for any uptime
   if (unsaved_ && now - saved_at_ >= kSaveEveryMs) {
     store_.save(hal_, counters_);
     unsaved_ = false;
     saved_at_ = now;
   }
-  store_.poll(hal_);
+  if (store_.busy()) {
+    store_.poll(hal_);
+  } else {
+    layout_store_.poll(hal_);
+  }
 }
 
-bool Board::busy() const { return next_sample_ < kPortCount || store_.busy(); }
+bool Board::busy() const { return next_sample_ < kPortCount || store_.busy() || layout_store_.busy(); }
+
+void Board::end_session(uint32_t now) {
+  state_ = kStateSafe;
+  ++host_timeouts_;
+  flags_ |= kFlagTimedOut;
+  hal_.note("safe", now - last_rx_);
+  send_error(kErrHostTimeout, 0, kUnsolicitedSeq, session_);
+  unsaved_ = true;
+  saved_at_ = now - kSaveEveryMs;  // the show may be over: save now
+}
 
 void Board::handle(const Frame& f) {
   const bool empty = f.length == 0;
+  // Only valid frames of the current session are "host alive".
+  const bool current = state_ == kStateRunning && f.session == session_;
   switch (f.type) {
     case kIdentifyReq:
       if (!empty) break;
-      last_rx_ = hal_.millis();
-      return on_identify(f.seq);
+      return on_identify(f);
     case kConfigure:
       return on_configure(f);
     case kWrite:
       return on_write(f);
     case kHeartbeat:
       if (!empty) break;
+      if (!current) return send_error(kErrStaleSession, state_, f.seq, f.session);
       last_rx_ = hal_.millis();
-      return on_heartbeat(f.seq);
+      return reply(kHeartbeatAck, f, HeartbeatAck{hal_.millis(), state_});
     case kCountersReq:
       if (!empty) break;
-      last_rx_ = hal_.millis();
-      return on_counters(f.seq);
+      if (current) last_rx_ = hal_.millis();
+      return on_counters(f);
     case kCountersReset:
       return on_counters_reset(f);
+    case kLayoutReq:
+      if (!empty) break;
+      if (current) last_rx_ = hal_.millis();
+      return reply(kLayout, f,
+                   LayoutMsg{static_cast<uint8_t>(layout_stored_), layout_.free_mask, layout_.max_on_ms,
+                             layout_.min_cool_ms, layout_.duty_permille, layout_.window_ms});
+    case kLayoutSet:
+      return on_layout_set(f);
     default:  // a board -> host type: not a request the board serves
-      return send_error(kErrUnknownType, f.type, f.seq);
+      return send_error(kErrUnknownType, f.type, f.seq, f.session);
   }
+  bad_payload(f);
+}
+
+void Board::bad_payload(const Frame& f) {
   decoder_.reject_payload();
-  send_error(kErrBadPayload, f.type, f.seq);
+  send_error(kErrBadPayload, f.type, f.seq, f.session);
 }
 
 void Board::on_rejected() {
   const Reject why = decoder_.reject();
-  if (why == Reject::kUnknownType) return send_error(kErrUnknownType, decoder_.frame().type, decoder_.frame().seq);
-  if (why == Reject::kVersion) return send_error(kErrVersionMismatch, kProtocolVersion, decoder_.frame().seq);
-  send_error(kErrBadFrame, static_cast<uint8_t>(why), kUnsolicitedSeq);
+  const Frame& f = decoder_.frame();
+  if (why == Reject::kUnknownType) return send_error(kErrUnknownType, f.type, f.seq, f.session);
+  if (why == Reject::kVersion) return send_error(kErrVersionMismatch, kProtocolVersion, f.seq, f.session);
+  send_error(kErrBadFrame, static_cast<uint8_t>(why), kUnsolicitedSeq, 0);
 }
 
-void Board::on_identify(uint16_t seq) {
+void Board::on_identify(const Frame& f) {
   Identify m{};
   m.protocol_version = kProtocolVersion;
   m.fw_major = kFirmwareMajor;
@@ -104,22 +150,24 @@ void Board::on_identify(uint16_t seq) {
     const PortDesc d = port_desc(p);
     m.ports[p] = {d.kinds, d.bits};
   }
-  reply(kIdentify, seq, m);
+  challenge_ = hal_.random32();
+  if (challenge_ == 0) challenge_ = 1;
+  challenge_open_ = true;
+  m.challenge = challenge_;
+  reply(kIdentify, f, m);
 }
 
 void Board::on_configure(const Frame& f) {
   Configure c;
   Reader r(f.payload, f.length);
-  if (!parse(r, c)) {
-    decoder_.reject_payload();
-    return send_error(kErrBadPayload, f.type, f.seq);
-  }
-  const uint32_t now = hal_.millis();
-  last_rx_ = now;
+  if (!parse(r, c)) return bad_payload(f);
+  // A CONFIGURE must answer the latest IDENTIFY: a late one of an old link cannot start a session.
+  if (!challenge_open_ || c.challenge != challenge_) return send_error(kErrBadChallenge, 0, f.seq, f.session);
+  challenge_open_ = false;
   uint8_t bad = 0;
-  if (!validate(c, &bad)) return send_error(kErrConfigInvalid, bad, f.seq);
-  apply(c, now);
-  reply(kConfigureAck, f.seq, ConfigureAck{n_outputs_, n_input_words_});
+  if (!validate(c, &bad)) return send_error(kErrConfigInvalid, bad, f.seq, f.session);
+  apply(c, f.session, hal_.millis());
+  reply(kConfigureAck, f, ConfigureAck{n_outputs_, n_input_words_});
 }
 
 bool Board::validate(const Configure& c, uint8_t* bad) const {
@@ -130,33 +178,28 @@ bool Board::validate(const Configure& c, uint8_t* bad) const {
     const PortConfig& p = c.ports[i];
     *bad = i;
     if (p.kind != kNone && !port_supports(p.port, p.kind)) return false;
-    if (p.port < 32 && (hal_.sma_ports() >> p.port & 1) && p.kind != kSma) return false;
     if (p.port < kPortCount && (seen >> p.port & 1)) return false;
     if (p.port < kPortCount) seen |= uint64_t{1} << p.port;
-    if (p.kind == kSma && !(in_range(p.max_on_ms, kSmaMaxOnMs) && in_range(p.min_cool_ms, kSmaMinCoolMs) &&
-                            in_range(p.duty_permille, kSmaDutyPermille) &&
-                            in_range(p.duty_window_ms, kSmaDutyWindowMs))) {
-      return false;
-    }
+    if (p.kind == kSma && !is_limited(layout_, p.port)) return false;  // the layout says no wire is there
+    if (is_output(p.kind) && is_limited(layout_, p.port) && !tightens(limits_of(p, layout_), layout_)) return false;
   }
   return true;
 }
 
-void Board::apply(const Configure& c, uint32_t now) {
-  all_safe();
+void Board::apply(const Configure& c, uint32_t session, uint32_t now) {
+  for (uint8_t p = 0; p < kOutputPorts; ++p) {
+    requested_[p] = 0;
+    drive(p, 0);
+    limiter_[p].set_limits(ceilings(layout_));
+  }
   for (uint8_t p = 0; p < kPortCount; ++p) kind_[p] = kNone;
-  host_timeout_ms_ = or_default(c.host_timeout_ms, kHostTimeoutMs);
-  sample_period_ms_ = or_default(c.sample_period_ms, kSamplePeriodMs);
+  host_timeout_ms_ = or_default(c.host_timeout_ms, kHostTimeoutMs.fallback);
+  sample_period_ms_ = or_default(c.sample_period_ms, kSamplePeriodMs.fallback);
   for (uint8_t i = 0; i < c.n; ++i) {
     const PortConfig& p = c.ports[i];
     if (p.kind == kNone) continue;
     kind_[p.port] = p.kind;
-    if (p.kind == kSma) {
-      limiter_[p.port].configure({or_default(p.max_on_ms, kSmaMaxOnMs), or_default(p.min_cool_ms, kSmaMinCoolMs),
-                              or_default(p.duty_permille, kSmaDutyPermille),
-                              or_default(p.duty_window_ms, kSmaDutyWindowMs)},
-                             now);
-    }
+    if (is_output(p.kind) && is_limited(layout_, p.port)) limiter_[p.port].set_limits(limits_of(p, layout_));
   }
   n_outputs_ = n_input_words_ = 0;
   for (uint8_t p = 0; p < kPortCount; ++p) {
@@ -166,6 +209,8 @@ void Board::apply(const Configure& c, uint32_t now) {
   }
   for (uint16_t& w : words_) w = 0;
   state_ = kStateRunning;
+  session_ = session;
+  hal_.note("session", session);
   flags_ = 0;
   last_rx_ = now;
   sweep_start_ = now;
@@ -175,92 +220,122 @@ void Board::apply(const Configure& c, uint32_t now) {
 void Board::on_write(const Frame& f) {
   Write m;
   Reader r(f.payload, f.length);
-  if (!parse(r, m)) {
-    decoder_.reject_payload();
-    return send_error(kErrBadPayload, f.type, f.seq);
+  if (!parse(r, m)) return bad_payload(f);
+  if (state_ != kStateRunning || f.session != session_) {
+    if (state_ == kStateUnconfigured) return send_error(kErrNotConfigured, 0, f.seq, f.session);
+    return send_error(kErrStaleSession, state_, f.seq, f.session);
   }
   const uint32_t now = hal_.millis();
   last_rx_ = now;
-  if (state_ == kStateUnconfigured) return send_error(kErrNotConfigured, 0, f.seq);
-  if (m.values.n != n_outputs_) return send_error(kErrWriteCount, n_outputs_, f.seq);
+  if (m.values.n != n_outputs_) return send_error(kErrWriteCount, n_outputs_, f.seq, f.session);
   for (uint8_t i = 0; i < m.values.n; ++i) {
-    if (m.values.w[i] > kMaxValue) return send_error(kErrValueRange, i, f.seq);
+    if (m.values.w[i] > kMaxValue) return send_error(kErrValueRange, i, f.seq, f.session);
   }
   uint8_t i = 0;
   for (uint8_t p = 0; p < kOutputPorts; ++p) {
     if (is_output(kind_[p])) requested_[p] = m.values.w[i++];
   }
-  state_ = kStateRunning;
   enforce(now);
   Inputs in;
   in.board_ms = now;
   in.flags = flags_;
   for (uint8_t p = 0; p < kOutputPorts; ++p) {
-    if (kind_[p] == kSma && limiter_[p].limited()) in.flags |= kFlagLimited;
+    if (is_output(kind_[p]) && is_limited(layout_, p) && limiter_[p].limited()) in.flags |= kFlagLimited;
   }
+  if (failing_) in.flags |= kFlagOutputFault;
   in.words.n = n_input_words_;
   for (uint8_t k = 0; k < n_input_words_; ++k) in.words.w[k] = words_[k];
   flags_ = 0;
-  reply(kInputs, f.seq, in);
+  reply(kInputs, f, in);
 }
 
-void Board::on_heartbeat(uint16_t seq) { reply(kHeartbeatAck, seq, HeartbeatAck{hal_.millis(), state_}); }
-
-void Board::on_counters(uint16_t seq) {
+void Board::on_counters(const Frame& f) {
   Counters m;
   m.uptime_ms = hal_.millis();
   m.frames_ok = decoder_.stats.ok;
   m.frames_bad = decoder_.stats.rejected();
   m.host_timeouts = host_timeouts_;
   m.tx_dropped = tx_dropped_;
+  m.output_faults = output_faults_;
   m.n = 0;
   for (uint8_t p = 0; p < kOutputPorts; ++p) {
     const OutputCounters& c = counters_[p];
-    if (!is_output(kind_[p]) && c.activations == 0 && c.on_ms == 0 && c.limit_hits == 0) continue;
-    m.actuators[m.n++] = {p, kind_[p], c.activations, c.on_ms, c.limit_hits};
+    const uint32_t hold = is_limited(layout_, p) ? limiter_[p].cool_left() : 0;
+    if (!is_output(kind_[p]) && c.activations == 0 && c.on_ms == 0 && c.limit_hits == 0 && hold == 0) continue;
+    m.actuators[m.n++] = {p, kind_[p], c.activations, c.on_ms, c.limit_hits, hold};
   }
-  reply(kCounters, seq, m);
+  reply(kCounters, f, m);
 }
 
 void Board::on_counters_reset(const Frame& f) {
   CountersReset m;
   Reader r(f.payload, f.length);
-  if (!parse(r, m)) {
-    decoder_.reject_payload();
-    return send_error(kErrBadPayload, f.type, f.seq);
-  }
-  last_rx_ = hal_.millis();
-  if (m.port >= kOutputPorts && m.port != 0xFF) return send_error(kErrValueRange, m.port, f.seq);
+  if (!parse(r, m)) return bad_payload(f);
+  if (state_ == kStateRunning && f.session == session_) last_rx_ = hal_.millis();
+  if (m.port >= kOutputPorts && m.port != 0xFF) return send_error(kErrValueRange, m.port, f.seq, f.session);
   for (uint8_t p = 0; p < kOutputPorts; ++p) {
     if (m.port == 0xFF || m.port == p) counters_[p] = {0, 0, 0};
   }
   store_.save(hal_, counters_);
   hal_.note("counters_reset", m.port);
-  on_counters(f.seq);
+  on_counters(f);
+}
+
+void Board::on_layout_set(const Frame& f) {
+  LayoutSet m;
+  Reader r(f.payload, f.length);
+  if (!parse(r, m) || m.op > 1) return bad_payload(f);
+  // The limits of a running show never change under it.
+  if (state_ == kStateRunning) return send_error(kErrSessionRunning, 0, f.seq, f.session);
+  Layout next{m.free_mask, m.max_on_ms, m.min_cool_ms, m.duty_permille, m.window_ms};
+  if (m.op == 1) {
+    const Layout built = hal_.default_layout();
+    next = layout_valid(built) ? built : kSafeLayout;
+    layout_store_.clear();
+    layout_stored_ = false;
+  } else {
+    if (!layout_valid(next)) return send_error(kErrConfigInvalid, 0xFF, f.seq, f.session);
+    layout_store_.save(next);
+    layout_stored_ = true;
+  }
+  use_layout(next, hal_.millis());
+  hal_.note("layout", layout_.free_mask);
+  reply(kLayout, f,
+        LayoutMsg{static_cast<uint8_t>(layout_stored_), layout_.free_mask, layout_.max_on_ms, layout_.min_cool_ms,
+                  layout_.duty_permille, layout_.window_ms});
+}
+
+void Board::use_layout(const Layout& next, uint32_t now) {
+  for (uint8_t p = 0; p < kOutputPorts; ++p) {
+    if (!is_limited(next, p)) continue;
+    // A port that just became limited may be hot: held off as after a reset.
+    if (!is_limited(layout_, p) || next.window_ms != layout_.window_ms) {
+      limiter_[p].reset(ceilings(next), now, boot_hold_ms(next));
+    } else {
+      limiter_[p].set_limits(ceilings(next));
+    }
+  }
+  layout_ = next;
 }
 
 template <typename M>
-void Board::reply(uint8_t type, uint16_t seq, const M& m) {
+void Board::reply(uint8_t type, const Frame& to, const M& m) {
   uint8_t payload[kMaxPayload];
   Writer w(payload, sizeof payload);
   put(w, m);
-  send(type, seq, payload, w.size());
+  send(type, to.seq, to.session, payload, w.size());
 }
 
-void Board::send(uint8_t type, uint16_t seq, const uint8_t* payload, size_t n) {
-  const size_t len = encode_frame(type, seq, payload, n, tx_);
+void Board::send(uint8_t type, uint16_t seq, uint32_t session, const uint8_t* payload, size_t n) {
+  const size_t len = encode_frame(type, seq, session, payload, n, tx_);
   if (len == 0 || !hal_.serial_write(tx_, len)) ++tx_dropped_;
 }
 
-void Board::send_error(uint8_t code, uint8_t detail, uint16_t ref_seq) {
-  reply(kError, ref_seq, ErrorMsg{code, detail, ref_seq});
-}
-
-void Board::all_safe() {
-  for (uint8_t p = 0; p < kOutputPorts; ++p) {
-    requested_[p] = 0;
-    drive(p, 0);
-  }
+void Board::send_error(uint8_t code, uint8_t detail, uint16_t ref_seq, uint32_t session) {
+  uint8_t payload[4];
+  Writer w(payload, sizeof payload);
+  put(w, ErrorMsg{code, detail, ref_seq});
+  send(kError, ref_seq, session, payload, w.size());
 }
 
 void Board::enforce(uint32_t now) {
@@ -273,7 +348,7 @@ void Board::enforce(uint32_t now) {
       unsaved_ = true;
     }
     uint16_t v = (state_ == kStateRunning && is_output(kind_[p])) ? requested_[p] : 0;
-    if (kind_[p] == kSma) {
+    if (is_limited(layout_, p)) {
       v = limiter_[p].step(v, now);
       if (limiter_[p].hits() != seen_hits_[p]) {
         c.limit_hits += limiter_[p].hits() - seen_hits_[p];
@@ -283,13 +358,31 @@ void Board::enforce(uint32_t now) {
     }
     drive(p, v);
   }
+  if (disabled_ && failing_ == 0) {  // every output written as decided again
+    disabled_ = !hal_.outputs_enable(true);
+    hal_.note("outputs_enabled", 0);
+  }
 }
 
 void Board::drive(uint8_t port, uint16_t value) {
-  if (value == driven_[port]) return;
-  if (driven_[port] == 0) ++counters_[port].activations;
+  const uint32_t bit = uint32_t{1} << port;
+  if (value == driven_[port] && !(failing_ & bit)) return;
+  if (!hal_.write_output(port, value)) {  // retried on every pass until it reaches the hardware
+    if (!(failing_ & bit)) {
+      ++output_faults_;
+      hal_.note("output_fault", port);
+    }
+    failing_ |= bit;
+    flags_ |= kFlagOutputFault;
+    if (!disabled_ && hal_.outputs_enable(false)) {
+      disabled_ = true;
+      hal_.note("outputs_disabled", port);
+    }
+    return;
+  }
+  failing_ &= ~bit;
+  if (driven_[port] == 0 && value > 0) ++counters_[port].activations;
   driven_[port] = value;
-  hal_.write_output(port, value);
 }
 
 void Board::sample(uint32_t now) {

@@ -1,14 +1,16 @@
 #include "frame.h"
 
 #include "cobs.h"
-#include "crc16.h"
+#include "crc32.h"
+#include "wire.h"
 
 namespace sculptor {
 
 bool known_type(uint8_t t) {
   switch (t) {
     case kIdentifyReq: case kIdentify: case kConfigure: case kConfigureAck: case kWrite: case kInputs:
-    case kHeartbeat: case kHeartbeatAck: case kCountersReq: case kCountersReset: case kCounters: case kError:
+    case kHeartbeat: case kHeartbeatAck: case kCountersReq: case kCountersReset: case kCounters:
+    case kLayoutReq: case kLayout: case kLayoutSet: case kError:
       return true;
     default:
       return false;
@@ -57,12 +59,14 @@ FrameDecoder::Result FrameDecoder::finish() {
   size_t len = 0;
   if (!cobs_decode(seg_, n, body_, sizeof body_, &len)) return fail(Reject::kCobs);
   if (len < kHeaderSize + kCrcSize) return fail(Reject::kLength);
-  const uint16_t crc = static_cast<uint16_t>(body_[len - 2] | body_[len - 1] << 8);
-  if (crc != crc16(body_, len - kCrcSize)) return fail(Reject::kCrc);
-  frame_.version = body_[0];
-  frame_.type = body_[1];
-  frame_.seq = static_cast<uint16_t>(body_[2] | body_[3] << 8);
-  frame_.length = static_cast<uint16_t>(body_[4] | body_[5] << 8);
+  Reader crc(body_ + len - kCrcSize, kCrcSize);
+  if (crc.u32() != crc32(body_, len - kCrcSize)) return fail(Reject::kCrc);
+  Reader head(body_, kHeaderSize);
+  frame_.version = head.u8();
+  frame_.type = head.u8();
+  frame_.seq = head.u16();
+  frame_.session = head.u32();
+  frame_.length = head.u16();
   frame_.payload = body_ + kHeaderSize;
   if (frame_.length != len - kHeaderSize - kCrcSize) return fail(Reject::kLength);
   if (!known_type(frame_.type)) return fail(Reject::kUnknownType);
@@ -72,19 +76,18 @@ FrameDecoder::Result FrameDecoder::finish() {
   return kFrame;
 }
 
-size_t encode_frame(uint8_t type, uint16_t seq, const uint8_t* payload, size_t n, uint8_t* out, uint8_t version) {
+size_t encode_frame(uint8_t type, uint16_t seq, uint32_t session, const uint8_t* payload, size_t n, uint8_t* out,
+                    uint8_t version) {
   if (n > kMaxPayload) return 0;
   uint8_t body[kMaxBody];
-  body[0] = version;
-  body[1] = type;
-  body[2] = static_cast<uint8_t>(seq);
-  body[3] = static_cast<uint8_t>(seq >> 8);
-  body[4] = static_cast<uint8_t>(n);
-  body[5] = static_cast<uint8_t>(n >> 8);
-  for (size_t i = 0; i < n; ++i) body[kHeaderSize + i] = payload[i];
-  const uint16_t crc = crc16(body, kHeaderSize + n);
-  body[kHeaderSize + n] = static_cast<uint8_t>(crc);
-  body[kHeaderSize + n + 1] = static_cast<uint8_t>(crc >> 8);
+  Writer w(body, sizeof body);
+  w.u8(version);
+  w.u8(type);
+  w.u16(seq);
+  w.u32(session);
+  w.u16(static_cast<uint16_t>(n));
+  w.bytes(payload, n);
+  w.u32(crc32(body, kHeaderSize + n));
   const size_t m = cobs_encode(body, kHeaderSize + n + kCrcSize, out);
   out[m] = 0;
   return m + 1;

@@ -17,6 +17,7 @@ struct Frame {
   uint8_t version;
   uint8_t type;
   uint16_t seq;
+  uint32_t session;  // the host's connection nonce; a reply carries its request's
   const uint8_t* payload;
   uint16_t length;
 };
@@ -57,7 +58,7 @@ class FrameDecoder {
 
 // Writes COBS(header + payload + crc) and the 0x00 delimiter to out, which
 // must hold kMaxEncoded + 1 bytes. Returns the length, 0 if payload is too long.
-size_t encode_frame(uint8_t type, uint16_t seq, const uint8_t* payload, size_t n, uint8_t* out,
+size_t encode_frame(uint8_t type, uint16_t seq, uint32_t session, const uint8_t* payload, size_t n, uint8_t* out,
                     uint8_t version = kProtocolVersion);
 
 }  // namespace sculptor

@@ -40,10 +40,12 @@ bool parse(Reader& r, Identify& m) {
     m.ports[i].kinds = r.u8();
     m.ports[i].bits = r.u8();
   }
+  m.challenge = r.u32();
   return r.done();
 }
 
 bool parse(Reader& r, Configure& m) {
+  m.challenge = r.u32();
   m.host_timeout_ms = r.u16();
   m.sample_period_ms = r.u16();
   m.n = r.u8();
@@ -53,9 +55,8 @@ bool parse(Reader& r, Configure& m) {
     p.port = r.u8();
     p.kind = r.u8();
     p.max_on_ms = r.u16();
-    p.min_cool_ms = r.u16();
+    p.min_cool_ms = r.u32();
     p.duty_permille = r.u16();
-    p.duty_window_ms = r.u16();
   }
   return r.done();
 }
@@ -86,6 +87,7 @@ bool parse(Reader& r, Counters& m) {
   m.frames_bad = r.u32();
   m.host_timeouts = r.u32();
   m.tx_dropped = r.u32();
+  m.output_faults = r.u32();
   m.n = r.u8();
   if (m.n > kMaxEntries) return false;
   for (uint8_t i = 0; i < m.n; ++i) {
@@ -95,12 +97,33 @@ bool parse(Reader& r, Counters& m) {
     a.activations = r.u32();
     a.on_ms = r.u32();
     a.limit_hits = r.u32();
+    a.hold_ms = r.u32();
   }
   return r.done();
 }
 
 bool parse(Reader& r, CountersReset& m) {
   m.port = r.u8();
+  return r.done();
+}
+
+bool parse(Reader& r, LayoutMsg& m) {
+  m.source = r.u8();
+  m.free_mask = r.u32();
+  m.max_on_ms = r.u16();
+  m.min_cool_ms = r.u16();
+  m.duty_permille = r.u16();
+  m.window_ms = r.u16();
+  return r.done();
+}
+
+bool parse(Reader& r, LayoutSet& m) {
+  m.op = r.u8();
+  m.free_mask = r.u32();
+  m.max_on_ms = r.u16();
+  m.min_cool_ms = r.u16();
+  m.duty_permille = r.u16();
+  m.window_ms = r.u16();
   return r.done();
 }
 
@@ -125,9 +148,11 @@ void put(Writer& w, const Identify& m) {
     w.u8(m.ports[i].kinds);
     w.u8(m.ports[i].bits);
   }
+  w.u32(m.challenge);
 }
 
 void put(Writer& w, const Configure& m) {
+  w.u32(m.challenge);
   w.u16(m.host_timeout_ms);
   w.u16(m.sample_period_ms);
   w.u8(m.n);
@@ -136,9 +161,8 @@ void put(Writer& w, const Configure& m) {
     w.u8(p.port);
     w.u8(p.kind);
     w.u16(p.max_on_ms);
-    w.u16(p.min_cool_ms);
+    w.u32(p.min_cool_ms);
     w.u16(p.duty_permille);
-    w.u16(p.duty_window_ms);
   }
 }
 
@@ -166,6 +190,7 @@ void put(Writer& w, const Counters& m) {
   w.u32(m.frames_bad);
   w.u32(m.host_timeouts);
   w.u32(m.tx_dropped);
+  w.u32(m.output_faults);
   w.u8(m.n);
   for (uint8_t i = 0; i < m.n; ++i) {
     const ActuatorCounters& a = m.actuators[i];
@@ -174,10 +199,29 @@ void put(Writer& w, const Counters& m) {
     w.u32(a.activations);
     w.u32(a.on_ms);
     w.u32(a.limit_hits);
+    w.u32(a.hold_ms);
   }
 }
 
 void put(Writer& w, const CountersReset& m) { w.u8(m.port); }
+
+void put(Writer& w, const LayoutMsg& m) {
+  w.u8(m.source);
+  w.u32(m.free_mask);
+  w.u16(m.max_on_ms);
+  w.u16(m.min_cool_ms);
+  w.u16(m.duty_permille);
+  w.u16(m.window_ms);
+}
+
+void put(Writer& w, const LayoutSet& m) {
+  w.u8(m.op);
+  w.u32(m.free_mask);
+  w.u16(m.max_on_ms);
+  w.u16(m.min_cool_ms);
+  w.u16(m.duty_permille);
+  w.u16(m.window_ms);
+}
 
 void put(Writer& w, const ErrorMsg& m) {
   w.u8(m.code);

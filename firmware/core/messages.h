@@ -24,14 +24,19 @@ struct Identify {
   char board_id[kMaxBoardId + 1];
   uint8_t n_ports;
   PortInfo ports[kMaxEntries];
+  uint32_t challenge;  // the next CONFIGURE must carry it (single use)
 };
 
+// SMA limits of a port: 0 = the board's ceiling. A host may only tighten them.
 struct PortConfig {
   uint8_t port, kind;
-  uint16_t max_on_ms, min_cool_ms, duty_permille, duty_window_ms;
+  uint16_t max_on_ms;
+  uint32_t min_cool_ms;
+  uint16_t duty_permille;
 };
 
 struct Configure {
+  uint32_t challenge;
   uint16_t host_timeout_ms, sample_period_ms;
   uint8_t n;
   PortConfig ports[kMaxEntries];
@@ -64,16 +69,30 @@ struct HeartbeatAck {
 struct ActuatorCounters {
   uint8_t port, kind;
   uint32_t activations, on_ms, limit_hits;
+  uint32_t hold_ms;  // cool-down left before a limited port may be driven (0: free to drive)
 };
 
 struct Counters {
-  uint32_t uptime_ms, frames_ok, frames_bad, host_timeouts, tx_dropped;
+  uint32_t uptime_ms, frames_ok, frames_bad, host_timeouts, tx_dropped, output_faults;
   uint8_t n;
   ActuatorCounters actuators[kMaxEntries];
 };
 
 struct CountersReset {
   uint8_t port;  // 0xFF: every output port
+};
+
+// Which output ports are free of SMA limits, and the ceilings of the others.
+struct LayoutMsg {
+  uint8_t source;  // 0 the firmware's build default, 1 stored on the board
+  uint32_t free_mask;
+  uint16_t max_on_ms, min_cool_ms, duty_permille, window_ms;
+};
+
+struct LayoutSet {
+  uint8_t op;  // 0 store this layout, 1 erase the stored one (back to the build default)
+  uint32_t free_mask;
+  uint16_t max_on_ms, min_cool_ms, duty_permille, window_ms;
 };
 
 struct ErrorMsg {
@@ -89,6 +108,8 @@ bool parse(Reader& r, Inputs& m);
 bool parse(Reader& r, HeartbeatAck& m);
 bool parse(Reader& r, Counters& m);
 bool parse(Reader& r, CountersReset& m);
+bool parse(Reader& r, LayoutMsg& m);
+bool parse(Reader& r, LayoutSet& m);
 bool parse(Reader& r, ErrorMsg& m);
 
 void put(Writer& w, const Identify& m);
@@ -99,6 +120,8 @@ void put(Writer& w, const Inputs& m);
 void put(Writer& w, const HeartbeatAck& m);
 void put(Writer& w, const Counters& m);
 void put(Writer& w, const CountersReset& m);
+void put(Writer& w, const LayoutMsg& m);
+void put(Writer& w, const LayoutSet& m);
 void put(Writer& w, const ErrorMsg& m);
 
 }  // namespace sculptor

@@ -1,4 +1,4 @@
-// Constants of the sculptor board protocol, version 1 (docs/protocol.md).
+// Constants of the sculptor board protocol, version 2 (docs/protocol.md).
 // Mirrors sculptor/backends/teensy/protocol.py; tests/vectors/ pins both.
 #pragma once
 #include <stddef.h>
@@ -6,11 +6,11 @@
 
 namespace sculptor {
 
-constexpr uint8_t kProtocolVersion = 1;
-constexpr uint8_t kFirmwareMajor = 1, kFirmwareMinor = 0, kFirmwarePatch = 0;
+constexpr uint8_t kProtocolVersion = 2;
+constexpr uint8_t kFirmwareMajor = 2, kFirmwareMinor = 0, kFirmwarePatch = 0;
 
-constexpr size_t kHeaderSize = 6;  // version, type, seq u16, length u16
-constexpr size_t kCrcSize = 2;
+constexpr size_t kHeaderSize = 10;  // version, type, seq u16, session u32, length u16
+constexpr size_t kCrcSize = 4;     // CRC-32 (IEEE 802.3, as zlib.crc32)
 constexpr size_t kMaxBody = 512;
 constexpr size_t kMaxPayload = kMaxBody - kHeaderSize - kCrcSize;
 constexpr size_t kMaxEncoded = kMaxBody + (kMaxBody + 253) / 254;
@@ -30,6 +30,9 @@ enum MsgType : uint8_t {
   kCountersReq = 0x05,
   kCountersReset = 0x06,
   kCounters = 0x85,
+  kLayoutReq = 0x07,
+  kLayout = 0x87,
+  kLayoutSet = 0x08,
   kError = 0xE0,
 };
 
@@ -48,11 +51,12 @@ enum Capability : uint16_t {
   kCapWatchdog = 1 << 3,
   kCapSimulated = 1 << 4,
   kCapSmaLimits = 1 << 5,
+  kCapOutputEnable = 1 << 6,  // the outputs can be switched off at once in hardware (PCA9685 OE wired)
 };
 
 enum ResetCause : uint8_t { kResetPowerOn = 0, kResetPin, kResetWatchdog, kResetSoftware };
 
-enum InputFlag : uint8_t { kFlagLimited = 1, kFlagTimedOut = 2, kFlagSensorFault = 4 };
+enum InputFlag : uint8_t { kFlagLimited = 1, kFlagTimedOut = 2, kFlagSensorFault = 4, kFlagOutputFault = 8 };
 
 enum BoardState : uint8_t { kStateUnconfigured = 0, kStateRunning, kStateSafe };
 
@@ -66,6 +70,9 @@ enum ErrorCode : uint8_t {
   kErrValueRange,
   kErrHostTimeout,
   kErrBadPayload,
+  kErrStaleSession,    // a request of a session that is not the board's current one
+  kErrBadChallenge,    // a CONFIGURE that does not answer the board's latest IDENTIFY
+  kErrSessionRunning,  // LAYOUT_SET while a session drives the outputs
 };
 
 // Defaults and the board's own accepted ranges (docs/protocol.md, CONFIGURE).
@@ -74,10 +81,6 @@ struct Range {
 };
 constexpr Range kHostTimeoutMs{10, 5000, 200};
 constexpr Range kSamplePeriodMs{1, 1000, 1};
-constexpr Range kSmaMaxOnMs{1, 5000, 2000};
-constexpr Range kSmaMinCoolMs{500, 60000, 8000};
-constexpr Range kSmaDutyPermille{1, 500, 200};
-constexpr Range kSmaDutyWindowMs{1000, 65535, 60000};
 constexpr uint32_t kWatchdogMs = 100;
 
 }  // namespace sculptor

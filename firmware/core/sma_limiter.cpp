@@ -1,51 +1,99 @@
 #include "sma_limiter.h"
 
-#include "protocol.h"
-
 namespace sculptor {
 
 namespace {
-// Wrap-safe "a is before b" on the 32-bit millisecond clock.
-bool before(uint32_t a, uint32_t b) { return static_cast<int32_t>(a - b) < 0; }
+
+uint32_t sat_add(uint32_t a, uint32_t b) { return a > UINT32_MAX - b ? UINT32_MAX : a + b; }
+
 }  // namespace
 
-void SmaLimiter::configure(const SmaLimits& limits, uint32_t now) {
-  if (lim_.max_on_ms == 0) last_ = bucket_start_ = cool_until_ = now;
+void SmaLimiter::reset(const SmaLimits& limits, uint32_t now, uint32_t hold_ms) {
   lim_ = limits;
+  span_ = (limits.window_ms + kWindowBuckets - 1) / kWindowBuckets;
+  if (span_ == 0) span_ = 1;
+  last_ = now;
+  driven_ = peak_ = 0;
+  episode_ = 0;
+  cool_left_ = hold_ms;
+  for (uint32_t& s : slot_) s = 0;
+  window_ = age_ = 0;
+  current_ = 0;
+  limited_ = false;
 }
 
-void SmaLimiter::account(uint32_t now) {
-  const uint32_t dt = now - last_;
-  last_ = now;
-  const uint32_t span = lim_.window_ms / kBuckets;
-  for (uint8_t k = 0; k <= kBuckets && now - bucket_start_ >= span; ++k) {
-    current_ = static_cast<uint8_t>((current_ + 1) % kBuckets);
-    window_ -= bucket_[current_];
-    bucket_[current_] = 0;
-    bucket_start_ += span;
+void SmaLimiter::set_limits(const SmaLimits& limits) {
+  lim_.max_on_ms = limits.max_on_ms;
+  lim_.min_cool_ms = limits.min_cool_ms;
+  lim_.duty_permille = limits.duty_permille;
+}
+
+uint32_t SmaLimiter::cool_for(uint32_t heat) const {
+  const uint64_t per = static_cast<uint64_t>(lim_.max_on_ms) * kFullValue;
+  const uint64_t ms = (static_cast<uint64_t>(heat) * lim_.min_cool_ms + per - 1) / per;
+  return ms > UINT32_MAX ? UINT32_MAX : static_cast<uint32_t>(ms);
+}
+
+void SmaLimiter::rotate(uint32_t dt) {
+  // The window covers 16 completed spans and the running one: never less than
+  // window_ms, so its sum bounds the heat of the last window_ms from above.
+  age_ += dt;
+  const uint32_t turns = age_ / span_;
+  age_ %= span_;
+  if (turns >= kSlots) {
+    for (uint32_t& s : slot_) s = 0;
+    window_ = 0;
+    current_ = static_cast<uint8_t>((current_ + turns) % kSlots);
+  } else {
+    for (uint32_t k = 0; k < turns; ++k) {
+      current_ = static_cast<uint8_t>((current_ + 1) % kSlots);
+      window_ -= slot_[current_];
+      slot_[current_] = 0;
+    }
   }
-  if (now - bucket_start_ >= span) bucket_start_ = now;  // clock jumped past the whole window
-  const uint32_t units = static_cast<uint32_t>(driven_) * dt;
-  episode_ += units;
-  bucket_[current_] += units;
-  window_ += units;
+}
+
+void SmaLimiter::charge(uint32_t heat) {
+  slot_[current_] = sat_add(slot_[current_], heat);
+  window_ = sat_add(window_, heat);
+  episode_ = sat_add(episode_, heat);
 }
 
 uint16_t SmaLimiter::step(uint16_t requested, uint32_t now) {
-  if (lim_.max_on_ms == 0 || lim_.window_ms < kBuckets) return 0;  // never configured: stay safe
-  account(now);
-  const uint32_t full = kMaxValue;
-  const uint32_t max_episode = lim_.max_on_ms * full;
-  const uint32_t max_window = lim_.duty_permille * lim_.window_ms / 1000 * full;
-  uint16_t allowed = requested;
-  if (driven_ > 0 && (requested == 0 || episode_ >= max_episode || window_ >= max_window)) {
-    // the on-period ends: cool for min_cool scaled by the heat it put in
-    const uint32_t heat = episode_ < max_episode ? episode_ : max_episode;
-    cool_until_ = now + static_cast<uint32_t>(static_cast<uint64_t>(lim_.min_cool_ms) * heat / max_episode);
-    episode_ = 0;
-    allowed = 0;
+  uint32_t dt = now - last_;  // wrap-safe: a difference of two readings
+  last_ = now;
+  if (dt > kMaxStepMs) dt = kMaxStepMs;
+  rotate(dt);
+  if (dt > 0) {
+    // The milliseconds since the last step, the current one included, at the
+    // value driven meanwhile (all heat goes to the running span: counted longest).
+    charge(static_cast<uint32_t>(driven_) * dt);
+    peak_ = driven_;
+    if (driven_ == 0) cool_left_ = cool_left_ > dt ? cool_left_ - dt : 0;
   }
-  if (driven_ == 0 && (before(now, cool_until_) || window_ >= max_window)) allowed = 0;
+  // What driving `requested` until the next step adds, if that step is as far
+  // off as this one was (at least 1 ms): a limit is never overrun by a step.
+  const uint32_t raise = requested > peak_ ? requested - peak_ : 0;
+  const uint32_t next = raise + static_cast<uint32_t>(requested) * (dt > 0 ? dt : 1);
+  const uint32_t max_episode = lim_.max_on_ms * kFullValue;
+  const uint32_t max_window =
+      static_cast<uint32_t>(static_cast<uint64_t>(lim_.duty_permille) * lim_.window_ms * kFullValue / 1000);
+  uint16_t allowed = 0;
+  if (requested > 0 && cool_left_ == 0 && sat_add(episode_, next) <= max_episode &&
+      sat_add(window_, next) <= max_window) {
+    allowed = requested;
+  }
+  if (allowed > peak_) {  // the current millisecond at its highest value
+    charge(allowed - peak_);
+    peak_ = allowed;
+  }
+  if (driven_ > 0 && allowed == 0) {
+    // The on-period ends within this millisecond (it was charged for it); the
+    // rest it owes for its heat counts from the next one.
+    const uint32_t owed = sat_add(cool_for(episode_), 1);
+    if (owed > cool_left_) cool_left_ = owed;
+    episode_ = 0;
+  }
   const bool limited = allowed < requested;
   if (limited && !limited_) ++hits_;
   limited_ = limited;

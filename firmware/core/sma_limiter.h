@@ -1,8 +1,16 @@
-// Safety limits of one SMA output, enforced on the board whatever the host
-// sends (docs/protocol.md, "Safety on the board"). On-time is counted in
-// full-power-equivalent units (value x ms), so heat, not just time, is bounded.
+// Safety limits of one limited output port (one that may carry an SMA wire),
+// enforced on the board whatever the host sends (docs/firmware.md, "SMA limits").
+// On-time is counted in full-power-equivalent units (value x ms), so heat, not
+// just time, is bounded. Every millisecond of the clock an output touches is
+// charged at the highest value it had in it, so pulses shorter than the clock's
+// tick count in full; an on-period's rest counts the whole milliseconds after it. Every quantity is a count-down or a difference of two
+// clock readings, so the limits hold for any uptime, across the 2^31 and 2^32 ms
+// wraps of the board clock. sculptor/safety/limiter.py is its twin for the
+// simulator (same arithmetic, checked on shared replays by fw-limiter).
 #pragma once
 #include <stdint.h>
+
+#include "ceilings.h"
 
 namespace sculptor {
 
@@ -12,28 +20,37 @@ struct SmaLimits {
 
 class SmaLimiter {
  public:
-  static constexpr uint8_t kBuckets = 16;
+  static constexpr uint8_t kSlots = kWindowBuckets + 1;  // 16 completed spans and the running one
+  static constexpr uint32_t kMaxStepMs = 65535;          // a longer gap exceeds every budget anyway
 
-  // Sets the limits. The first call starts the clocks; later calls keep the
-  // wire's heat and cool-down, so re-configuring cannot reset a hot wire.
-  void configure(const SmaLimits& limits, uint32_t now);
-  // The value the output may be driven at now, given the host's request.
+  // Starts afresh (a reset, or a port that just became limited): off, held off
+  // for hold_ms, an empty duty window of limits.window_ms.
+  void reset(const SmaLimits& limits, uint32_t now, uint32_t hold_ms);
+  // New on-time, cool-down and duty limits (same window); the wire keeps its heat and cool-down.
+  void set_limits(const SmaLimits& limits);
+  // The value the output may be driven at from now until the next step.
   uint16_t step(uint16_t requested, uint32_t now);
   // True while a limit holds the output below the request.
   bool limited() const { return limited_; }
   // Number of times a limit started cutting or blocking a request.
   uint32_t hits() const { return hits_; }
+  // Milliseconds of cool-down left before the port may be driven again.
+  uint32_t cool_left() const { return cool_left_; }
 
  private:
-  void account(uint32_t now);
-  SmaLimits lim_{};
-  uint32_t last_ = 0;
-  uint16_t driven_ = 0;
-  uint32_t episode_ = 0;        // value x ms in the current on-period
-  uint32_t cool_until_ = 0;
-  uint32_t bucket_[kBuckets] = {};
-  uint32_t window_ = 0;         // value x ms over the last window
-  uint32_t bucket_start_ = 0;
+  void rotate(uint32_t dt);
+  void charge(uint32_t heat);
+  uint32_t cool_for(uint32_t heat) const;
+  SmaLimits lim_{kDefaultMaxOnMs, kDefaultMinCoolMs, kDefaultDutyPermille, kDefaultWindowMs};
+  uint32_t span_ = 1;            // ms per window slot
+  uint32_t last_ = 0;            // clock at the previous step
+  uint16_t driven_ = 0;          // value driven since the previous step
+  uint16_t peak_ = 0;            // the highest value charged for the running millisecond
+  uint32_t episode_ = 0;         // value x ms of the running on-period
+  uint32_t cool_left_ = 0;       // ms of cool-down still owed (counts down only while off)
+  uint32_t slot_[kSlots] = {};   // value x ms per span, slot_[current_] the running one
+  uint32_t window_ = 0;          // sum of slot_, never less than the heat of the last window_ms
+  uint32_t age_ = 0;             // ms since the running span began
   uint8_t current_ = 0;
   bool limited_ = false;
   uint32_t hits_ = 0;

@@ -8,13 +8,13 @@ namespace sculptor {
 namespace {
 
 constexpr uint16_t kMagic = 0x5357;  // "WS"
-constexpr uint8_t kLayout = 1;
+constexpr uint8_t kSlotLayout = 1;  // the slot format
 
 bool read_slot(Hal& hal, uint8_t slot, uint8_t* image, uint32_t* seq, OutputCounters* counters) {
   const size_t base = slot * WearStore::kSlotSize;
   for (size_t i = 0; i < WearStore::kSlotSize; ++i) image[i] = hal.storage_read(base + i);
   Reader r(image, WearStore::kSlotSize);
-  if (r.u16() != kMagic || r.u8() != kLayout || r.u8() != kOutputPorts) return false;
+  if (r.u16() != kMagic || r.u8() != kSlotLayout || r.u8() != kOutputPorts) return false;
   *seq = r.u32();
   for (uint8_t p = 0; p < kOutputPorts; ++p) counters[p] = {r.u32(), r.u32(), r.u32()};
   const uint16_t crc = crc16(image, WearStore::kSlotSize - 2);
@@ -41,7 +41,7 @@ void WearStore::save(Hal& hal, const OutputCounters* counters) {
   if (hal.storage_size() < 2 * kSlotSize) return;
   Writer w(image_, sizeof image_);
   w.u16(kMagic);
-  w.u8(kLayout);
+  w.u8(kSlotLayout);
   w.u8(kOutputPorts);
   w.u32(++seq_);
   for (uint8_t p = 0; p < kOutputPorts; ++p) {
@@ -50,13 +50,11 @@ void WearStore::save(Hal& hal, const OutputCounters* counters) {
     w.u32(counters[p].limit_hits);
   }
   w.u16(crc16(image_, kSlotSize - 2));
-  pos_ = 0;
+  writer_.start(image_, kSlotSize, slot_ * kSlotSize);
 }
 
 void WearStore::poll(Hal& hal) {
-  if (pos_ >= kSlotSize) return;
-  hal.storage_write(slot_ * kSlotSize + pos_, image_[pos_]);
-  if (++pos_ == kSlotSize) slot_ ^= 1;
+  if (writer_.poll(hal)) slot_ ^= 1;
 }
 
 }  // namespace sculptor

@@ -1,14 +1,15 @@
 // Maintenance counters that survive power cycles, so technicians can replace
 // SMA wires by their wear. Two slots in the HAL's storage (EEPROM on the
-// Teensy), each with a sequence number and a CRC; a save goes to the older
-// slot one byte per main-loop pass (an EEPROM byte can take milliseconds), so
-// a power cut mid-save leaves the other slot intact.
+// Teensy), each with a sequence number and a CRC-16; a save goes to the older
+// slot one byte per main-loop pass (slot_writer.h), so a power cut mid-save
+// leaves the other slot intact. Bytes 0..595 of the storage.
 #pragma once
 #include <stddef.h>
 #include <stdint.h>
 
 #include "hal.h"
 #include "portmap.h"
+#include "slot_writer.h"
 
 namespace sculptor {
 
@@ -26,11 +27,11 @@ class WearStore {
   void save(Hal& hal, const OutputCounters* counters);
   // Writes at most one byte of a queued save.
   void poll(Hal& hal);
-  bool busy() const { return pos_ < kSlotSize; }
+  bool busy() const { return writer_.busy(); }
 
  private:
   uint8_t image_[kSlotSize] = {};
-  size_t pos_ = kSlotSize;
+  SlotWriter writer_;
   uint32_t seq_ = 0;
   uint8_t slot_ = 0;  // where the next (or running) save goes
 };

@@ -12,8 +12,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <random>
 #include <sstream>
-#include <thread>
 #include <vector>
 
 #include "../core/protocol.h"
@@ -35,6 +35,7 @@ const char* const kCauseNames[] = {"power-on", "pin", "watchdog", "software"};
 }  // namespace
 
 HostHal::HostHal(const HostOptions& opt) : opt_(opt), start_ns_(now_ns()) {
+  fake_ms_ = opt.start_ms;
   for (uint8_t p = 0; p < kPortCount; ++p) input_ok_[p] = true;
   for (uint8_t p = kFirstAccPort; p < kPortCount; ++p) inputs_[p][2] = 256;  // 1 g on z, at rest
   fcntl(0, F_SETFL, fcntl(0, F_GETFL) | O_NONBLOCK);
@@ -54,7 +55,8 @@ void HostHal::storage_write(size_t addr, uint8_t value) {
 }
 
 HostHal::~HostHal() {
-  if (slave_ >= 0) close(slave_);
+  stop_ = true;  // the watchdog thread reads this object: it must end before the object does
+  if (watchdog_.joinable()) watchdog_.join();
   if (store_ >= 0) close(store_);
   if (master_ >= 0) close(master_);
 }
@@ -65,19 +67,24 @@ bool HostHal::open_port() {
   const char* path = ptsname(master_);
   if (path == nullptr) return false;
   std::string name = path;
-  // Hold the slave open so the master never sees a hang-up when the host closes it.
-  slave_ = open(name.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
-  if (slave_ < 0) return false;
+  // Raw mode is set once through the slave, which is then closed again: the
+  // board does not hold its own port open, so only hosts appear as its users
+  // (sculptor refuses a port another program holds). With no host, reads of
+  // the master fail and writes are dropped, as on a Teensy without a host.
+  const int slave = open(name.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
+  if (slave < 0) return false;
   termios t;
-  if (tcgetattr(slave_, &t) != 0) return false;
-  cfmakeraw(&t);
-  if (tcsetattr(slave_, TCSANOW, &t) != 0) return false;
+  const bool raw = tcgetattr(slave, &t) == 0 && (cfmakeraw(&t), tcsetattr(slave, TCSANOW, &t) == 0);
+  close(slave);
+  if (!raw) return false;
   fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
   line("ready pty=%s", name.c_str());
   return true;
 }
 
-uint32_t HostHal::clock_ms() const { return static_cast<uint32_t>((now_ns() - start_ns_) / 1000000u); }
+uint32_t HostHal::clock_ms() const {
+  return opt_.fake_clock ? fake_ms_.load() : static_cast<uint32_t>((now_ns() - start_ns_) / 1000000u);
+}
 
 uint32_t HostHal::millis() {
   const uint32_t ms = clock_ms();
@@ -107,10 +114,34 @@ bool HostHal::serial_write(const uint8_t* buf, size_t n) {
   return true;
 }
 
-void HostHal::write_output(uint8_t port, uint16_t value) {
-  if (port >= kOutputPorts) return;
+bool HostHal::write_output(uint8_t port, uint16_t value) {
+  if (port >= kOutputPorts) return false;
+  if (write_failures_[port] > 0) {  // a simulated I2C error: the pin keeps its level
+    --write_failures_[port];
+    return false;
+  }
   outputs_[port] = value;
-  if (opt_.log_outputs) line("out %u %u %u", last_ms_.load(), port, value);
+  if (enabled_ || port < kNativePwmPorts) print_output(port);
+  return true;
+}
+
+bool HostHal::outputs_enable(bool on) {
+  if (on == enabled_) return true;
+  enabled_ = on;
+  for (uint8_t p = kNativePwmPorts; p < kOutputPorts; ++p) {
+    if (outputs_[p] != 0) print_output(p);  // the pin's level changes with the enable line
+  }
+  return true;
+}
+
+void HostHal::print_output(uint8_t port) {
+  const uint16_t level = (enabled_ || port < kNativePwmPorts) ? outputs_[port] : 0;
+  if (opt_.log_outputs) line("out %u %u %u", last_ms_.load(), port, level);
+}
+
+uint32_t HostHal::random32() {
+  static std::random_device device;
+  return device();
 }
 
 bool HostHal::read_input(uint8_t port, uint8_t kind, uint16_t* words) {
@@ -121,8 +152,9 @@ bool HostHal::read_input(uint8_t port, uint8_t kind, uint16_t* words) {
 
 void HostHal::watchdog_begin(uint32_t timeout_ms) {
   watchdog_ms_ = timeout_ms;
+  if (opt_.fake_clock) return;  // no time passes but what the test ticks: a hang is never timed
   pthread_getcpuclockid(pthread_self(), &loop_clock_);  // called from the main loop's thread
-  std::thread([this] { watchdog_loop(); }).detach();
+  watchdog_ = std::thread([this] { watchdog_loop(); });
 }
 
 void HostHal::watchdog_feed() { feeds_.fetch_add(1, std::memory_order_relaxed); }
@@ -137,7 +169,7 @@ void HostHal::watchdog_loop() {
   uint64_t seen = feeds_.load();
   uint64_t cpu_at_feed = cpu_ns(loop_clock_);
   uint64_t ticks = 0;
-  for (;;) {
+  while (!stop_) {
     struct timespec tick = {0, static_cast<long>(kTickNs)};
     nanosleep(&tick, nullptr);
     const uint64_t feeds = feeds_.load(std::memory_order_relaxed);
@@ -153,18 +185,26 @@ void HostHal::watchdog_loop() {
   }
 }
 
-void HostHal::reset() {
-  line("event %u watchdog %u", clock_ms(), watchdog_ms_.load());
+void HostHal::reset(const char* cause, uint32_t start_ms) {
+  line("event %u %s %u", clock_ms(), strcmp(cause, "watchdog") == 0 ? "watchdog" : "reset", watchdog_ms_.load());
   // Re-execute on the same pty master, as a board reboots on the same USB port.
   const std::string fd = std::to_string(master_);
-  std::vector<std::string> args = {opt_.self, "--id", opt_.id, "--fd", fd, "--reset-cause", "watchdog"};
+  std::vector<std::string> args = {opt_.self, "--id", opt_.id, "--fd", fd, "--reset-cause", cause};
+  if (opt_.fake_clock) {
+    args.push_back("--clock");
+    args.push_back(std::to_string(start_ms));
+  }
   if (!opt_.log_outputs) args.push_back("--quiet");
   if (!opt_.store.empty()) {
     args.push_back("--store");
     args.push_back(opt_.store);
   }
-  args.push_back("--sma-mask");
-  args.push_back(std::to_string(opt_.sma_ports));
+  const Layout& l = opt_.layout;
+  args.push_back("--layout-mask");
+  args.push_back(std::to_string(l.free_mask));
+  args.push_back("--ceilings");
+  args.push_back(std::to_string(l.max_on_ms) + "," + std::to_string(l.min_cool_ms) + "," +
+                 std::to_string(l.duty_permille) + "," + std::to_string(l.window_ms));
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(&a[0]);
   argv.push_back(nullptr);
@@ -173,7 +213,7 @@ void HostHal::reset() {
 }
 
 uint16_t HostHal::capabilities() {
-  return kCapNativePwm | kCapPca9685 | kCapAdxl345 | kCapWatchdog | kCapSimulated | kCapSmaLimits;
+  return kCapNativePwm | kCapPca9685 | kCapAdxl345 | kCapWatchdog | kCapSimulated | kCapSmaLimits | kCapOutputEnable;
 }
 
 void HostHal::note(const char* event, uint32_t detail) {
@@ -182,8 +222,17 @@ void HostHal::note(const char* event, uint32_t detail) {
 }
 
 void HostHal::wait(int timeout_ms) {
-  pollfd fds[2] = {{master_, POLLIN, 0}, {0, POLLIN, 0}};
-  poll(fds, stdin_open_ ? 2 : 1, timeout_ms);
+  pollfd fds[2] = {{0, POLLIN, 0}, {master_, POLLIN, 0}};
+  const nfds_t first = stdin_open_ ? 0 : 1;
+  if (poll(fds + first, 2 - first, timeout_ms) > 0 && (fds[1].revents & POLLHUP) && !(fds[1].revents & POLLIN)) {
+    // no host has the port open: the master reports a hang-up at once, so wait on stdin alone
+    if (stdin_open_) {
+      poll(fds, 1, timeout_ms);
+    } else {
+      struct timespec pause = {0, timeout_ms * 1000000L};
+      nanosleep(&pause, nullptr);
+    }
+  }
 }
 
 bool HostHal::commands() {
@@ -208,12 +257,31 @@ void HostHal::command(const std::string& text) {
   in >> verb;
   if (verb == "quit") {
     quit_ = true;
+  } else if (verb == "tick" && opt_.fake_clock) {
+    unsigned n = 0;
+    in >> n;
+    ticks_ += n;
+    ticked_ = true;
+  } else if (verb == "reset") {  // a simulated reset: `reset CAUSE [MS]` (MS: the clock after it, fake clock only)
+    std::string cause = "pin";
+    unsigned start = 0;
+    in >> cause >> start;
+    const char* names[] = {"power-on", "pin", "watchdog", "software"};
+    for (const char* name : names) {
+      if (cause == name) reset(name, start);
+    }
+    line("event %u bad_command 0", clock_ms());
   } else if (verb == "hang") {
     hung_ = true;
   } else if (verb == "pins") {
     std::string s = "pins " + std::to_string(clock_ms());
-    for (uint16_t v : outputs_) s += " " + std::to_string(v);
+    for (uint8_t p = 0; p < kOutputPorts; ++p) s += " " + std::to_string((enabled_ || p < kNativePwmPorts) ? outputs_[p] : 0);
     line("%s", s.c_str());
+  } else if (verb == "outfail") {
+    unsigned port = kOutputPorts, n = 0;
+    in >> port >> n;
+    if (port >= kOutputPorts) return line("event %u bad_command %u", clock_ms(), port);
+    write_failures_[port] = n;
   } else if (verb == "in" || verb == "fail") {
     unsigned port = kPortCount;
     in >> port;

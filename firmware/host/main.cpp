@@ -20,8 +20,8 @@ constexpr uint32_t kStallMs = 20;
 int usage(const char* why) {
   fprintf(stderr,
           "sculptor-fw: %s\n"
-          "usage: sculptor-fw [--id NAME] [--quiet] [--sma-ports P,P...] [--store FILE] [--fd N]\n"
-          "                   [--reset-cause power-on|pin|watchdog|software]\n",
+          "usage: sculptor-fw [--id NAME] [--quiet] [--free-ports P,P...] [--ceilings ON,COOL,DUTY,WINDOW] [--cold-wires]\n"
+          "                   [--store FILE] [--clock MS] [--fd N] [--reset-cause power-on|pin|watchdog|software]\n",
           why);
   return 2;
 }
@@ -38,18 +38,30 @@ int main(int argc, char** argv) {
     const bool has_value = i + 1 < argc;
     if (strcmp(a, "--quiet") == 0) {
       opt.log_outputs = false;
+    } else if (strcmp(a, "--cold-wires") == 0) {
+      opt.cold_wires = true;
     } else if (strcmp(a, "--id") == 0 && has_value) {
       opt.id = argv[++i];
-    } else if (strcmp(a, "--sma-ports") == 0 && has_value) {
+    } else if (strcmp(a, "--free-ports") == 0 && has_value) {  // as -DSCULPTOR_FREE_PORTS on a Teensy
       for (char* tok = strtok(argv[++i], ","); tok != nullptr; tok = strtok(nullptr, ",")) {
         const long port = strtol(tok, nullptr, 10);
-        if (port < 0 || port >= sculptor::kOutputPorts) return usage("--sma-ports: output ports 0-23");
-        opt.sma_ports |= 1u << port;
+        if (port < 0 || port >= sculptor::kOutputPorts) return usage("--free-ports: output ports 0-23");
+        opt.layout.free_mask |= 1u << port;
       }
-    } else if (strcmp(a, "--sma-mask") == 0 && has_value) {  // used by the simulated watchdog reset
-      opt.sma_ports = static_cast<uint32_t>(strtoul(argv[++i], nullptr, 10));
+    } else if (strcmp(a, "--layout-mask") == 0 && has_value) {  // used by the simulated watchdog reset
+      opt.layout.free_mask = static_cast<uint32_t>(strtoul(argv[++i], nullptr, 10));
+    } else if (strcmp(a, "--ceilings") == 0 && has_value) {  // as -DSCULPTOR_CEILINGS on a Teensy
+      unsigned on = 0, cool = 0, duty = 0, window = 0;
+      if (sscanf(argv[++i], "%u,%u,%u,%u", &on, &cool, &duty, &window) != 4) return usage("--ceilings ON,COOL,DUTY,WINDOW");
+      opt.layout.max_on_ms = static_cast<uint16_t>(on);
+      opt.layout.min_cool_ms = static_cast<uint16_t>(cool);
+      opt.layout.duty_permille = static_cast<uint16_t>(duty);
+      opt.layout.window_ms = static_cast<uint16_t>(window);
     } else if (strcmp(a, "--store") == 0 && has_value) {
       opt.store = argv[++i];
+    } else if (strcmp(a, "--clock") == 0 && has_value) {
+      opt.fake_clock = true;
+      opt.start_ms = static_cast<uint32_t>(strtoul(argv[++i], nullptr, 10));
     } else if (strcmp(a, "--fd") == 0 && has_value) {
       opt.fd = atoi(argv[++i]);
     } else if (strcmp(a, "--reset-cause") == 0 && has_value) {
@@ -63,6 +75,7 @@ int main(int argc, char** argv) {
     }
   }
   if (opt.id.size() > sculptor::kMaxBoardId) return usage("--id: at most 32 characters");
+  if (!sculptor::layout_valid(opt.layout)) return usage("--ceilings: outside the firmware's bounds (core/ceilings.h)");
 #ifdef __linux__
   prctl(PR_SET_PDEATHSIG, SIGTERM);  // no orphaned boards after a crashed test
 #endif
@@ -75,6 +88,19 @@ int main(int argc, char** argv) {
   board.begin();
   uint32_t last = hal.millis();
   while (hal.commands()) {
+    if (opt.fake_clock) {  // the loop serves frames at once; time passes only when the test ticks it
+      board.poll();
+      if (const int64_t ticks = hal.take_ticks(); ticks >= 0) {
+        for (int64_t ms = 0; ms < ticks; ++ms) {
+          hal.advance();
+          board.poll();
+          board.poll();
+        }
+        hal.ticked();
+      }
+      if (!board.busy()) hal.wait(1);
+      continue;
+    }
     if (hal.hung()) {  // simulated hang: the loop spins, nothing feeds the watchdog
       for (volatile uint32_t spin = 0; spin < 1000000u; spin = spin + 1) {
       }

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "../core/cobs.h"
-#include "../core/crc16.h"
+#include "../core/crc32.h"
 #include "../core/frame.h"
 #include "../core/messages.h"
 
@@ -65,22 +65,23 @@ std::string words(const Words& w) { return join(std::vector<uint64_t>(w.w, w.w +
 
 // Decodes a frame's payload, prints it as protocol.describe() does and re-serialises it.
 bool describe(const Frame& fr, std::string* text, Bytes* payload) {
-  static const char* const kNames[] = {"identify_req", "identify",  "configure",      "configure_ack",
-                                       "write",        "inputs",    "heartbeat",      "heartbeat_ack",
-                                       "counters_req", "counters",  "counters_reset", "error"};
-  static const uint8_t kTypes[] = {kIdentifyReq, kIdentify, kConfigure,     kConfigureAck, kWrite, kInputs,   kHeartbeat,
-                                   kHeartbeatAck, kCountersReq, kCounters, kCountersReset, kError};
+  static const char* const kNames[] = {"identify_req",   "identify",   "configure",  "configure_ack", "write",
+                                       "inputs",         "heartbeat",  "heartbeat_ack", "counters_req", "counters",
+                                       "counters_reset", "layout_req", "layout",     "layout_set",    "error"};
+  static const uint8_t kTypes[] = {kIdentifyReq, kIdentify,      kConfigure, kConfigureAck, kWrite,     kInputs,
+                                   kHeartbeat,   kHeartbeatAck,  kCountersReq, kCounters,   kCountersReset, kLayoutReq,
+                                   kLayout,      kLayoutSet,     kError};
   Text t;
   for (size_t i = 0; i < sizeof kTypes; ++i) {
     if (kTypes[i] == fr.type) t.s = kNames[i];
   }
-  t.f("v", fr.version).f("seq", fr.seq);
+  t.f("v", fr.version).f("seq", fr.seq).f("session", fr.session);
   Reader r(fr.payload, fr.length);
   uint8_t buf[kMaxPayload];
   Writer w(buf, sizeof buf);
   bool ok = true;
   switch (fr.type) {
-    case kIdentifyReq: case kHeartbeat: case kCountersReq:
+    case kIdentifyReq: case kHeartbeat: case kCountersReq: case kLayoutReq:
       ok = fr.length == 0;
       break;
     case kIdentify: {
@@ -90,6 +91,7 @@ bool describe(const Frame& fr, std::string* text, Bytes* payload) {
       for (uint8_t i = 0; i < m.n_ports; ++i) ports += (i ? ";" : "") + join({m.ports[i].kinds, m.ports[i].bits});
       t.f("protocol_version", m.protocol_version).raw("firmware", join({m.fw_major, m.fw_minor, m.fw_patch}));
       t.f("capabilities", m.capabilities).f("reset_cause", m.reset_cause).raw("board_id", m.board_id).raw("ports", ports);
+      t.f("challenge", m.challenge);
       put(w, m);
       break;
     }
@@ -99,9 +101,10 @@ bool describe(const Frame& fr, std::string* text, Bytes* payload) {
       std::string ports;
       for (uint8_t i = 0; i < m.n; ++i) {
         const PortConfig& p = m.ports[i];
-        ports += (i ? ";" : "") + join({p.port, p.kind, p.max_on_ms, p.min_cool_ms, p.duty_permille, p.duty_window_ms});
+        ports += (i ? ";" : "") + join({p.port, p.kind, p.max_on_ms, p.min_cool_ms, p.duty_permille});
       }
-      t.f("host_timeout_ms", m.host_timeout_ms).f("sample_period_ms", m.sample_period_ms).raw("ports", ports);
+      t.f("challenge", m.challenge).f("host_timeout_ms", m.host_timeout_ms).f("sample_period_ms", m.sample_period_ms);
+      t.raw("ports", ports);
       put(w, m);
       break;
     }
@@ -139,10 +142,11 @@ bool describe(const Frame& fr, std::string* text, Bytes* payload) {
       std::string acts;
       for (uint8_t i = 0; i < m.n; ++i) {
         const ActuatorCounters& a = m.actuators[i];
-        acts += (i ? ";" : "") + join({a.port, a.kind, a.activations, a.on_ms, a.limit_hits});
+        acts += (i ? ";" : "") + join({a.port, a.kind, a.activations, a.on_ms, a.limit_hits, a.hold_ms});
       }
       t.f("uptime_ms", m.uptime_ms).f("frames_ok", m.frames_ok).f("frames_bad", m.frames_bad);
-      t.f("host_timeouts", m.host_timeouts).f("tx_dropped", m.tx_dropped).raw("actuators", acts);
+      t.f("host_timeouts", m.host_timeouts).f("tx_dropped", m.tx_dropped).f("output_faults", m.output_faults);
+      t.raw("actuators", acts);
       put(w, m);
       break;
     }
@@ -150,6 +154,22 @@ bool describe(const Frame& fr, std::string* text, Bytes* payload) {
       CountersReset m;
       ok = parse(r, m);
       t.f("port", m.port);
+      put(w, m);
+      break;
+    }
+    case kLayout: {
+      LayoutMsg m;
+      ok = parse(r, m);
+      t.f("source", m.source).f("free_mask", m.free_mask).f("max_on_ms", m.max_on_ms).f("min_cool_ms", m.min_cool_ms);
+      t.f("duty_permille", m.duty_permille).f("window_ms", m.window_ms);
+      put(w, m);
+      break;
+    }
+    case kLayoutSet: {
+      LayoutSet m;
+      ok = parse(r, m);
+      t.f("op", m.op).f("free_mask", m.free_mask).f("max_on_ms", m.max_on_ms).f("min_cool_ms", m.min_cool_ms);
+      t.f("duty_permille", m.duty_permille).f("window_ms", m.window_ms);
       put(w, m);
       break;
     }
@@ -221,7 +241,7 @@ int main(int argc, char** argv) {
   const std::string dir = argv[1];
   for (const auto& row : rows(dir + "/crc.txt")) {
     const Bytes d = unhex(row[0]);
-    const unsigned got = crc16(d.data(), d.size());
+    const unsigned long got = crc32(d.data(), d.size());
     report(got == std::stoul(row[1], nullptr, 16), "crc", row[0].substr(0, 16), "got " + std::to_string(got));
   }
   for (const auto& row : rows(dir + "/cobs.txt")) {
@@ -241,7 +261,7 @@ int main(int argc, char** argv) {
     const Bytes wire = unhex(row[2]);
     const std::string got = feed(dec, wire, &fr, &text, &payload);
     Bytes again(kMaxEncoded + 1);
-    again.resize(encode_frame(fr.type, fr.seq, payload.data(), payload.size(), again.data(), fr.version));
+    again.resize(encode_frame(fr.type, fr.seq, fr.session, payload.data(), payload.size(), again.data(), fr.version));
     report(got == "frame" && text == row[1] && again == wire, "frames", row[0], got + " | " + text);
   }
   for (const auto& row : rows(dir + "/bad_frames.txt")) {

@@ -19,7 +19,7 @@ COMMANDS = {
     "validate": "lang", "compile": "lang", "graph": "lang", "fmt": "lang",
     "simulate": "simulate",
     "analyze": "record", "plot": "record", "export": "record",
-    "devices": "hardware", "run": "hardware", "poke": "hardware", "sample": "hardware",
+    "devices": "hardware", "run": "hardware", "poke": "hardware", "sample": "hardware", "layout": "hardware",
 }
 
 

@@ -23,8 +23,10 @@ from sculptor.backends.teensy.discovery import BoardTarget, resolve_cli
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, board_layouts
 from sculptor.backends.teensy.live import LiveState, run_on_boards
-from sculptor.backends.teensy.tools import OUTPUT_KIND_NAMES, BoardInfo, list_boards, poke as poke_board
-from sculptor.backends.teensy.tools import port_ranges, sample as sample_board
+from sculptor.backends.teensy.tools import OUTPUT_KIND_NAMES, BoardInfo, describe_layout, layout_for, list_boards
+from sculptor.backends.teensy.tools import poke as poke_board
+from sculptor.backends.teensy.tools import port_ranges, read_layout, write_layout
+from sculptor.backends.teensy.tools import sample as sample_board
 from sculptor.backends.teensy.udev import udev_rules
 from sculptor.cli import main
 from sculptor.cli.console import err, out
@@ -32,6 +34,7 @@ from sculptor.cli.options import DURATION, links_option, profile_option, seed_op
 from sculptor.cli.recording import check_log_options, log_options, open_log
 from sculptor.cli.stopping import stopped_like_ctrl_c
 from sculptor.graph import Graph
+from sculptor.safety.ceilings import DEFAULT_CEILINGS
 
 FILE = click.Path(exists=True, dir_okay=False, path_type=Path)
 
@@ -87,14 +90,20 @@ def _counters_table(info: BoardInfo) -> Table:
     c = info.counters
     assert c is not None
     out.print(f"{info.port} counters: up {c.uptime_ms / 1000:,.0f} s, frames {c.frames_ok:,} ok / "
-              f"{c.frames_bad:,} bad, host timeouts {c.host_timeouts:,}", markup=False)
+              f"{c.frames_bad:,} bad, host timeouts {c.host_timeouts:,}, output write faults {c.output_faults:,}",
+              markup=False)
     table = Table()
-    for column in ("port", "kind", "activations", "on time", "limit hits"):
+    for column in ("port", "kind", "activations", "on time", "limit hits", "held for"):
         table.add_column(column, justify="left" if column == "kind" else "right")
     for a in c.actuators:
         table.add_row(str(a.port), p.KIND_NAMES[a.kind], f"{a.activations:,}", f"{a.on_ms / 1000:,.1f} s",
-                      f"{a.limit_hits:,}")
+                      f"{a.limit_hits:,}", f"{a.hold_ms / 1000:.1f} s" if a.hold_ms else "")
     return table
+
+
+def _layout_text(layout: p.Layout) -> str:
+    source = "stored" if layout.source == p.LAYOUT_STORED else "the firmware's build default"
+    return f"layout ({source}): {describe_layout(layout)}"
 
 
 @main.command()
@@ -130,6 +139,8 @@ def devices(udev_file: Path | None, ports: tuple[str, ...]) -> None:
     for info in found:
         if info.identity is not None:
             out.print(f"{info.port} ports: {_ports_text(info)}", markup=False)
+        if info.layout is not None:
+            out.print(f"{info.port} {_layout_text(info.layout)}", markup=False)
         if info.counters is not None:
             out.print(_counters_table(info))
 
@@ -159,6 +170,12 @@ def poke(board: str, channel: str, value: float, file: Path | None, kind: str | 
         f"(value {result.value}) for {result.seconds:g} s" + ("; the board limited it" if result.limited else ""),
         markup=False,
     )
+    if result.limited and result.hold_ms:
+        err.print(f"note: port {result.port} was still cooling down or held after a reset for "
+                  f"{result.hold_ms / 1000:.1f} s when the poke began", markup=False)
+    if result.limited and result.port_limited and result.kind != "sma_wire":
+        err.print(f"note: the board's layout limits port {result.port} like an SMA wire; if no wire is on it, "
+                  "mark it free: sculptor layout write BOARD --free PORTS (or -f FILE.sculpt)", markup=False)
 
 
 @main.command()
@@ -179,6 +196,71 @@ def sample(board: str, file: Path | None, count: int, interval: float) -> None:
     click.echo("\t".join(("t", *channels)))
     for t, values in rows:
         click.echo("\t".join((f"{t:.3f}", *(f"{v:g}" for v in values))))
+
+
+# --- layout ------------------------------------------------------------------------
+
+
+@main.group()
+def layout() -> None:
+    """Show or write a board's own layout: which ports are free of SMA limits, and its ceilings."""
+
+
+@layout.command("show")
+@click.argument("board")
+@click.option("--file", "-f", "file", type=FILE, help="The .sculpt file declaring BOARD.")
+def layout_show(board: str, file: Path | None) -> None:
+    """Print the layout stored on BOARD (a declared board, a port or a pyserial URL)."""
+    with _reported():
+        target, _ = _board(board, file)
+        found = read_layout(target)
+    out.print(f"{target.name} {_layout_text(found)}", markup=False)
+
+
+def _port_list(text: str) -> int:
+    """A port list such as 0-7,12 as a bit mask."""
+    mask = 0
+    for part in filter(None, (t.strip() for t in text.split(","))):
+        first, _, last = part.partition("-")
+        if not first.isdigit() or (last and not last.isdigit()):
+            raise click.BadParameter(f"{part!r} is not a port or a range of ports such as 0-7", param_hint="--free")
+        lo, hi = int(first), int(last or first)
+        if not 0 <= lo <= hi < 24:
+            raise click.BadParameter(f"{part!r}: output ports are 0-23", param_hint="--free")
+        mask |= ((1 << (hi - lo + 1)) - 1) << lo
+    return mask
+
+
+@layout.command("write")
+@click.argument("boards", nargs=-1)
+@click.option("--file", "-f", "file", type=FILE, help="Write each declared board's layout (default: every board of FILE).")
+@click.option("--free", "free", metavar="PORTS", help="Without --file: the output ports that carry no SMA wire, e.g. 0-7,12.")
+@click.option("--default", "erase", is_flag=True, help="Erase the stored layout: the board uses its build default again.")
+def layout_write(boards: tuple[str, ...], file: Path | None, free: str | None, erase: bool) -> None:
+    """Store a layout on BOARDS: from --file (its SMA wires' ports limited, its other outputs free,
+    the board's declared ceilings), from --free, or --default.
+
+    Every port a layout does not mark free is limited like an SMA wire. A port
+    that becomes limited is held off as after a reset (docs/hardware.md).
+    """
+    if sum(x is not None and x is not False for x in (file, free, erase or None)) != 1:
+        raise click.UsageError("give exactly one of --file, --free and --default")
+    with _reported():
+        if file is not None:
+            graph = _compile(file)
+            layouts = board_layouts(graph)
+            targets = [resolve_cli(b, _targets(graph)) for b in boards] or _targets(graph)
+            wanted = [(t, layout_for(layouts[t.name])) for t in targets]
+        else:
+            if not boards:
+                raise click.UsageError("name the board (a port or pyserial URL) to write")
+            mask = 0 if erase else _port_list(free or "")
+            d = DEFAULT_CEILINGS
+            message = p.LayoutSet(1 if erase else 0, mask, d.max_on_ms, d.min_cool_ms, d.duty_permille, d.window_ms)
+            wanted = [(resolve_cli(b), message) for b in boards]
+        for target, message in wanted:
+            found = write_layout(target, message)
+            out.print(f"{target.name} {_layout_text(found)}", markup=False)
 
 
 # --- run ---------------------------------------------------------------------------
@@ -202,7 +284,7 @@ def _live_view(state: LiveState) -> Group:
     for n in state.nodes:
         bar = "#" * round(n.output * 20)
         nodes.add_row(n.name, n.engine, f"{n.output:.2f}", f"{bar:<20}", "idle" if n.idle else "", f"{n.ticks:,}")
-    return Group(head, boards, nodes)
+    return Group(head, *(f"warning: {w}" for w in state.warnings), boards, nodes)
 
 
 @main.command()
@@ -239,7 +321,14 @@ def _run(graph, backend, duration, seed, engine, recorder, learners, live: bool)
     options = dict(duration=duration, seed=seed, engine=engine, sink=recorder, learners=learners,
                    snapshot=None if recorder is None else recorder.snapshot)
     if not live:
-        return run_on_boards(graph, backend, **options)
+        seen: set[str] = set()
+
+        def warn(state: LiveState) -> None:
+            for warning in set(state.warnings) - seen:
+                err.print(f"warning: {warning}", markup=False)
+                seen.add(warning)
+
+        return run_on_boards(graph, backend, update=warn, **options)
     with Live(console=err, auto_refresh=False, transient=False) as view:
         return run_on_boards(graph, backend, update=lambda s: view.update(_live_view(s), refresh=True), **options)
 

@@ -2,8 +2,8 @@
 (bound through the name table, with "did you mean"), then the rules of the
 whole sculpture: one writer per actuator, exactly one output per node,
 sensors never written and actuators never read, SMA safety (a controller in
-between, its continuous limit, the node's safe period), possible random link
-requests, unused devices.
+between, its continuous limit, the node's safe period, the wire's limits
+within its board's ceilings), possible random link requests, unused devices.
 
 The result, :class:`Checked`, holds validated plain values ready to lower.
 """
@@ -24,6 +24,7 @@ from sculptor.lang.options import Opt, OptionError, coerce
 from sculptor.lang.randomlinks import random_links
 from sculptor.lang.schemas import DEVICE_RANGES, SCHEMAS
 from sculptor.lang.values import RefVal
+from sculptor.safety.ceilings import BOUNDS, LANGUAGE_OPTIONS, MIN_COOL_RATIO, Ceilings, ms
 
 
 @dataclass
@@ -45,6 +46,7 @@ class Checked:
     boards: dict[str, str] = field(default_factory=dict)  # device -> board
     nodes: dict[str, CheckedNode] = field(default_factory=dict)
     driver_channels: dict[str, str] = field(default_factory=dict)
+    ceilings: dict[str, Ceilings] = field(default_factory=dict)  # board -> its SMA ceilings
     activities: dict[str, tuple[str, ...]] = field(default_factory=dict)
     links: list[tuple[str, str, Span]] = field(default_factory=list)
     link_set: str | None = None
@@ -190,8 +192,54 @@ class Checker:
             self.out.link_set = self.r.link_sets[0]
         self.out.profile = pick(profile, hopts.get("default_profile"), list(self.r.profiles), "profile", "default_profile")
 
+    def board_ceilings(self, ent: Entity) -> Ceilings | None:
+        """A board's SMA ceilings from its options (sculptor.safety.ceilings), or None when they are broken."""
+        o = self.out.opts[ent.name]
+        values = [o[opt] for opt in LANGUAGE_OPTIONS.values()]
+        if _FAILED in values:
+            return None
+        max_on, cool, duty, window = values
+        ceilings = Ceilings(ms(max_on), ms(cool), round(duty * 1000), ms(window))
+        if ceilings.min_cool_ms < MIN_COOL_RATIO * ceilings.max_on_ms:
+            prop = ent.props.get("sma_cooldown") or ent.props.get("sma_max_on")
+            self.err("E307", f"Board {ent.name}'s sma_cooldown ({cool:g} s) must be at least {MIN_COOL_RATIO} times its "
+                             f"sma_max_on ({max_on:g} s).",
+                     f"Raise sma_cooldown to at least {MIN_COOL_RATIO * max_on:g} s.", prop.span if prop else ent.name_span)
+            return None
+        return ceilings
+
+    def sma_within_ceilings(self, ent: Entity, board: str) -> None:
+        """An SMA wire's declared limits may only tighten its board's ceilings (E313)."""
+        ceilings = self.out.ceilings.get(board)
+        o = self.out.opts[ent.name]
+        if ceilings is None or _FAILED in (o["max_on_time"], o["cooldown"]):
+            return
+        max_on_ms = ms(o["max_on_time"])
+        looser = ceilings.looser(max_on_ms, ms(o["cooldown"]))
+        if looser == "max_on_ms":
+            self.err("E313", f"SMA wire {ent.name} may stay on {o['max_on_time']:g} s, longer than board {board}'s "
+                             f"ceiling sma_max_on = {ceilings.max_on_ms / 1000:g} s; the board would cut it there.",
+                     f"Shorten max_on_time to at most {ceilings.max_on_ms / 1000:g} s, or raise the board's sma_max_on "
+                     f"(at most {BOUNDS['max_on_ms'][1] / 1000:g} s) if the wire is rated for it.",
+                     self.span_of(ent, "max_on_time"))
+        elif looser == "min_cool_ms":
+            need = ceilings.min_cool_ms * max_on_ms / ceilings.max_on_ms / 1000
+            self.err("E313", f"SMA wire {ent.name} cools {o['cooldown']:g} s after {o['max_on_time']:g} s on, less than "
+                             f"board {board}'s ceiling allows: sma_cooldown = {ceilings.min_cool_ms / 1000:g} s per "
+                             f"sma_max_on = {ceilings.max_on_ms / 1000:g} s, so at least {need:g} s.",
+                     f"Make cooldown at least {need:g} s.", self.span_of(ent, "cooldown"))
+
+    @staticmethod
+    def span_of(ent: Entity, option: str) -> Span:
+        return ent.props[option].span if option in ent.props else ent.name_span
+
     def boards(self, ents: list[Entity]) -> None:
         all_boards = [e.name for e in ents if e.kind == "board"]
+        for e in ents:
+            if e.kind == "board":
+                ceilings = self.board_ceilings(e)
+                if ceilings is not None:
+                    self.out.ceilings[e.name] = ceilings
         by_cluster: dict[str | None, list[str]] = {}
         for e in ents:
             if e.kind == "board":
@@ -223,6 +271,8 @@ class Checker:
                              "Give each device its own pin.", e.props["pin"].span)
             if o["range"] is None:
                 o["range"] = DEVICE_RANGES[e.kind][0]
+            if e.kind == "sma_wire":
+                self.sma_within_ceilings(e, board)
 
     def driver(self, ent: Entity) -> None:
         o = self.out.opts[ent.name]

@@ -15,7 +15,7 @@ def lower(c: Checked) -> g.Graph:
     opts = c.opts
 
     boards = [g.Board(e.name, e.cluster, opts[e.name]["model"], opts[e.name]["serial"], opts[e.name]["port"],
-                      opts[e.name]["protocol"], e.span) for e in ents.values() if e.kind == "board"]
+                      opts[e.name]["protocol"], e.span, c.ceilings[e.name]) for e in ents.values() if e.kind == "board"]
     devices, channels = [], []
     for e in ents.values():
         if e.kind not in g.DEVICE_KINDS:

@@ -3,12 +3,15 @@
 Defaults are the test bed's (docs/original-system-facts): 12-bit sensor
 ranges, the SMA's 2 s full-power on-time and 10 s cool-down, the thermal
 model and PI gains of the SMA controller (thesis C.1), the LED driver's
-ramp rate (thesis C.15), the cluster activity node's Gaussian.
+ramp rate (thesis C.15), the cluster activity node's Gaussian. A board's SMA
+ceilings come from sculptor.safety.ceilings, their one home.
 """
 
 from __future__ import annotations
 
+from sculptor.graph import BOARD_PROTOCOL
 from sculptor.lang.options import REQUIRED, Opt
+from sculptor.safety.ceilings import BOUNDS, DEFAULT_CEILINGS, LANGUAGE_OPTIONS
 
 BOARD_MODELS = ("teensy3.1", "teensy3.2", "teensy3.5", "teensy3.6")
 
@@ -31,12 +34,23 @@ DEVICE_RANGES = {
     "sma_wire": ((0.0, 1.0), "level"),
 }
 
+
+
+def _ceiling(field: str) -> Opt:
+    """A board's SMA ceiling as an option: default and bounds from sculptor.safety.ceilings."""
+    lo, hi, unit = BOUNDS[field]
+    scale = 1000  # ms -> s, permille -> fraction
+    kind = "time" if unit == "ms" else "level"
+    return Opt(LANGUAGE_OPTIONS[field], kind, getattr(DEFAULT_CEILINGS, field) / scale, lo=lo / scale, hi=hi / scale)
+
+
 SCHEMAS: dict[str, tuple[Opt, ...]] = {
     "board": (
         Opt("model", "choice", "teensy3.2", choices=BOARD_MODELS),
         Opt("serial", "string"),
         Opt("port", "string"),
-        Opt("protocol", "int", 1, lo=1),
+        Opt("protocol", "int", BOARD_PROTOCOL, lo=1),
+        *(_ceiling(field) for field in LANGUAGE_OPTIONS),
     ),
     "cluster": (),
     **{kind: _DEVICE for kind in ("led", "high_power_led", "vibration_motor", "ir_proximity", "accelerometer", "ambient_light")},

@@ -6,7 +6,9 @@ import subprocess
 import time
 
 from sculptor.backends.teensy import protocol as p
+from tests.firmware.conftest import FREE
 from tests.firmware.harness import HostFirmware, Link
+from tests.firmware.vectors import rows, unhex
 
 CONFIG = p.Configure(
     ports=(
@@ -27,6 +29,7 @@ def test_identify_reports_port_map_and_versions(board):
     assert ident.board_id == "c1"
     assert ident.capabilities & p.CAP_SIMULATED and ident.capabilities & p.CAP_SMA_LIMITS
     assert ident.reset_cause == p.RESET_POWER_ON
+    assert ident.challenge != 0 and board.request(p.IdentifyRequest()).challenge != ident.challenge
     assert len(ident.ports) == 42
     assert ident.ports[0].supports(p.KIND_SMA) and ident.ports[0].bits == 8
     assert ident.ports[8].bits == 12 and not ident.ports[8].supports(p.KIND_IR)
@@ -36,9 +39,8 @@ def test_identify_reports_port_map_and_versions(board):
 
 def test_boots_into_safe_state(board):
     board.wait_line(lambda w: w[0] == "event" and w[2:] == ["boot", "power-on"])
-    for port in range(24):
-        assert [value for _, value in board.outputs(port)] == [0]
-    assert board.request(p.Heartbeat()).state == p.STATE_UNCONFIGURED
+    assert all(board.output(port) == 0 for port in range(24))  # every port was written 0, none anything else
+    assert board.request(p.Heartbeat()) == p.Error(p.ERR_STALE_SESSION, p.STATE_UNCONFIGURED, board.seq)
 
 
 def written_until(board, values, done, timeout=2.0):
@@ -53,7 +55,7 @@ def written_until(board, values, done, timeout=2.0):
 
 
 def test_configure_write_read_round_trip(board):
-    ack = board.request(CONFIG)
+    ack = board.connect(CONFIG)
     assert ack == p.ConfigureAck(n_outputs=3, n_input_words=5)
     board.command("in 24 1234")
     board.command("in 25 77")
@@ -70,35 +72,38 @@ def test_configure_write_read_round_trip(board):
 
 def test_refused_requests_change_nothing(board):
     assert board.request(p.Write((1,))) == p.Error(p.ERR_NOT_CONFIGURED, 0, board.seq)
-    board.request(CONFIG)
+    board.connect(CONFIG)
     assert board.request(p.Write((1, 2))) == p.Error(p.ERR_WRITE_COUNT, 3, board.seq)
     assert board.request(p.Write((1, 4096, 2))) == p.Error(p.ERR_VALUE_RANGE, 1, board.seq)
-    assert board.outputs(0)[-1][1] == 0 and board.outputs(12)[-1][1] == 0
-    too_long = p.Configure(ports=(p.PortConfig(8, p.KIND_SMA, max_on_ms=6000),))
-    assert board.request(too_long) == p.Error(p.ERR_CONFIG_INVALID, 0, board.seq)
-    wrong_kind = p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(30, p.KIND_ACC)))
-    assert board.request(wrong_kind) == p.Error(p.ERR_CONFIG_INVALID, 1, board.seq)
-    twice = p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(0, p.KIND_SMA)))
-    assert board.request(twice) == p.Error(p.ERR_CONFIG_INVALID, 1, board.seq)
-    assert board.request(p.Configure(host_timeout_ms=9)) == p.Error(p.ERR_CONFIG_INVALID, 0xFF, board.seq)
-    # the refused configurations left the accepted one in place
+    assert board.output(0) == 0 and board.output(12) == 0
+    refused = [
+        p.Configure(ports=(p.PortConfig(8, p.KIND_SMA, max_on_ms=2001),)),  # longer than the ceiling
+        p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(30, p.KIND_ACC))),  # no accelerometer on 30
+        p.Configure(ports=(p.PortConfig(9, p.KIND_LED), p.PortConfig(9, p.KIND_SMA))),  # one port twice
+        p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(1, p.KIND_SMA))),  # a free port carries no wire
+        p.Configure(host_timeout_ms=9),
+    ]
+    for config, detail in zip(refused, (0, 1, 1, 1, 0xFF)):
+        assert board.connect(config) == p.Error(p.ERR_CONFIG_INVALID, detail, board.seq), config
+    # a refused configuration ends nothing: the session that runs goes on
     assert isinstance(board.request(p.Write((1, 2, 3))), p.Inputs)
 
 
 def test_version_mismatch_is_refused_but_identify_answers(board):
-    board.request(CONFIG)
-    reply = board.request(p.Write((4095, 0, 0)), version=2)
+    board.connect(CONFIG)
+    reply = board.request(p.Write((4095, 0, 0)), version=3)
     assert reply == p.Error(p.ERR_VERSION_MISMATCH, p.PROTOCOL_VERSION, board.seq)
-    assert board.outputs(0)[-1][1] == 0
+    assert board.output(0) == 0
     ident = board.request(p.IdentifyRequest(), version=7)
     assert isinstance(ident, p.Identify) and ident.protocol_version == p.PROTOCOL_VERSION
 
 
 def test_bad_frames_are_reported_and_counted(board):
-    board.port.write(b"\x00\x05\x01\x02\x00")  # truncated COBS
-    board.port.write(bytes.fromhex("0401040101010303b400"))  # bad CRC (tests/vectors/bad_frames.txt)
-    board.port.write(p.encode(p.Heartbeat(), 9)[:-1] + b"\x00")
-    assert isinstance(board.receive(9), p.HeartbeatAck)
+    port = board.link().port
+    port.write(b"\x00\x05\x01\x02\x00")  # truncated COBS
+    port.write(dict((n, unhex(w)) for n, _, w in rows("bad_frames.txt"))["bad_crc"])
+    port.write(p.encode(p.CountersRequest(), 9, board.link().session))
+    assert isinstance(board.receive(9), p.Counters)
     errors = [f.message for f in board.unsolicited]
     assert p.Error(p.ERR_BAD_FRAME, 2) in errors and p.Error(p.ERR_BAD_FRAME, 4) in errors
     counters = board.request(p.CountersRequest())
@@ -106,7 +111,7 @@ def test_bad_frames_are_reported_and_counted(board):
 
 
 def test_maintenance_counters(board):
-    board.request(CONFIG)
+    board.connect(CONFIG)
     for level in (4095, 0, 4095, 0, 4095):
         board.request(p.Write((level, 0, level)))
         time.sleep(0.02)
@@ -116,6 +121,7 @@ def test_maintenance_counters(board):
     assert by_port[0].activations == 3 and by_port[12].activations == 3 and by_port[8].activations == 0
     assert 20 <= by_port[0].on_ms <= 2000
     assert by_port[0].kind == p.KIND_LED and by_port[8].kind == p.KIND_SMA
+    assert counters.output_faults == 0 and all(a.hold_ms == 0 for a in counters.actuators)
 
 
 def test_runs_without_a_host_and_answers_later(build_dir):
@@ -135,7 +141,7 @@ def test_runs_without_a_host_and_answers_later(build_dir):
 
 
 def test_failed_sensor_reads_are_flagged_and_keep_the_last_value(board):
-    board.request(CONFIG)
+    board.connect(CONFIG)
     board.command("in 24 900")
     assert written_until(board, (0, 0, 0), lambda r: r.words[0] == 900).words[0] == 900
     board.command("fail 24")
@@ -147,7 +153,7 @@ def test_failed_sensor_reads_are_flagged_and_keep_the_last_value(board):
 
 
 def test_counters_reset_after_a_wire_is_replaced(board):
-    board.request(CONFIG)
+    board.connect(CONFIG)
     board.request(p.Write((4095, 0, 4095)))
     board.request(p.Write((0, 0, 0)))
     reply = board.request(p.CountersReset(0))
@@ -161,8 +167,8 @@ def test_counters_reset_after_a_wire_is_replaced(board):
 
 def _session(build_dir, store, activations: int) -> None:
     """One show: configure, switch port 0 on and off, then the host goes away."""
-    with HostFirmware(build_dir / "host" / "sculptor-fw", ("--store", str(store))) as fw:
-        fw.request(CONFIG)
+    with HostFirmware(build_dir / "host" / "sculptor-fw", ("--store", str(store)), free=FREE) as fw:
+        fw.connect(CONFIG)
         for _ in range(activations):
             fw.request(p.Write((4095, 0, 0)))
             last = fw.request(p.Write((0, 0, 0)))
@@ -171,7 +177,7 @@ def _session(build_dir, store, activations: int) -> None:
 
 
 def _counters_after_boot(build_dir, store) -> dict[int, p.ActuatorCounters]:
-    with HostFirmware(build_dir / "host" / "sculptor-fw", ("--store", str(store))) as fw:
+    with HostFirmware(build_dir / "host" / "sculptor-fw", ("--store", str(store)), free=FREE) as fw:
         return {a.port: a for a in fw.request(p.CountersRequest()).actuators}
 
 

@@ -2,24 +2,24 @@
 
 import pytest
 
-from .hostfw import HostBoard, build_firmware
+from .hostfw import firmware_binary, start_board
 
 
 @pytest.fixture(scope="session")
-def firmware(tmp_path_factory):
-    return build_firmware(tmp_path_factory.mktemp("fw-build"))
+def firmware():
+    return firmware_binary()
 
 
 @pytest.fixture
 def board(firmware):
-    b = HostBoard(firmware, "b0")
+    b = start_board(firmware, "b0")
     yield b
     b.stop()
 
 
 @pytest.fixture
 def boards(firmware):
-    started = [HostBoard(firmware, f"b{i}") for i in range(3)]
+    started = [start_board(firmware, f"b{i}") for i in range(3)]
     yield started
     for b in started:
         b.stop()

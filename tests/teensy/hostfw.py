@@ -1,128 +1,40 @@
-"""The host build of the firmware as a test fixture: build it, run boards on ptys, watch their pins.
+"""Host-built boards for the hardware tests: the firmware harness, and graphs that wire to it.
 
-Each :class:`HostBoard` is a real ``sculptor-fw`` process; its stdout
-reports every change of a driven output (``out <ms> <port> <value>``) and
-events (``event <ms> <name> <detail>``), its stdin sets simulated inputs.
+A board starts with the layout its graph needs (the free ports
+`sculptor layout write` would give it) and as a board idle for longer than
+its hold after a reset, so a test drives it at once.
 """
 
 from __future__ import annotations
 
-import subprocess
-import threading
-import time
-from dataclasses import dataclass, field
 from pathlib import Path
+
+from sculptor.backends.teensy.layout import board_layouts
+from sculptor.backends.teensy.tools import layout_for
+from sculptor.graph import BOARD_PROTOCOL
+from tests.firmware.harness import BUILD, HostFirmware, build
 
 REPO = Path(__file__).resolve().parents[2]
 
 
-def build_firmware(build_dir: Path) -> Path:
-    """``make host`` into ``build_dir``; returns the binary (fails loudly when it cannot build)."""
-    result = subprocess.run(
-        ["make", "-s", "-C", str(REPO / "firmware"), "host", f"BUILD={build_dir}"],
-        capture_output=True,
-        text=True,
-    )
-    assert result.returncode == 0, f"host firmware build failed:\n{result.stdout}\n{result.stderr}"
-    return build_dir / "host" / "sculptor-fw"
+def firmware_binary() -> Path:
+    """``make host`` (once per session, under the harness's lock); returns the binary."""
+    return build("host") / "host" / "sculptor-fw"
 
 
-@dataclass
-class HostBoard:
-    """One running host firmware on its own pty."""
-
-    binary: Path
-    board_id: str = "b0"
-    pty: str = ""
-    outputs: dict[int, int] = field(default_factory=dict)
-    history: list[tuple[int, int]] = field(default_factory=list)  # (port, value) of every change
-    events: list[str] = field(default_factory=list)
-    lines: list[tuple[str, ...]] = field(default_factory=list)  # every out and event line, in order
-
-    def __post_init__(self) -> None:
-        self._proc = subprocess.Popen(
-            [str(self.binary), "--id", self.board_id],
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            text=True,
-            bufsize=1,
-        )
-        ready = self._proc.stdout.readline()
-        assert ready.startswith("ready pty="), f"firmware did not start: {ready!r}"
-        self.pty = ready.split("=", 1)[1].strip()
-        self._lock = threading.Lock()
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-
-    def _read(self) -> None:
-        for line in self._proc.stdout:
-            parts = line.split()
-            with self._lock:
-                self.lines.append(tuple(parts))
-                if parts[:1] == ["out"] and len(parts) == 4:
-                    port, value = int(parts[2]), int(parts[3])
-                    self.outputs[port] = value
-                    self.history.append((port, value))
-                elif parts[:1] == ["event"]:
-                    self.events.append(" ".join(parts[2:]))
-
-    def command(self, line: str) -> None:
-        self._proc.stdin.write(line + "\n")
-        self._proc.stdin.flush()
-
-    def set_input(self, port: int, *words: int) -> None:
-        """Set a simulated input: one 12-bit count, or three int16 words for an accelerometer."""
-        self.command("in " + " ".join(str(w) for w in (port, *words)))
-
-    def output(self, port: int) -> int:
-        with self._lock:
-            return self.outputs.get(port, 0)
-
-    def values_seen(self, port: int) -> set[int]:
-        with self._lock:
-            return {v for p, v in self.history if p == port}
-
-    def switched_off_by_host(self, port: int) -> bool:
-        """True when ``port`` last went from on to 0 before the board's own host timeout fired.
-
-        Tells a host's safe-state command apart from the firmware making
-        itself safe after 200 ms of silence, however slow the machine is.
-        """
-        with self._lock:
-            lines = list(self.lines)
-        on = [i for i, ln in enumerate(lines) if ln[0] == "out" and int(ln[2]) == port and ln[3] != "0"]
-        if not on:
-            return False
-        after = lines[on[-1] + 1 :]
-        off = next((i for i, ln in enumerate(after) if ln[0] == "out" and int(ln[2]) == port), None)
-        timeout = next((i for i, ln in enumerate(after) if ln[:1] == ("event",) and ln[2] == "safe"), None)
-        return off is not None and (timeout is None or off < timeout)
-
-    def wait_for(self, predicate, timeout: float = 2.0) -> bool:
-        """Poll ``predicate()`` until it holds or ``timeout`` seconds pass."""
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if predicate():
-                return True
-            time.sleep(0.005)
-        return predicate()
-
-    def stop(self) -> None:
-        if self._proc.poll() is None:
-            self.command("quit")
-            try:
-                self._proc.wait(timeout=2)
-            except subprocess.TimeoutExpired:
-                self._proc.kill()
-                self._proc.wait()
-        self._reader.join(timeout=2)
-
-    @property
-    def alive(self) -> bool:
-        return self._proc.poll() is None
+def free_ports(graph, board: str) -> tuple[int, ...]:
+    """The output ports of ``board`` that carry no SMA wire in ``graph``: what its layout makes free."""
+    mask = layout_for(board_layouts(graph)[board]).free_mask
+    return tuple(port for port in range(24) if mask >> port & 1)
 
 
-def board_graph(pty: str, name: str = "b0", protocol: int = 1):
+def start_board(binary: Path, board_id: str = "b0", graph=None, board: str | None = None, **options) -> HostFirmware:
+    """A board whose build layout frees the ports that ``graph`` (default: :func:`board_graph`) drives without SMA."""
+    graph = graph if graph is not None else board_graph("unused", board_id)
+    return HostFirmware(binary, board_id=board_id, free=free_ports(graph, board or graph.boards[0].name), **options)
+
+
+def board_graph(pty: str, name: str = "b0", protocol: int = BOARD_PROTOCOL):
     """A one-board graph with one of each device kind, wired to the Control Module pins."""
     from sculptor.graph import Board, Channel, Device, Graph, SmaLimits
 
@@ -150,3 +62,4 @@ def board_graph(pty: str, name: str = "b0", protocol: int = 1):
     )
 
 
+__all__ = ["BUILD", "REPO", "HostFirmware", "board_graph", "firmware_binary", "free_ports", "start_board"]

@@ -66,7 +66,7 @@ def test_heartbeats_keep_a_quiet_host_alive(board):
         assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
         # No exchange for 1.8 s, three times the firmware's host timeout: the keeper's heartbeats hold it.
         assert not board.wait_for(lambda: board.output(LED_PORT) == 0, timeout=1.8)
-        assert "safe" not in " ".join(board.events)
+        assert "safe" not in " ".join(board.events())
     finally:
         backend.close()
 

@@ -138,7 +138,7 @@ def test_a_hung_board_reboots_and_is_configured_again(rig):
     assert board.wait_for(lambda: board.output(LED_PORT) == 3071)
     mark = len(board.lines)
     board.command("hang")
-    rebooted = lambda: any(ln[:1] == ("ready",) for ln in board.lines[mark:])  # the re-executed firmware is up
+    rebooted = lambda: any(ln.words[:1] == ["ready"] for ln in board.lines[mark:])  # the re-executed firmware is up
     since = time.monotonic()
     while not rebooted() and time.monotonic() - since < 10.0:
         drive(backend, 0.02)  # the runtime goes on exchanging with the hung board

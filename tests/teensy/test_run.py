@@ -62,7 +62,7 @@ def test_inputs_reach_the_rules_and_outputs_reach_the_pins(board):
 
     summary = run_on_boards(sculpture([board.pty]), TeensyBackend(), duration=1.5, sink=sink, update=update)
     assert board.wait_for(lambda: board.output(LED) == 0)  # the firmware's report of the last change may lag
-    history = [v for p, v in board.history if p == LED]
+    history = [v for _, v in board.outputs(LED)]
     assert 4095 in history and history[-1] == 0
     assert history.index(4095) < len(history) - 1  # on first, then off
     ticks = [r for r in sink.records if r.node == "c0.light"]
@@ -161,13 +161,13 @@ def test_the_test_bed_runs_on_four_boards(firmware):
 
     from sculptor.lang import compile_file
 
-    from .hostfw import REPO, HostBoard
+    from .hostfw import REPO, start_board
 
     four = []
     try:
-        for i in range(4):  # one by one, so the finally stops every board that started
-            four.append(HostBoard(firmware, f"c{i + 1}"))
         graph = compile_file(str(REPO / "examples" / "testbed.sculpt")).graph
+        for i, declared in enumerate(graph.boards):  # one by one, so the finally stops every board that started
+            four.append(start_board(firmware, f"c{i + 1}", graph, declared.name))
         boards = tuple(dataclasses.replace(b, serial=None, port=hb.pty) for b, hb in zip(graph.boards, four))
         graph = dataclasses.replace(graph, boards=boards)
         for hb in four:
@@ -184,8 +184,8 @@ def test_the_test_bed_runs_on_four_boards(firmware):
     # every board answered nearly every I/O cycle (a reply or two may miss on a loaded machine)
     assert all(b.connected and b.exchanges >= 0.8 * summary.io_cycles for b in states[-1].boards)
     for hb in four:
-        driven = {p for p, v in hb.history if v}
-        assert len(driven) >= 5, (hb.board_id, driven)  # CBLA moved several of its 15 outputs
+        driven = {p for p in range(24) if any(v for _, v in hb.outputs(p))}
+        assert len(driven) >= 5, (hb.pty, driven)  # CBLA moved several of its 15 outputs
     assert all(ended_safe)  # and the run ended with all of them safe
     light = [r for r in sink.records if graph.node(r.node).kind == "light"]
     assert light and all(abs(r.sensors[0] - 600 / 4095) < 1e-9 for r in light)  # its light sensor, normalised

@@ -49,7 +49,8 @@ class SimBackend:
         self.sculpture = SculpturePhysics(sculpture, World(self.scenario, sculpture, self.physics), self.physics, seed)
 
     def exchange(self, board: str, outputs: Mapping[str, float], t: float) -> BoardReading:
-        """Read all of ``board``'s inputs at ``t``, then hold ``outputs`` (levels 0..1) from ``t`` on.
+        """Read all of ``board``'s inputs at ``t``, then hold ``outputs`` (levels 0..1) from ``t`` on,
+        within the board's SMA limits (:mod:`sculptor.backends.sim.board_limits`).
 
         Raises
         ------
@@ -71,6 +72,7 @@ class SimBackend:
             except KeyError:
                 raise ValueError(f"board '{board}' has no output channel '{channel}'") from None
             array[i] = _checked(channel, level, t, events)
+        s.board_limits.apply(board, t, events)
         return BoardReading(values, False, events)
 
     def batch_exchange(self, outputs: Sequence[str], inputs: Sequence[str]) -> BatchExchange:
@@ -143,6 +145,7 @@ class _Batch:
             levels = np.array([_checked(c, v, t, events) for c, v in zip(self.outputs, levels.tolist())])
         for array, index, pos in self.scatter:
             array[index] = levels[pos]
+        s.board_limits.apply(None, t, events)
         return BatchReading(values, _NO_BOARD, events)
 
 

@@ -47,7 +47,7 @@ def sculpture_from_graph(graph: Any) -> SimSculpture:
         channels = tuple(d.channels)
         dev_axes = tuple(axes.get(c) or c.rpartition(".")[2] for c in channels) if d.kind == "accelerometer" else ()
         devices.append(SimDevice(d.name, d.kind, d.board, unit, position, channels, dev_axes, sma=sma))
-    return SimSculpture(tuple(devices), tuple(board_order))
+    return SimSculpture(tuple(devices), tuple(board_order), tuple((b.name, b.ceilings) for b in graph.boards))
 
 
 def _xyz(position: tuple[float, ...]) -> tuple[float, float, float]:

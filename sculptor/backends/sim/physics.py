@@ -21,6 +21,7 @@ import numpy as np
 from scipy.sparse import csr_array, diags_array
 from scipy.spatial import cKDTree
 
+from sculptor.backends.sim.board_limits import BoardLimits
 from sculptor.backends.sim.constants import ADC_MAX, Physics
 from sculptor.backends.sim.coupling import neighbour_coupling
 from sculptor.backends.sim.fin import Fins
@@ -79,6 +80,7 @@ class SculpturePhysics:
         self.led, self.motor = np.zeros(len(leds)), np.zeros(len(motors))
         self.wires = SmaWires([w.sma or SmaSpec() for w in wires], physics.sma)
         self.sma_level = np.zeros(len(wires) + 1)  # the phantom wire's level stays 0
+        self.board_limits = BoardLimits(sculpture, wires, self.sma_level)
         self.wire_names = [w.name for w in wires]
         self._wire_board = [w.board for w in wires]
         self._limit = physics.sma.limit

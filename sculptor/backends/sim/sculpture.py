@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from sculptor.safety.ceilings import DEFAULT_CEILINGS, Ceilings
+
 OUTPUT_KINDS = ("led", "high_power_led", "sma_wire", "vibration_motor")
 INPUT_KINDS = ("ambient_light", "ir_proximity", "accelerometer")
 AXES = ("x", "y", "z")
@@ -73,10 +75,15 @@ class SimSculpture:
 
     ``declared_boards`` lists boards that may have no devices (they still
     exchange, with nothing to read); boards of devices are added to them.
+    ``ceilings`` gives a board's SMA ceilings (default: the firmware's).
     """
 
     devices: tuple[SimDevice, ...]
     declared_boards: tuple[str, ...] = ()
+    ceilings: tuple[tuple[str, Ceilings], ...] = ()
+
+    def board_ceilings(self, board: str) -> Ceilings:
+        return dict(self.ceilings).get(board, DEFAULT_CEILINGS)
 
     @property
     def boards(self) -> tuple[str, ...]:

@@ -17,10 +17,10 @@ from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.discovery import BoardTarget, PortInfo, resolve
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, board_layouts
-from sculptor.backends.teensy.link import BoardLink, FrameLink, check_version, configure, identify
+from sculptor.backends.teensy.link import SETUP_TIMEOUT, BoardLink, FrameLink, check_version, configure, identify
 from sculptor.backends.teensy.port import open_port
 from sculptor.backends.teensy.session import BoardSession, LinkError, LinkHealth, LinkOptions
-from sculptor.backends.teensy.wiring import Wiring, check_ports, plan
+from sculptor.backends.teensy.wiring import Wiring, check_layout, check_ports, plan
 from sculptor.graph import Board, Graph
 from sculptor.runtime.backend import BoardReading
 
@@ -36,14 +36,16 @@ def connect(
     options: LinkOptions,
     ports: Sequence[PortInfo] | None = None,
 ) -> BoardLink:
-    """Find, open, identify, version-check and configure one board.
+    """Find, open, identify, version-check and configure one board: a new session.
 
     ``wiring`` may be a function of the board's identity, for wiring checks
-    that configure whatever ports the board has.
+    that configure whatever ports the board has. The board's own layout is
+    read and checked against the wiring before anything is configured.
 
     Raises :class:`HardwareError` for what a user must fix (missing board,
-    busy port, wrong firmware, pins the board lacks) and
-    :class:`~sculptor.backends.teensy.session.LinkError` for link trouble.
+    busy port, wrong firmware, pins the board lacks, a layout that contradicts
+    the wiring) and :class:`~sculptor.backends.teensy.session.LinkError` for
+    link trouble.
     """
     target = resolve(BoardTarget(board.name, board.serial, board.port), ports)
     port = open_port(board.name, target, timeout=min(0.01, options.reply_timeout))
@@ -55,8 +57,10 @@ def connect(
         if callable(wiring):
             wiring = wiring(identity)
         check_ports(board.name, wiring, identity)
-        configure(frames, wiring)
-        return BoardLink(frames, identity, wiring)
+        layout = frames.request(p.LayoutRequest(), p.Layout, max(frames.timeout, SETUP_TIMEOUT))
+        warnings = check_layout(board.name, wiring, layout)
+        configure(frames, wiring, identity)
+        return BoardLink(frames, identity, wiring, layout, warnings)
     except LinkError as exc:
         port.close()
         raise HardwareError(
@@ -172,6 +176,10 @@ class TeensyBackend:
         for b in self._boards.values():
             b.session.close()
         self._boards.clear()
+
+    def warnings(self) -> list[str]:
+        """What the boards' layouts mean for the sculpture (outputs limited like SMA wires), once started."""
+        return [w for b in self._boards.values() for w in b.session.warnings]
 
     def health(self) -> dict[str, LinkHealth]:
         """Link health per board, for a live view."""

@@ -1,16 +1,25 @@
 """Request and reply over one open serial port, in the protocol's frames.
 
-Every request gets a fresh sequence number; only an intact frame (COBS and
-CRC checked by the codec) carrying that number answers it. Late, duplicated
-and stray replies are counted and dropped, so a reply can never be matched
-to the wrong request, and a corrupted frame is never acted on. A request
-the board reports damaged (ERROR ``bad_frame``) is sent again at once,
-once, instead of waiting out the timeout: every request is idempotent (a
-WRITE carries all outputs), so a repeat is harmless.
+Each link (one opening of a port) has its own random session number, which
+every request carries and every reply echoes; every request gets a fresh
+sequence number. Only an intact frame (COBS and CRC checked by the codec)
+carrying both answers a request. Late, duplicated and stray replies, and
+replies to an earlier link, are counted and dropped, so a reply can never be
+matched to the wrong request, and a corrupted frame is never acted on. A
+request the board reports damaged (ERROR ``bad_frame``) is sent again at
+once, once, instead of waiting out the timeout: every request is idempotent
+(a WRITE carries all outputs), so a repeat is harmless.
+
+The board drives outputs only for the session of its latest CONFIGURE, which
+must carry the challenge of its latest IDENTIFY (docs/protocol.md,
+"Sessions"); once the board ends that session (host silence), every request
+of it is refused with ERROR ``stale_session`` and the link must connect anew.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import secrets
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -18,6 +27,7 @@ from typing import TypeVar
 
 import serial
 
+from sculptor.backends.teensy import legacy
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.session import LinkError, LinkTimeout
@@ -35,6 +45,11 @@ class BoardRefused(LinkError):
     def __init__(self, board: str, error: p.Error) -> None:
         super().__init__(f"board {board} refused the request: {error.describe()}")
         self.error = error
+
+
+def new_session() -> int:
+    """A session number for a new link: random, never 0 (which marks frames of no session)."""
+    return secrets.randbits(32) | 1
 
 
 @dataclass
@@ -60,12 +75,15 @@ class FrameLink:
         An open port (see port.py); its read timeout bounds each wait.
     timeout : float
         Seconds to wait for the reply to one request.
+    session : int, optional
+        This link's session number (default: a new random one).
     """
 
-    def __init__(self, board: str, port: serial.SerialBase, timeout: float) -> None:
+    def __init__(self, board: str, port: serial.SerialBase, timeout: float, session: int | None = None) -> None:
         self.board = board
         self.port = port
         self.timeout = timeout
+        self.session = new_session() if session is None else session
         self.stats = LinkStats()
         self._decoder = p.Decoder(stats=self.stats.decoder)
         self._seq = 0
@@ -83,7 +101,7 @@ class FrameLink:
         seq = self._seq
         self._seq = (seq + 1) % p.UNSOLICITED_SEQ  # 0..0xFFFE
         self.stats.requests += 1
-        wire = p.encode(message, seq)
+        wire = p.encode(message, seq, self.session)
         resends, self._garbled = self.resends, False
         try:
             self.port.write(wire)
@@ -112,12 +130,13 @@ class FrameLink:
         """The reply to request ``seq``, if ``frame`` is it; notes a board's report of a damaged frame."""
         message = frame.message
         if frame.seq == p.UNSOLICITED_SEQ and isinstance(message, p.Error):
-            if message.code == p.ERR_HOST_TIMEOUT:
+            if message.code == p.ERR_BAD_FRAME:  # the board cannot tell whose damaged frame it was
+                self._garbled = True
+            elif message.code == p.ERR_HOST_TIMEOUT and frame.session == self.session:
                 self.stats.host_timeouts += 1
                 self._notes.add("timed_out")
-            self._garbled = message.code == p.ERR_BAD_FRAME
             return None
-        if frame.seq != seq:
+        if frame.session != self.session or frame.seq != seq:  # late, duplicated, or an earlier link's
             self.stats.stray += 1
             return None
         if isinstance(message, p.Error):
@@ -140,10 +159,13 @@ class FrameLink:
 class BoardLink:
     """A board that is identified, version-checked and configured: ready to exchange."""
 
-    def __init__(self, link: FrameLink, identity: p.Identify, wiring: Wiring) -> None:
+    def __init__(self, link: FrameLink, identity: p.Identify, wiring: Wiring, layout: p.Layout | None = None,
+                 warnings: tuple[str, ...] = ()) -> None:
         self.frames = link
         self.identity = identity
         self.wiring = wiring
+        self.layout = layout
+        self.warnings = warnings  # what the board's layout means for this wiring (LEDs it will limit ...)
 
     def exchange(self, levels: Sequence[int]) -> tuple[list[float], frozenset[str]]:
         """One WRITE of every output, its INPUTS reply as raw readings (counts, g)."""
@@ -155,9 +177,8 @@ class BoardLink:
         return values, self.frames.take_notes(inputs.flags)
 
     def heartbeat(self) -> None:
-        ack = self.frames.request(p.Heartbeat(), p.HeartbeatAck)
-        if ack.state == p.STATE_UNCONFIGURED:  # it rebooted: reconnect to configure it again
-            raise LinkError(f"board {self.frames.board} reports it is unconfigured (it rebooted)")
+        """Keep the session alive; a board that ended it (or rebooted) refuses, and the link must connect anew."""
+        self.frames.request(p.Heartbeat(), p.HeartbeatAck)
 
     @property
     def rejected(self) -> int:
@@ -172,14 +193,29 @@ SETUP_TIMEOUT = 0.2  # identify and configure: a board just plugged in, or a bus
 
 
 def identify(link: FrameLink, attempts: int = 3) -> p.Identify:
-    """Ask the board who it is, retrying a lost or corrupted reply a few times."""
+    """Ask the board who it is, retrying a lost or corrupted reply a few times.
+
+    A board that never answers is asked once more in protocol version 1's
+    framing, so a board with old firmware is named with the fix (reflash).
+    """
     wait = max(link.timeout, SETUP_TIMEOUT / attempts)
-    for _ in range(attempts - 1):
+    for _ in range(attempts):
         try:
             return link.request(p.IdentifyRequest(), p.Identify, wait)
-        except LinkTimeout:
-            continue
-    return link.request(p.IdentifyRequest(), p.Identify, wait)
+        except LinkTimeout as exc:
+            last = exc
+    try:
+        old = legacy.probe(link.port)
+    except (serial.SerialException, OSError):
+        old = None
+    if old is not None:
+        protocol, firmware = old
+        raise HardwareError(
+            f"board {link.board} runs firmware {'.'.join(map(str, firmware))} with protocol version {protocol}; "
+            f"this sculptor speaks protocol version {p.PROTOCOL_VERSION}",
+            "reflash the board with the firmware of this sculptor version (docs/firmware.md)",
+        )
+    raise last
 
 
 def check_version(board: str, target: str, identity: p.Identify) -> None:
@@ -193,17 +229,25 @@ def check_version(board: str, target: str, identity: p.Identify) -> None:
         )
 
 
-def configure(link: FrameLink, wiring: Wiring) -> None:
-    """Send the board its configuration; a refusal names the device concerned."""
+def configure(link: FrameLink, wiring: Wiring, identity: p.Identify) -> None:
+    """Start a session: send the board its configuration with the challenge of ``identity``.
+
+    A refusal names the device concerned.
+    """
+    message = dataclasses.replace(wiring.configure, challenge=identity.challenge)
     try:
-        ack = link.request(wiring.configure, p.ConfigureAck, max(link.timeout, SETUP_TIMEOUT))
+        ack = link.request(message, p.ConfigureAck, max(link.timeout, SETUP_TIMEOUT))
     except BoardRefused as exc:
+        if exc.error.code != p.ERR_CONFIG_INVALID:
+            raise  # a lost identify reply or a reset in between: connect again
         entry = exc.error.detail
         ports = wiring.configure.ports
-        what = f"port {ports[entry].port}" if entry < len(ports) else "the timing fields"
+        what = (f"port {ports[entry].port} (device {wiring.devices[entry]})" if entry < len(ports)
+                else "the timing fields")
         raise HardwareError(
             f"board {link.board} refused its configuration at {what}: {exc.error.describe()}",
-            "check the device's pin and limits against docs/hardware.md",
+            "check the device's pin and limits against the board's layout (`sculptor devices` shows it; "
+            "docs/hardware.md)",
         ) from None
     words = len(wiring.input_layout)
     if (ack.n_outputs, ack.n_input_words) != (len(wiring.outputs), words):

@@ -61,6 +61,7 @@ class LiveState:
     max_lateness_ms: float
     overruns: int
     events: int
+    warnings: tuple[str, ...] = ()  # what the boards' layouts mean for the sculpture
 
 
 def _board_state(name: str, health: LinkHealth, stale: bool) -> BoardState:
@@ -87,7 +88,8 @@ def live_state(rt: Runtime, backend: TeensyBackend, duration: float | None) -> L
     boards = tuple(_board_state(n, h, n in rt.io.stale) for n, h in backend.health().items())
     late = rt.scheduler.lateness
     return LiveState(
-        rt.time, duration, nodes, levels, boards, late.mean_s * 1000, late.max_ns / NS * 1000, late.overruns, rt.events
+        rt.time, duration, nodes, levels, boards, late.mean_s * 1000, late.max_ns / NS * 1000, late.overruns, rt.events,
+        tuple(backend.warnings()),
     )
 
 

@@ -22,6 +22,7 @@ from sculptor.backends.teensy.framing import (
     cobs_decode,
     encode_frame,
 )
+from sculptor.safety.ceilings import Ceilings
 
 UNSOLICITED_SEQ = 0xFFFF
 MAX_VALUE = 4095  # outputs are 12-bit levels: 0 = safe state, 4095 = full
@@ -37,15 +38,16 @@ INPUT_WORDS = {KIND_IR: 1, KIND_ALS: 1, KIND_ACC: 3}
 ACC_LSB_PER_G = 256  # ADXL345 full resolution, 3.9 mg per LSB
 
 # Capability bits (identify).
-CAP_NATIVE_PWM, CAP_PCA9685, CAP_ADXL345, CAP_WATCHDOG, CAP_SIMULATED, CAP_SMA_LIMITS = (
-    1 << i for i in range(6)
+CAP_NATIVE_PWM, CAP_PCA9685, CAP_ADXL345, CAP_WATCHDOG, CAP_SIMULATED, CAP_SMA_LIMITS, CAP_OUTPUT_ENABLE = (
+    1 << i for i in range(7)
 )
+CAPABILITY_NAMES = ("native PWM", "PCA9685", "ADXL345", "watchdog", "simulated", "SMA limits", "output enable")
 
 # Reset causes (identify).
 RESET_POWER_ON, RESET_PIN, RESET_WATCHDOG, RESET_SOFTWARE = range(4)
 
 # INPUTS flags.
-FLAG_LIMITED, FLAG_TIMED_OUT, FLAG_SENSOR_FAULT = 1, 2, 4
+FLAG_LIMITED, FLAG_TIMED_OUT, FLAG_SENSOR_FAULT, FLAG_OUTPUT_FAULT = 1, 2, 4, 8
 
 # HEARTBEAT_ACK states.
 STATE_UNCONFIGURED, STATE_RUNNING, STATE_SAFE = range(3)
@@ -60,6 +62,9 @@ ERR_WRITE_COUNT = 6
 ERR_VALUE_RANGE = 7
 ERR_HOST_TIMEOUT = 8
 ERR_BAD_PAYLOAD = 9
+ERR_STALE_SESSION = 10
+ERR_BAD_CHALLENGE = 11
+ERR_SESSION_RUNNING = 12
 ERROR_NAMES = {
     ERR_BAD_FRAME: "bad frame",
     ERR_UNKNOWN_TYPE: "unknown message type",
@@ -70,7 +75,13 @@ ERROR_NAMES = {
     ERR_VALUE_RANGE: "output value out of range",
     ERR_HOST_TIMEOUT: "host silent: outputs in safe state",
     ERR_BAD_PAYLOAD: "payload does not match its type",
+    ERR_STALE_SESSION: "not the board's current session (it timed out, was replaced or never began)",
+    ERR_BAD_CHALLENGE: "configure does not answer the board's latest identify",
+    ERR_SESSION_RUNNING: "a session is running: the layout cannot change under it",
 }
+
+# LAYOUT sources.
+LAYOUT_BUILD, LAYOUT_STORED = 0, 1
 
 
 class PayloadError(ValueError):
@@ -154,6 +165,7 @@ class Identify(Message):
     reset_cause: int
     board_id: str
     ports: tuple[PortInfo, ...]
+    challenge: int = 0  # the next CONFIGURE must carry it; each IDENTIFY hands out a new one
 
     def payload(self) -> bytes:
         bid = self.board_id.encode("ascii")
@@ -161,7 +173,7 @@ class Identify(Message):
             raise ValueError(f"board id longer than {MAX_BOARD_ID} characters")
         head = struct.pack("<4BHBB", self.protocol_version, *self.firmware, self.capabilities, self.reset_cause, len(bid))
         ports = b"".join(struct.pack("<BB", p.kinds, p.bits) for p in self.ports)
-        return head + bid + struct.pack("<B", len(self.ports)) + ports
+        return head + bid + struct.pack("<B", len(self.ports)) + ports + struct.pack("<I", self.challenge)
 
     @classmethod
     def parse(cls, r: _Reader) -> Identify:
@@ -172,14 +184,16 @@ class Identify(Message):
         if any(b < 0x20 or b > 0x7E for b in raw):
             raise PayloadError("board id is not printable ASCII")
         ports = tuple(PortInfo(*r.take("BB")) for _ in range(r.count(MAX_ENTRIES)))
-        return cls(pv, (major, minor, patch), caps, cause, raw.decode("ascii"), ports)
+        (challenge,) = r.take("I")
+        return cls(pv, (major, minor, patch), caps, cause, raw.decode("ascii"), ports, challenge)
 
 
 @dataclass(frozen=True)
 class PortConfig:
-    """What sits on one port; SMA limits are ignored for other kinds.
+    """What sits on one port, and limits of its own for an output on a limited port.
 
-    A zero limit means the firmware's default (docs/protocol.md).
+    A zero limit means the board's ceiling; a host may only tighten them
+    (docs/protocol.md, CONFIGURE).
     """
 
     port: int
@@ -187,30 +201,38 @@ class PortConfig:
     max_on_ms: int = 0
     min_cool_ms: int = 0
     duty_permille: int = 0
-    duty_window_ms: int = 0
+
+
+_PORT_CONFIG = "BBHIH"
 
 
 @dataclass(frozen=True)
 class Configure(Message):
-    """Host declares the devices on the board's ports and the safety timing."""
+    """Host declares the devices on the board's ports and the safety timing, answering a challenge.
+
+    ``challenge`` is the one of the board's latest IDENTIFY: a CONFIGURE that
+    does not carry it (a late one of an old link) starts no session.
+    """
 
     TYPE: ClassVar[int] = 0x02
     NAME: ClassVar[str] = "configure"
+    challenge: int = 0
     host_timeout_ms: int = 0
     sample_period_ms: int = 0
     ports: tuple[PortConfig, ...] = ()
 
     def payload(self) -> bytes:
-        head = struct.pack("<HHB", self.host_timeout_ms, self.sample_period_ms, len(self.ports))
+        head = struct.pack("<IHHB", self.challenge, self.host_timeout_ms, self.sample_period_ms, len(self.ports))
         return head + b"".join(
-            struct.pack("<BBHHHH", p.port, p.kind, p.max_on_ms, p.min_cool_ms, p.duty_permille, p.duty_window_ms)
+            struct.pack("<" + _PORT_CONFIG, p.port, p.kind, p.max_on_ms, p.min_cool_ms, p.duty_permille)
             for p in self.ports
         )
 
     @classmethod
     def parse(cls, r: _Reader) -> Configure:
-        timeout, period = r.take("HH")
-        return cls(timeout, period, tuple(PortConfig(*r.take("BBHHHH")) for _ in range(r.count(MAX_ENTRIES))))
+        challenge, timeout, period = r.take("IHH")
+        ports = tuple(PortConfig(*r.take(_PORT_CONFIG)) for _ in range(r.count(MAX_ENTRIES)))
+        return cls(challenge, timeout, period, ports)
 
 
 @dataclass(frozen=True)
@@ -328,13 +350,14 @@ class CountersReset(Message):
 
 @dataclass(frozen=True)
 class ActuatorCounters:
-    """Wear of one actuator port since the board booted."""
+    """Wear of one actuator port (kept across power cycles) and its cool-down left now."""
 
     port: int
     kind: int
     activations: int
     on_ms: int
     limit_hits: int
+    hold_ms: int = 0  # a limited port's cool-down left: it cannot be driven before
 
 
 @dataclass(frozen=True)
@@ -348,20 +371,93 @@ class Counters(Message):
     frames_bad: int
     host_timeouts: int
     tx_dropped: int
+    output_faults: int = 0  # writes that did not reach an output (I2C errors), retried until they did
     actuators: tuple[ActuatorCounters, ...] = ()
 
     def payload(self) -> bytes:
         head = struct.pack(
-            "<5IB", self.uptime_ms, self.frames_ok, self.frames_bad, self.host_timeouts, self.tx_dropped, len(self.actuators)
+            "<6IB", self.uptime_ms, self.frames_ok, self.frames_bad, self.host_timeouts, self.tx_dropped,
+            self.output_faults, len(self.actuators),
         )
         return head + b"".join(
-            struct.pack("<BB3I", a.port, a.kind, a.activations, a.on_ms, a.limit_hits) for a in self.actuators
+            struct.pack("<BB4I", a.port, a.kind, a.activations, a.on_ms, a.limit_hits, a.hold_ms) for a in self.actuators
         )
 
     @classmethod
     def parse(cls, r: _Reader) -> Counters:
-        head = r.take("5I")
-        return cls(*head, tuple(ActuatorCounters(*r.take("BB3I")) for _ in range(r.count(MAX_ENTRIES))))
+        head = r.take("6I")
+        return cls(*head, tuple(ActuatorCounters(*r.take("BB4I")) for _ in range(r.count(MAX_ENTRIES))))
+
+
+@dataclass(frozen=True)
+class LayoutRequest(Message):
+    """Host asks for the board's layout: its free ports and SMA ceilings."""
+
+    TYPE: ClassVar[int] = 0x07
+    NAME: ClassVar[str] = "layout_req"
+
+
+_LAYOUT = "IHHHH"
+
+
+@dataclass(frozen=True)
+class Layout(Message):
+    """The board's own layout (docs/firmware.md, "SMA limits").
+
+    Bit p of ``free_mask``: output port p carries no SMA wire and is not
+    limited; every other output port is driven only within the ceilings.
+    ``source`` says whether it is the firmware's build default or stored.
+    """
+
+    TYPE: ClassVar[int] = 0x87
+    NAME: ClassVar[str] = "layout"
+    source: int
+    free_mask: int
+    max_on_ms: int
+    min_cool_ms: int
+    duty_permille: int
+    window_ms: int
+
+    def payload(self) -> bytes:
+        return struct.pack("<B" + _LAYOUT, self.source, self.free_mask, self.max_on_ms, self.min_cool_ms,
+                           self.duty_permille, self.window_ms)
+
+    @classmethod
+    def parse(cls, r: _Reader) -> Layout:
+        return cls(*r.take("B" + _LAYOUT))
+
+    @property
+    def ceilings(self) -> Ceilings:
+        return Ceilings(self.max_on_ms, self.min_cool_ms, self.duty_permille, self.window_ms)
+
+    def free(self, port: int) -> bool:
+        return bool(self.free_mask >> port & 1)
+
+
+@dataclass(frozen=True)
+class LayoutSet(Message):
+    """Store a layout on the board (``op`` 0), or erase the stored one (1: back to the build default).
+
+    Refused while a session runs (ERROR ``session_running``) and outside the
+    firmware's bounds (ERROR ``config_invalid``); answered with LAYOUT.
+    """
+
+    TYPE: ClassVar[int] = 0x08
+    NAME: ClassVar[str] = "layout_set"
+    op: int = 0
+    free_mask: int = 0
+    max_on_ms: int = 0
+    min_cool_ms: int = 0
+    duty_permille: int = 0
+    window_ms: int = 0
+
+    def payload(self) -> bytes:
+        return struct.pack("<B" + _LAYOUT, self.op, self.free_mask, self.max_on_ms, self.min_cool_ms,
+                           self.duty_permille, self.window_ms)
+
+    @classmethod
+    def parse(cls, r: _Reader) -> LayoutSet:
+        return cls(*r.take("B" + _LAYOUT))
 
 
 @dataclass(frozen=True)
@@ -402,6 +498,9 @@ MESSAGE_TYPES: dict[int, type[Message]] = {
         CountersRequest,
         CountersReset,
         Counters,
+        LayoutRequest,
+        Layout,
+        LayoutSet,
         Error,
     )
 }
@@ -409,9 +508,9 @@ MESSAGE_TYPES: dict[int, type[Message]] = {
 VERSION_FREE_TYPES = frozenset({IdentifyRequest.TYPE, Identify.TYPE, Error.TYPE})
 
 
-def encode(message: Message, seq: int, version: int = PROTOCOL_VERSION) -> bytes:
-    """Wire bytes of ``message`` with sequence number ``seq`` (0..0xFFFF)."""
-    return encode_frame(message.TYPE, seq, message.payload(), version)
+def encode(message: Message, seq: int, session: int = 0, version: int = PROTOCOL_VERSION) -> bytes:
+    """Wire bytes of ``message`` with sequence number ``seq`` (0..0xFFFF) in ``session`` (0..2**32 - 1)."""
+    return encode_frame(message.TYPE, seq, session, message.payload(), version)
 
 
 def decode_payload(type_: int, payload: bytes) -> Message:
@@ -429,6 +528,7 @@ class Frame:
     seq: int
     message: Message
     version: int = PROTOCOL_VERSION
+    session: int = 0
 
 
 @dataclass
@@ -519,7 +619,7 @@ class Decoder:
             self.stats.length += 1
             return None
         self.stats.ok += 1
-        return Frame(raw.seq, message, raw.version)
+        return Frame(raw.seq, message, raw.version, raw.session)
 
 
 def input_layout(config: Configure) -> list[tuple[int, int, int]]:
@@ -553,7 +653,7 @@ def level_to_value(level: float) -> int:
 def describe(frame: Frame) -> str:
     """One canonical line per frame; tests/vectors/ and the C++ tool print the same."""
     m = frame.message
-    parts = [m.NAME, f"v={frame.version}", f"seq={frame.seq}"]
+    parts = [m.NAME, f"v={frame.version}", f"seq={frame.seq}", f"session={frame.session}"]
     for f in fields(m):
         value = getattr(m, f.name)
         if isinstance(value, tuple) and value and not isinstance(value[0], int):

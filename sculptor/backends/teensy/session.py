@@ -47,6 +47,10 @@ class Link(Protocol):
     def rejected(self) -> int:
         """Frames from the board this link dropped: damaged, stray or late."""
 
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """What the board's layout means for this wiring (outputs it limits like SMA wires)."""
+
     def close(self) -> None:
         """Release the port."""
 
@@ -134,6 +138,7 @@ class BoardSession:
         self._events: list[Event] = []
         self._wake = threading.Event()
         self._closed = False
+        self.warnings: tuple[str, ...] = ()
         self._last_io = time.monotonic()
         self._last_runtime = time.monotonic()  # the runtime's last exchange (heartbeats do not count)
         self._t_ref = (0.0, time.monotonic())  # (run time, monotonic) of the last exchange
@@ -243,6 +248,10 @@ class BoardSession:
             self.health.connects += 1
             if self.health.connects > 1:
                 self._event("reconnect", connects=self.health.connects)
+            else:
+                for warning in link.warnings:
+                    self._event("board", condition="layout", warning=warning)
+            self.warnings = link.warnings
             self._io(lambda ln: self._read(ln.exchange(self._levels)))
 
     def _keep(self) -> None:

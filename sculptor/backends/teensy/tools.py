@@ -15,14 +15,15 @@ from dataclasses import dataclass
 
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.backend import connect, level_to_wire
-from sculptor.backends.teensy.discovery import FIND_HINT, BoardTarget, PortInfo, teensy_ports
+from sculptor.backends.teensy.discovery import FIND_HINT, BoardTarget, PortInfo, resolve, teensy_ports
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, Slot
-from sculptor.backends.teensy.link import BoardLink, FrameLink, identify
+from sculptor.backends.teensy.link import BoardLink, BoardRefused, FrameLink, check_version, identify
 from sculptor.backends.teensy.port import open_port
 from sculptor.backends.teensy.session import LinkError, LinkOptions, LinkTimeout
-from sculptor.backends.teensy.wiring import Wiring, plan, port_of
+from sculptor.backends.teensy.wiring import Wiring, board_layout, plan, port_of
 from sculptor.graph import Board
+from sculptor.safety.ceilings import DEFAULT_CEILINGS, Ceilings
 
 OUTPUT_KIND_NAMES = ("led", "high_power_led", "sma_wire", "vibration_motor")
 INPUT_KIND_CODES = {p.KIND_IR: "ir_proximity", p.KIND_ALS: "ambient_light", p.KIND_ACC: "accelerometer"}
@@ -37,6 +38,7 @@ class BoardInfo:
     identity: p.Identify | None
     counters: p.Counters | None
     problem: str = ""  # why identity is missing (busy, silent, not sculptor firmware ...)
+    layout: p.Layout | None = None
 
 
 @dataclass(frozen=True)
@@ -51,6 +53,8 @@ class PokeResult:
     value: int
     seconds: float
     limited: bool
+    port_limited: bool = False  # the board's layout limits this port like an SMA wire
+    hold_ms: int = 0  # the port's cool-down left when the poke began
 
 
 def _exchange(link: BoardLink, levels: Sequence[int], attempts: int = 3) -> tuple[list[float], frozenset[str]]:
@@ -65,8 +69,8 @@ def _exchange(link: BoardLink, levels: Sequence[int], attempts: int = 3) -> tupl
     raise HardwareError(f"board {link.frames.board} stopped answering ({attempts} replies missed)", FIND_HINT)
 
 
-def _board(target: BoardTarget) -> Board:
-    return Board(target.name, None, "teensy3", target.serial, target.port, p.PROTOCOL_VERSION)
+def _board(target: BoardTarget, ceilings: Ceilings = DEFAULT_CEILINGS) -> Board:
+    return Board(target.name, None, "teensy3", target.serial, target.port, p.PROTOCOL_VERSION, None, ceilings)
 
 
 def inspect(target: str, name: str | None = None, serial: str | None = None, timeout: float = 0.1) -> BoardInfo:
@@ -82,7 +86,10 @@ def inspect(target: str, name: str | None = None, serial: str | None = None, tim
         if identity.protocol_version != p.PROTOCOL_VERSION:
             return BoardInfo(target, serial, identity, None, f"protocol version {identity.protocol_version}: reflash")
         counters = frames.request(p.CountersRequest(), p.Counters)
-        return BoardInfo(target, serial, identity, counters)
+        layout = frames.request(p.LayoutRequest(), p.Layout)
+        return BoardInfo(target, serial, identity, counters, layout=layout)
+    except HardwareError as exc:
+        return BoardInfo(target, serial, None, None, exc.message)
     except LinkError as exc:
         return BoardInfo(target, serial, None, None, f"no sculptor firmware answered ({exc})")
     finally:
@@ -146,12 +153,15 @@ def poke(
         )
     wiring = plan(layout)
     index = wiring.outputs.index(channel)
+    port = port_of(slots[channel]) or 0
     link = connect(layout.board, wiring, options)
     levels = list(wiring.safe_levels)
     levels[index] = level_to_wire(level)
     limited = False
     start = time.monotonic()
     try:
+        counters = link.frames.request(p.CountersRequest(), p.Counters)
+        held_ms = next((a.hold_ms for a in counters.actuators if a.port == port), 0)
         while time.monotonic() - start < hold:
             _, notes = _exchange(link, levels)
             limited |= "limited" in notes
@@ -162,8 +172,9 @@ def poke(
         except LinkError:
             pass  # the board's own host timeout makes it safe
         link.close()
-    return PokeResult(target.name, channel, port_of(slots[channel]) or 0, slots[channel].kind, level,
-                      levels[index], hold, limited)
+    port_limited = link.layout is not None and not link.layout.free(port)
+    return PokeResult(target.name, channel, port, slots[channel].kind, level, levels[index], hold, limited,
+                      port_limited, held_ms)
 
 
 def _all_inputs(target: BoardTarget) -> Callable[[p.Identify], Wiring]:
@@ -213,3 +224,83 @@ def sample(
     finally:
         link.close()
     return link.wiring.inputs, rows
+
+
+def _maintenance(target: BoardTarget, options: LinkOptions) -> tuple[FrameLink, p.Identify]:
+    """An identified, version-checked link for maintenance requests (no session: nothing is driven)."""
+    port = open_port(target.name, resolve(target), timeout=0.01)
+    try:
+        frames = FrameLink(target.name, port, max(options.reply_timeout, 0.1))
+        port.reset_input_buffer()
+        identity = identify(frames)
+        check_version(target.name, port.port or target.name, identity)
+        return frames, identity
+    except LinkError as exc:
+        port.close()
+        raise HardwareError(f"board {target.name} does not answer: {exc}", FIND_HINT) from None
+    except BaseException:
+        port.close()
+        raise
+
+
+def read_layout(target: BoardTarget, options: LinkOptions = LinkOptions()) -> p.Layout:
+    """The board's layout: its free ports and its SMA ceilings, and whether it is stored or the build's."""
+    frames, _ = _maintenance(target, options)
+    try:
+        return frames.request(p.LayoutRequest(), p.Layout)
+    except LinkError as exc:
+        raise HardwareError(f"board {target.name} does not answer: {exc}", FIND_HINT) from None
+    finally:
+        frames.close()
+
+
+def write_layout(target: BoardTarget, layout: p.LayoutSet, options: LinkOptions = LinkOptions()) -> p.Layout:
+    """Store ``layout`` on the board (``op`` 1: erase the stored one); returns the layout the board now has.
+
+    A port that becomes limited is held off as after a reset. Refused while
+    another host drives the board, and when the ceilings are outside the
+    firmware's bounds.
+    """
+    problems = Ceilings(layout.max_on_ms, layout.min_cool_ms, layout.duty_permille, layout.window_ms).problems()
+    if layout.op == 0 and problems:
+        raise HardwareError(f"layout for board {target.name}: {'; '.join(problems)}",
+                            "give ceilings within the firmware's bounds (docs/firmware.md, \"SMA limits\")")
+    frames, _ = _maintenance(target, options)
+    try:
+        return frames.request(layout, p.Layout, 0.5)
+    except BoardRefused as exc:
+        if exc.error.code == p.ERR_SESSION_RUNNING:
+            raise HardwareError(f"board {target.name} is driving a show: its layout cannot change under it",
+                                "stop the `sculptor run` using it (or wait for its host timeout), then write again") from None
+        raise HardwareError(f"board {target.name} refused the layout: {exc.error.describe()}",
+                            "check the ceilings against docs/firmware.md, \"SMA limits\"") from None
+    except LinkError as exc:
+        raise HardwareError(f"board {target.name} does not answer: {exc}", FIND_HINT) from None
+    finally:
+        frames.close()
+
+
+def layout_for(layout: BoardLayout) -> p.LayoutSet:
+    """The layout a declared board needs: its SMA wires' ports limited, its other outputs free, its ceilings."""
+    return board_layout(plan(layout), layout.board.ceilings)
+
+
+def describe_layout(layout: p.Layout | p.LayoutSet, outputs: int = 24) -> str:
+    """One line: which ports are free, which limited, and the ceilings."""
+    free = [i for i in range(outputs) if layout.free_mask >> i & 1]
+    limited = [i for i in range(outputs) if not layout.free_mask >> i & 1]
+    c = Ceilings(layout.max_on_ms, layout.min_cool_ms, layout.duty_permille, layout.window_ms)
+    return (f"free ports {_runs(free) or 'none'}; limited ports {_runs(limited) or 'none'}: at most "
+            f"{c.max_on_ms / 1000:g} s at full power, {c.min_cool_ms / 1000:g} s cool-down per "
+            f"{c.max_on_ms / 1000:g} s on, {c.duty_permille / 10:g} % duty over {c.window_ms / 1000:g} s, "
+            f"held {c.boot_hold_ms / 1000:g} s after a reset")
+
+
+def _runs(ports: list[int]) -> str:
+    out: list[list[int]] = []
+    for port in ports:
+        if out and out[-1][1] == port - 1:
+            out[-1][1] = port
+        else:
+            out.append([port, port])
+    return ", ".join(f"{a}-{b}" if a != b else f"{a}" for a, b in out)

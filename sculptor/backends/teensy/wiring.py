@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, Slot
+from sculptor.safety.ceilings import Ceilings
 
 KIND_CODES = {
     "led": p.KIND_LED,
@@ -79,22 +80,14 @@ def port_of(slot: Slot) -> int | None:
     return numbered(r"a(\d+)", 12, ADC_PORT0)
 
 
-def _ms(seconds: float, lo: int, hi: int) -> int:
-    return min(max(round(seconds * 1000), lo), hi)
-
-
-def _port_config(slot: Slot, port: int) -> p.PortConfig:
-    """A port's configuration; SMA limits are the declared ones, never looser than the firmware's."""
+def _port_config(slot: Slot, port: int, ceilings: Ceilings) -> p.PortConfig:
+    """A port's configuration: an SMA wire's declared on-time and cool-down (the compiler made sure they
+    only tighten the board's ceilings; the board refuses them otherwise), its duty the board's own."""
     kind = KIND_CODES[slot.kind]
     if kind != p.KIND_SMA or slot.sma is None:
         return p.PortConfig(port, kind)
-    return p.PortConfig(
-        port,
-        kind,
-        max_on_ms=_ms(slot.sma.max_on_time, 1, 2000),
-        min_cool_ms=_ms(slot.sma.cooldown, 8000, 60000),
-        duty_permille=min(max(round(slot.sma.max_level * 1000), 1), 200),
-    )
+    limits = ceilings.for_wire(slot.sma.max_on_time, slot.sma.cooldown)
+    return p.PortConfig(port, kind, max_on_ms=min(limits.max_on_ms, 0xFFFF), min_cool_ms=limits.min_cool_ms)
 
 
 def plan(layout: BoardLayout, host_timeout_ms: int = 200) -> Wiring:
@@ -116,7 +109,8 @@ def plan(layout: BoardLayout, host_timeout_ms: int = 200) -> Wiring:
         if port in owner:
             raise HardwareError(f"{where}: port {port} is already used by {owner[port]}", PIN_HINT)
         owner[port], ports[slot.device] = slot.device, port
-    configs = tuple(sorted((_port_config(slots[d], port) for d, port in ports.items()), key=lambda c: c.port))
+    ceilings = layout.board.ceilings
+    configs = tuple(sorted((_port_config(slots[d], port, ceilings) for d, port in ports.items()), key=lambda c: c.port))
     configure = p.Configure(host_timeout_ms=host_timeout_ms, ports=configs)
     axis_order = {None: 0, "x": 0, "y": 1, "z": 2}
     outputs = tuple(s.channel for s in sorted(layout.outputs, key=lambda s: ports[s.device]))
@@ -134,3 +128,45 @@ def check_ports(board: str, wiring: Wiring, identity: p.Identify) -> None:
                 f"cannot take a {p.KIND_NAMES[config.kind]} (the board reports {len(identity.ports)} ports)",
                 PIN_HINT,
             )
+
+
+def board_layout(wiring: Wiring, ceilings: Ceilings) -> p.LayoutSet:
+    """The layout a board needs for this wiring: output ports without an SMA wire free, every other limited."""
+    free = sum(1 << c.port for c in wiring.configure.ports if c.kind in p.OUTPUT_KINDS and c.kind != p.KIND_SMA)
+    return p.LayoutSet(0, free, ceilings.max_on_ms, ceilings.min_cool_ms, ceilings.duty_permille, ceilings.window_ms)
+
+
+LAYOUT_HINT = "write the board's layout from the .sculpt file: sculptor layout write FILE.sculpt (docs/hardware.md)"
+
+
+def check_layout(board: str, wiring: Wiring, layout: p.Layout) -> tuple[str, ...]:
+    """Refuse a wiring the board's own layout contradicts; warn of what the layout will limit.
+
+    Raises :class:`HardwareError` for an SMA wire on a port the layout marks
+    free, or declared limits looser than the board's ceilings (the board would
+    refuse the configuration). Returns a warning when outputs that are no SMA
+    wire sit on limited ports: the board cuts them like wires.
+    """
+    limited = []
+    for config, device in zip(wiring.configure.ports, wiring.devices):
+        if config.kind not in p.OUTPUT_KINDS:
+            continue
+        if config.kind == p.KIND_SMA and layout.free(config.port):
+            raise HardwareError(
+                f"device {device} (sma_wire) is on port {config.port}, which board {board}'s layout marks free "
+                "of SMA limits: the board refuses to drive a wire there", LAYOUT_HINT)
+        if config.kind == p.KIND_SMA:
+            ceiling = layout.ceilings.looser(config.max_on_ms or layout.max_on_ms, config.min_cool_ms or layout.min_cool_ms)
+            if ceiling is not None:
+                raise HardwareError(
+                    f"device {device}'s limits ({config.max_on_ms} ms on, {config.min_cool_ms} ms cool-down) are looser "
+                    f"than board {board}'s ceiling {ceiling} = {getattr(layout, ceiling)} ms",
+                    "declare the board's real ceilings in the .sculpt file (sma_max_on, sma_cooldown), or "
+                    + LAYOUT_HINT)
+        elif not layout.free(config.port):
+            limited.append(f"{device} (port {config.port})")
+    if not limited:
+        return ()
+    c = layout.ceilings
+    return (f"board {board}'s layout limits {', '.join(limited)} like SMA wires: at most {c.max_on_ms / 1000:g} s at "
+            f"full power, then {c.min_cool_ms / 1000:g} s off; {LAYOUT_HINT}",)
