@@ -23,7 +23,7 @@ import numpy as np
 from sculptor.analysis.activation import analyze
 from sculptor.analysis.ratings import Sample
 from sculptor.record import LogReader, Recorder, SessionInfo
-from sculptor.runtime.records import TickRecord
+from sculptor.contracts.ticks import TickRecord
 
 NODES = [f"c{c}.{kind}{j}" for c in range(1, 5) for j in range(3) for kind in ("light", "hfl", "hfr", "rxm", "rxl")]
 PERIOD = 0.925

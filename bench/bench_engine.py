@@ -88,6 +88,7 @@ def peak_bytes(cls, params: dict, n: int = 2000) -> int:
 
 def record_testbed(duration: float = 900.0, seed: int = 1) -> list[tuple]:
     """("new", k, params) and ("tick"/"resume", k, sensors) of every engine call of a test-bed run."""
+    from sculptor.backends.sim import SimBackend
     from sculptor.lang import compile_file
     from sculptor.runtime.simulate import simulate
 
@@ -112,7 +113,7 @@ def record_testbed(duration: float = 900.0, seed: int = 1) -> list[tuple]:
 
     CBLAEngine.tick, CBLAEngine.resume = rec_tick, rec_resume
     try:
-        simulate(graph, duration=duration, seed=seed)
+        simulate(graph, SimBackend(), duration=duration, seed=seed)
     finally:
         CBLAEngine.tick, CBLAEngine.resume = tick, resume
     return log

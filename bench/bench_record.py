@@ -54,8 +54,9 @@ from dataclasses import asdict, dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
+from sculptor.backends.sim import SimBackend
 from sculptor.record import Recorder, SessionInfo
-from sculptor.runtime.records import TickBlock
+from sculptor.contracts.blocks import TickBlock
 
 ARMS = ("no sink", "blocks dropped", "recording", "recording + snapshots", "writer discarding", "busy neighbour")
 DEFAULT_ARMS = ARMS[:4]
@@ -113,7 +114,7 @@ def testbed(arm: str, graph, path: Path) -> Run:
             snapshot = sink.snapshot  # (node, meta, arrays, t): the runtime's snapshot handler
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
     steal, start, cpu = steal_seconds(), time.perf_counter(), time.process_time()
-    summary = simulate(graph, duration=900.0, seed=0, sink=sink, snapshot=snapshot)
+    summary = simulate(graph, SimBackend(), duration=900.0, seed=0, sink=sink, snapshot=snapshot)
     wall, cpu, steal = time.perf_counter() - start, time.process_time() - cpu, steal_seconds() - steal
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if neighbour is not None:
@@ -152,7 +153,7 @@ def pack_cost(graph) -> float:
 
     nodes.TickBlock = TimedBlock
     try:
-        simulate(graph, duration=900.0, seed=0, sink=DropBlocks())
+        simulate(graph, SimBackend(), duration=900.0, seed=0, sink=DropBlocks())
     finally:
         nodes.TickBlock = TickBlock
     return spent[0]

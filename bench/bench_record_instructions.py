@@ -30,6 +30,7 @@ SHORT, LONG = 30.0, 330.0
 
 def child(arm: str, duration: float) -> None:
     """The measured run (in the process valgrind runs)."""
+    from sculptor.backends.sim import SimBackend
     from sculptor.lang import compile_file
     from sculptor.record import Recorder, SessionInfo
     from sculptor.runtime.simulate import simulate
@@ -39,7 +40,7 @@ def child(arm: str, duration: float) -> None:
         sink = None
         if arm == "recording":
             sink = Recorder.create(Path(tmp) / "run.sqlite", SessionInfo(graph=graph, seed=0, backend="sim"))
-        simulate(graph, duration=duration, seed=0, sink=sink)
+        simulate(graph, SimBackend(), duration=duration, seed=0, sink=sink)
 
 
 #: cachegrind's events, summed into what is reported: instructions, L1 misses, last-level (L2-sized) misses.

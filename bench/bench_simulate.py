@@ -64,7 +64,7 @@ def run_case(graph, duration: float, engine: str, repeats: int, chunk: float) ->
     for r in range(repeats):
         marks: list[tuple[float, int]] = []
         t0 = time.perf_counter()
-        s = simulate(graph, duration=duration, seed=r, engine=engine, chunk=chunk,
+        s = simulate(graph, SimBackend(), duration=duration, seed=r, engine=engine, chunk=chunk,
                      progress=lambda p: marks.append((time.perf_counter(), p.node_ticks)))
         walls.append(time.perf_counter() - t0)
         rtfs.append(s.real_time_factor)

@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from sculptor.backends.sim import SimBackend
 from sculptor.drivers import LedDriverBank, SmaControllerBank
 from sculptor.lang import compile_file
 from sculptor.runtime.simulate import simulate
@@ -72,7 +73,7 @@ def testbed_replay():
     try:
         for cls, original in originals.items():
             cls.step = recorder(original)
-        simulate(compile_file("examples/testbed.sculpt").graph, duration=900, seed=1)
+        simulate(compile_file("examples/testbed.sculpt").graph, SimBackend(), duration=900, seed=1)
     finally:
         for cls, original in originals.items():
             cls.step = original

@@ -20,6 +20,7 @@ from sculptor.cli.options import links_option, profile_option, seed_option
 from sculptor.cli.options import DURATION
 from sculptor.cli.recording import check_log_options, log_options, open_log
 from sculptor.cli.stopping import stopped_like_ctrl_c
+from sculptor.contracts.switching import ENGINES
 from sculptor.runtime.simulate import Progress, RunSummary, SpeedError, parse_speed, simulate as run_simulation
 
 
@@ -50,12 +51,12 @@ def find_scenario(name: str, sculpt: Path) -> Path:
 @seed_option
 @links_option
 @profile_option
-@click.option("--engine", type=click.Choice(["cbla", "prescribed"]), help="Start every node on this engine.")
+@click.option("--engine", type=click.Choice(ENGINES), help="Start every node on this engine.")
 @click.option("--speed", default="max", show_default=True, help="max, realtime or xN (N times real time).")
 @log_options
 def simulate(file, scenario_name, duration, steps, seed, links, profile, engine, speed, log, no_log, resume):
     """Run FILE on the simulated sculpture and print a summary."""
-    from sculptor.backends.sim import ScenarioError, load_scenario
+    from sculptor.backends.sim import ScenarioError, SimBackend, load_scenario
     from sculptor.lang import compile_file, render_diagnostics
 
     check_log_options(log, no_log, resume)
@@ -85,7 +86,7 @@ def simulate(file, scenario_name, duration, steps, seed, links, profile, engine,
                                   no_log=no_log, resume=resume)
     try:
         with stopped_like_ctrl_c() as stop:
-            summary = _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learners)
+            summary = _run(graph, SimBackend(scenario), scenario, duration, steps, seed, engine, speed, recorder, learners)
     except ValueError as exc:  # a graph the runtime refuses, a bad duration ...
         err.print(f"error: {exc}", markup=False)
         sys.exit(2)
@@ -97,7 +98,7 @@ def simulate(file, scenario_name, duration, steps, seed, links, profile, engine,
         sys.exit(stop.exit_code)
 
 
-def _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learners) -> RunSummary:
+def _run(graph, backend, scenario, duration, steps, seed, engine, speed, recorder, learners) -> RunSummary:
     columns = (TextColumn("[bold]simulating"), BarColumn(), TextColumn("{task.fields[status]}"), TimeElapsedColumn())
     with Bar(*columns, console=err, transient=True) as bar:
         task = bar.add_task("run", total=None, status="starting")
@@ -107,8 +108,8 @@ def _run(graph, scenario, duration, steps, seed, engine, speed, recorder, learne
                        status=f"{p.time:,.0f}/{p.duration:,.0f} s  {p.ticks_per_second:,.0f} ticks/s  "
                               f"{p.active_nodes}/{p.nodes} nodes active")
 
-        return run_simulation(graph, scenario, duration=duration, steps=steps, seed=seed, engine=engine, speed=speed,
-                              sink=recorder, learners=learners, progress=progress,
+        return run_simulation(graph, backend, scenario, duration=duration, steps=steps, seed=seed, engine=engine,
+                              speed=speed, sink=recorder, learners=learners, progress=progress,
                               snapshot=None if recorder is None else recorder.snapshot)
 
 

@@ -18,16 +18,22 @@ from typing import Any
 
 import numpy as np
 
+from sculptor.contracts.ticks import ROW_FIELDS, TICK_FIELDS
 from sculptor.record.arrays import to_npy
-from sculptor.record.wire import BATCH, ROW_FIELDS, TICK_FIELDS, json_default
+from sculptor.record.wire import BATCH, json_default
 
 _INDEX = {name: i for i, name in enumerate(TICK_FIELDS)}
-_FLOAT_COLUMNS = [_INDEX[name] for name in ROW_FIELDS[:-2]]  # a row's fields before engine and prediction length
+#: The record's own fields of a packed row, in ROW_FIELDS order, and where the row holds them;
+#: the row's other two values are the engine's code and the prediction's length.
+_OWN = [name for name in ROW_FIELDS if name in _INDEX and name != "engine"]
+_OWN_COLUMNS = [_INDEX[name] for name in _OWN]
+_OWN_AT = [ROW_FIELDS.index(name) for name in _OWN]
+_ENGINE_AT, _LENGTH_AT, _TIME = ROW_FIELDS.index("engine"), ROW_FIELDS.index("prediction_length"), _OWN.index("time")
 _get_fields = attrgetter(*TICK_FIELDS)
 
 
 def record_fields(record: Any) -> tuple:
-    """A tick record's 16 fields in :data:`TICK_FIELDS` order (dataclass or mapping)."""
+    """A tick record's fields in :data:`~sculptor.contracts.ticks.TICK_FIELDS` order (dataclass or mapping)."""
     try:
         return _get_fields(record)
     except AttributeError:  # a mapping (or an object missing a field: None for it)
@@ -36,7 +42,7 @@ def record_fields(record: Any) -> tuple:
 
 
 def batch_columns(records: Sequence[Any]) -> list[tuple]:
-    """The 16 field columns of a batch of records (one C-level pass when all are dataclasses)."""
+    """The field columns of a batch of records (one C-level pass when all are dataclasses)."""
     try:
         rows = list(map(_get_fields, records))
     except AttributeError:
@@ -49,15 +55,18 @@ def encode_ticks(cols: Sequence[tuple], node_ids: Sequence[int], engine_ids: Seq
 
     None and NaN travel as NaN; a vector output (several actuators) as its mean.
     """
-    floats = [cols[k] for k in _FLOAT_COLUMNS]
+    floats = [cols[k] for k in _OWN_COLUMNS]
     try:
         matrix = np.array(floats, dtype=float)
     except (TypeError, ValueError):
         matrix = np.array([_scalar_column(c) for c in floats], dtype=float)
-    if np.isnan(matrix[0]).any():
+    if np.isnan(matrix[_TIME]).any():
         raise ValueError("a tick record has no time")
     (ls, fs), (lp, fp) = _vector_column(cols[_INDEX["sensors"]]), _vector_column(cols[_INDEX["prediction"]])
-    rows = np.vstack([matrix, engine_ids, lp]).T  # one row per tick, as the runtime packs them
+    rows = np.empty((len(node_ids), len(ROW_FIELDS)))  # one row per tick, as the runtime packs them
+    rows[:, _OWN_AT] = matrix.T
+    rows[:, _ENGINE_AT] = engine_ids
+    rows[:, _LENGTH_AT] = lp
     return b"".join([BATCH.pack(len(node_ids), len(fs) + len(fp)), rows.tobytes(), int32(node_ids), int32(ls),
                      fs.tobytes(), fp.tobytes()])
 

@@ -30,6 +30,8 @@ from typing import Any
 import numpy as np
 
 from sculptor import __version__
+from sculptor.contracts.blocks import BlockLayout, TickBlock
+from sculptor.contracts.ticks import ENGINE_CODES
 from sculptor.record import encode, schema, wire
 from sculptor.record.check import corrupted, header_version, open_readonly
 from sculptor.record.errors import LogFileError
@@ -37,7 +39,6 @@ from sculptor.record.graphinfo import node_clusters
 from sculptor.record.session import SessionInfo
 from sculptor.record.snapshots import Snapshot, read_latest_snapshots
 from sculptor.record.writer import FAILURE
-from sculptor.runtime.records import ENGINE_CODES, BlockLayout, TickBlock
 
 #: Rows per batch of tick blocks: packed bytes, nothing for the garbage collector, so batches are as
 #: large as keeps one frame well inside the pipe (512 rows ~ 90 KB; at 128 the pipe writes cost a
@@ -177,7 +178,7 @@ class Recorder:
 
     # ------------------------------------------------------------ the tick loop's side
     def ticks(self, block: TickBlock) -> None:
-        """Queue one rate-group tick (a :class:`~sculptor.runtime.records.TickBlock`, kept as it is).
+        """Queue one rate-group tick (a :class:`~sculptor.contracts.blocks.TickBlock`, kept as it is).
 
         Blocks while the writer is behind.
         """
@@ -207,7 +208,7 @@ class Recorder:
     def event(self, time: Any, kind: str | None = None, source: str | None = None,
               data: Mapping[str, Any] | None = None) -> None:
         """Record an event: ``event(t, kind, node_or_None, data)`` or ``event(Event)``."""
-        if kind is None:  # an Event object from sculptor.runtime.backend
+        if kind is None:  # an Event object (sculptor.contracts.events)
             time, kind, source, data = time.time, time.kind, time.source, time.detail
         with self._lock:
             self._send_batch()

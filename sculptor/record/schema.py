@@ -14,34 +14,19 @@ from collections.abc import Callable
 
 import numpy as np
 
+from sculptor.contracts.ticks import FIELDS, VECTOR, table_columns
+
 #: ``PRAGMA application_id``: the bytes "SCLP".
 APPLICATION_ID = 0x53434C50
 #: The schema this program writes; older files are migrated forward to it.
 SCHEMA_VERSION = 3
 
-#: The ticks table; VECTOR is the type of ``sensors`` and ``prediction``:
-#: TEXT (JSON arrays) in versions 1 and 2, BLOB (little-endian float64) from version 3.
-_TICKS = """
-CREATE TABLE ticks (
-    session               INTEGER NOT NULL,
-    time                  REAL NOT NULL,  -- run time, seconds
-    node                  INTEGER NOT NULL REFERENCES nodes(id),
-    engine                TEXT,
-    sensors               VECTOR,
-    output                REAL,
-    prediction            VECTOR,
-    error                 REAL,
-    region                INTEGER,
-    regions               INTEGER,
-    action_value          REAL,
-    best_action           REAL,
-    epsilon               REAL,
-    explored              INTEGER,
-    relative_action_value REAL,
-    m_max                 REAL,
-    idle                  INTEGER
-);
-"""
+
+def _ticks_table(version: int, vector_type: str) -> str:
+    """``CREATE TABLE ticks`` as schema ``version`` lays it out, from the tick record's field list
+    (vectors as ``vector_type``: TEXT, JSON arrays, in versions 1 and 2; BLOB, little-endian float64, from 3)."""
+    return "\nCREATE TABLE ticks (\n    " + ",\n    ".join(table_columns(version, vector_type)) + "\n);\n"
+
 
 _V1 = """
 CREATE TABLE meta (
@@ -69,7 +54,7 @@ CREATE TABLE nodes (
     name    TEXT NOT NULL UNIQUE,
     cluster TEXT
 );
-""" + _TICKS.replace("VECTOR", "TEXT") + """
+""" + _ticks_table(1, "TEXT") + """
 CREATE INDEX ticks_by_time ON ticks(session, time);
 CREATE TABLE events (
     session INTEGER NOT NULL,
@@ -134,18 +119,15 @@ def _add_tick_blocks(conn: sqlite3.Connection) -> None:
                          block_row(int(session), part[:, 1], part[:, 2], part[:, 3]))
 
 
-_V3_TICKS = """
-ALTER TABLE ticks RENAME TO ticks_v2;
-""" + _TICKS.replace("VECTOR", "BLOB") + """
-INSERT INTO ticks (rowid, session, time, node, engine, sensors, output, prediction, error, region, regions,
-                   action_value, best_action, epsilon, explored, relative_action_value, m_max, idle)
-    SELECT rowid, session, time, node, engine, sculptor_vector_blob(sensors), output,
-           sculptor_vector_blob(prediction), error, region, regions, action_value, best_action, epsilon,
-           explored, relative_action_value, m_max, idle
-    FROM ticks_v2 ORDER BY rowid;
-DROP TABLE ticks_v2;
-CREATE INDEX ticks_by_time ON ticks(session, time);
-"""
+def _v3_ticks() -> str:
+    """2 -> 3 as SQL: the ticks table rebuilt with BLOB vectors, every row copied (rowids kept)."""
+    old = [f for f in FIELDS if f.since <= 2]
+    names = [f.name for f in old]
+    values = [f"sculptor_vector_blob({f.name})" if f.kind is VECTOR else f.name for f in old]
+    return ("ALTER TABLE ticks RENAME TO ticks_v2;" + _ticks_table(3, "BLOB")
+            + f"INSERT INTO ticks (rowid, session, {', '.join(names)})"
+              f" SELECT rowid, session, {', '.join(values)} FROM ticks_v2 ORDER BY rowid;"
+            + "DROP TABLE ticks_v2; CREATE INDEX ticks_by_time ON ticks(session, time);")
 
 
 def _vector_blob(text: str | None) -> bytes | None:
@@ -156,7 +138,7 @@ def _vector_blob(text: str | None) -> bytes | None:
 def _vectors_as_blobs(conn: sqlite3.Connection) -> None:
     """2 -> 3: ``sensors`` and ``prediction`` become float64 blobs instead of JSON text (rowids kept)."""
     conn.create_function("sculptor_vector_blob", 1, _vector_blob, deterministic=True)
-    for statement in filter(str.strip, _V3_TICKS.split(";")):
+    for statement in filter(str.strip, _v3_ticks().split(";")):
         conn.execute(statement)
 
 

@@ -1,9 +1,9 @@
 """Frames between a Recorder and its writer process, and how the writer reads them.
 
 A frame is one kind byte, a 4-byte length and a payload. A tick batch is
-the runtime's packed rows as they came (:class:`sculptor.runtime.records.TickBlock`,
-whose row layout this module repeats so that the writer imports neither
-numpy nor the runtime): a header (rows n, vector values m), n rows of
+the runtime's packed rows as they came (:class:`sculptor.contracts.blocks.TickBlock`,
+rows of :data:`sculptor.contracts.ticks.ROW_FIELDS`, a module this one reads
+without numpy or the runtime): a header (rows n, vector values m), n rows of
 :data:`ROW_FIELDS` float64, n int32 node ids, n int32 sensor-vector lengths
 (-1: none), then m float64: every row's sensors, then every row's
 prediction. Numbers are in the machine's byte order (both processes run on
@@ -20,18 +20,9 @@ from array import array
 from collections.abc import Sequence
 from typing import Any, BinaryIO, NamedTuple
 
+from sculptor.contracts.ticks import ROW_FIELDS
 from sculptor.record.vectors import little, split
 
-#: Field names of a tick record (docs/contracts.md "Tick records").
-TICK_FIELDS = (
-    "time", "node", "engine", "sensors", "output", "prediction", "error", "region",
-    "regions", "action_value", "best_action", "epsilon", "explored",
-    "relative_action_value", "m_max", "idle",
-)
-#: The float64 fields of a row (sculptor.runtime.records.ROW_FIELDS): None travels as NaN, which
-#: SQLite binds as NULL, and whole floats in the INTEGER columns are stored as integers (column affinity).
-ROW_FIELDS = ("time", "output", "error", "region", "regions", "action_value", "best_action", "epsilon",
-              "explored", "relative_action_value", "m_max", "idle", "engine", "prediction_length")
 #: A tick batch's header: rows, vector values.
 BATCH = struct.Struct("=II")
 _HEAD = struct.Struct("<cI")
@@ -93,7 +84,11 @@ def read_frame(stream: BinaryIO) -> tuple[bytes, bytes] | None:
 
 
 def decode_ticks(payload: bytes) -> TickBatch:
-    """A tick batch's columns (one C-level conversion for all rows; the vectors sliced out as blobs)."""
+    """A tick batch's columns (one C-level conversion for all rows; the vectors sliced out as blobs).
+
+    None travels as NaN, which SQLite binds as NULL, and whole floats in the
+    INTEGER columns are stored as integers (column affinity).
+    """
     n, m = BATCH.unpack_from(payload)
     width = len(ROW_FIELDS)
     f_end = BATCH.size + 8 * n * width

@@ -24,11 +24,14 @@ import time
 import traceback
 from itertools import chain, repeat
 
+from sculptor.contracts.ticks import TICK_FIELDS
 from sculptor.record import wire
 from sculptor.record.vectors import to_little
 
-_TICK_COLUMNS = 1 + len(wire.TICK_FIELDS)  # the session, then a tick record's fields
+_TICK_COLUMNS = 1 + len(TICK_FIELDS)  # the session, then a tick record's fields
 _TICK_ROW = "(" + ",".join("?" * _TICK_COLUMNS) + ")"
+#: The columns an insert names, so it does not depend on the order a file holds them in.
+_INSERT_COLUMNS = "(" + ", ".join(("session", *TICK_FIELDS)) + ")"
 #: Rows per INSERT statement: a statement of many rows costs the writer a third less per row than
 #: ``executemany`` of one row each (docs/benchmarks.md, ``## record``). 64 rows are 1,088 values, more
 #: than the 999 variables SQLite builds before 3.32 allow, so the writer caps it by its build's limit.
@@ -72,10 +75,10 @@ class Writer:
         batch = wire.decode_ticks(payload)
         f = batch.floats
         nodes = list(map(self.nodes.__getitem__, batch.nodes))
-        values = tuple(chain.from_iterable(zip(
-            repeat(self.session), f["time"], nodes, map(self.engines.get, batch.engines), batch.sensors,
-            f["output"], batch.predictions, f["error"], f["region"], f["regions"], f["action_value"],
-            f["best_action"], f["epsilon"], f["explored"], f["relative_action_value"], f["m_max"], f["idle"])))
+        by_name = {"node": nodes, "engine": map(self.engines.get, batch.engines), "sensors": batch.sensors,
+                   "prediction": batch.predictions}
+        columns = [repeat(self.session), *(by_name[name] if name in by_name else f[name] for name in TICK_FIELDS)]
+        values = tuple(chain.from_iterable(zip(*columns)))  # row by row, in _INSERT_COLUMNS order
         step = self._rows_per_insert * _TICK_COLUMNS
         for start in range(0, len(values), step):
             chunk = values[start:start + step]
@@ -102,7 +105,7 @@ class Writer:
 @functools.cache
 def _insert_ticks(rows: int) -> str:
     """The INSERT statement of ``rows`` tick rows (a batch needs two sizes: full chunks and its rest)."""
-    return "INSERT INTO ticks VALUES " + ",".join([_TICK_ROW] * rows)
+    return f"INSERT INTO ticks {_INSERT_COLUMNS} VALUES " + ",".join([_TICK_ROW] * rows)
 
 
 def _reader(stream, frames: queue.Queue) -> None:

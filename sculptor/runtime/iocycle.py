@@ -16,9 +16,10 @@ from collections.abc import Callable
 
 import numpy as np
 
+from sculptor.contracts.backend import Backend, BatchExchange
+from sculptor.contracts.events import Event
 from sculptor.drivers import AverageBank, LedDriverBank, SmaControllerBank
 from sculptor.graph import Graph
-from sculptor.runtime.backend import Backend, BatchExchange, Event
 from sculptor.runtime.plan import Plan
 from sculptor.runtime.safety import SmaGuard
 

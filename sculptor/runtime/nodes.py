@@ -15,10 +15,11 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from sculptor.runtime.backend import Event
+from sculptor.contracts.blocks import BlockLayout, TickBlock
+from sculptor.contracts.events import Event
+from sculptor.contracts.sink import Sink
+from sculptor.contracts.switching import EngineName
 from sculptor.runtime.plan import NodePlan
-from sculptor.runtime.records import BlockLayout, Sink, TickBlock
-from sculptor.runtime.switching import EngineName
 
 _LEVEL, _RESULT = attrgetter("level"), attrgetter("result")  # what a group's block packs of each runner
 

@@ -17,16 +17,17 @@ from typing import Any
 
 import numpy as np
 
+from sculptor.contracts.backend import Backend
+from sculptor.contracts.events import Event
+from sculptor.contracts.sink import Sink
+from sculptor.contracts.switching import EngineName, Switch, check_engine, scope_nodes
 from sculptor.graph import Graph, Node
 from sculptor.runtime.activity import Activities
-from sculptor.runtime.backend import Backend, Event
 from sculptor.runtime.clock import Clock
 from sculptor.runtime.iocycle import IoCycle, io_period_for
 from sculptor.runtime.nodes import Learner, NodeRunner, RateGroup, RuleEngine, Samples, ValueView, switch_event
 from sculptor.runtime.plan import PlanError, plan as make_plan
-from sculptor.runtime.records import Sink
 from sculptor.runtime.scheduler import Scheduler, Task
-from sculptor.runtime.switching import EngineName, Switch, check_engine, scope_nodes
 
 IO_PRIORITY, ACTIVITY_PRIORITY, NODE_PRIORITY = 0, 1, 2
 

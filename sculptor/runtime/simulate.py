@@ -15,13 +15,14 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from sculptor.contracts.backend import Backend
+from sculptor.contracts.events import Event
+from sculptor.contracts.sink import Sink
+from sculptor.contracts.switching import Switch, scope
 from sculptor.graph import Graph
-from sculptor.runtime.backend import Backend, Event
 from sculptor.runtime.clock import NS, Clock, VirtualClock, WallClock
 from sculptor.runtime.nodes import Learner
-from sculptor.runtime.records import Sink
 from sculptor.runtime.runtime import Runtime
-from sculptor.runtime.switching import Switch
 
 SnapshotHandler = Callable[[str, dict, dict, float], None]
 
@@ -122,10 +123,7 @@ def run_length(graph: Graph, scenario: Any, duration: float | None, steps: int |
 
 def scenario_switches(scenario: Any) -> list[Switch]:
     """A sim scenario's engine switches (``target`` "all" is the whole sculpture)."""
-    return [
-        Switch(s.at, s.engine, None if s.target == "all" else s.target)
-        for s in getattr(scenario, "switches", ())
-    ]
+    return [Switch(s.at, s.engine, scope(s.target)) for s in getattr(scenario, "switches", ())]
 
 
 def scenario_marks(scenario: Any) -> list[Event]:
@@ -136,15 +134,9 @@ def scenario_marks(scenario: Any) -> list[Event]:
     ]
 
 
-def default_backend(scenario: Any) -> Backend:
-    """The simulated sculpture acting out ``scenario``."""
-    from sculptor.backends.sim import SimBackend
-
-    return SimBackend(scenario)
-
-
 def simulate(
     graph: Graph,
+    backend: Backend,
     scenario: Any = None,
     *,
     duration: float | None = None,
@@ -153,7 +145,6 @@ def simulate(
     engine: str | None = None,
     speed: str | float | None = "max",
     sink: Sink | None = None,
-    backend: Backend | None = None,
     learners: Mapping[str, Learner] | None = None,
     switches: Iterable[Switch] = (),
     progress: Callable[[Progress], None] | None = None,
@@ -163,14 +154,17 @@ def simulate(
     snapshot_wall: float = SNAPSHOT_WALL,
     **runtime_options: Any,
 ) -> RunSummary:
-    """Run ``graph`` against the simulated sculpture (or ``backend``) and summarise.
+    """Run ``graph`` against ``backend`` (the simulated sculpture, as a rule) and summarise.
 
     Parameters
     ----------
     graph : Graph
         The compiled sculpture.
+    backend : Backend
+        The sculpture to run on, e.g. ``SimBackend(scenario)`` (sculptor.backends.sim),
+        which acts out the scenario's visitors, objects and light.
     scenario : sculptor.backends.sim.Scenario, optional
-        Visitors, objects, ambient light, engine switches, default length.
+        Its engine switches, trigger marks and default length apply to the run.
     duration, steps : optional
         Run length in seconds, or in ticks of the slowest node.
     seed : int
@@ -212,7 +206,7 @@ def simulate(
     try:
         rt = Runtime(
             graph,
-            backend if backend is not None else default_backend(scenario),
+            backend,
             seed=seed,
             sink=sink,
             engine=engine,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sculptor.cbla.engine import TickResult
-from sculptor.runtime.records import BlockLayout, TickBlock
+from sculptor.contracts.blocks import BlockLayout, TickBlock
 
 #: A group of 6 nodes with two sensors each, actions 0..1.
 GROUP = BlockLayout(tuple(f"c1.n{i}" for i in range(6)), (2,) * 6, (0.0,) * 6, (1.0,) * 6)

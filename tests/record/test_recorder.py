@@ -9,33 +9,13 @@ import sqlite3
 import struct
 import threading
 import time
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
+from sculptor.contracts.ticks import TickRecord
 from sculptor.record import LogReader, Recorder, RecorderError, SessionInfo, latest_snapshots
 from sculptor.record.errors import LogFileError
-
-
-@dataclass
-class TickRecord:  # the runtime's shape: a dataclass with the contract's fields
-    time: float
-    node: str
-    engine: str
-    sensors: np.ndarray
-    output: float
-    prediction: np.ndarray | None
-    error: float | None
-    region: int | None
-    regions: int | None
-    action_value: float | None
-    best_action: float | None
-    epsilon: float | None
-    explored: bool | None
-    relative_action_value: float | None
-    m_max: float | None
-    idle: bool | None
 
 
 def _blob(*values: float) -> bytes:
@@ -49,8 +29,7 @@ def test_ticks_events_and_session_round_trip(tmp_path, make_tick):
     info = SessionInfo(source="sculpture x {}", graph=graph, seed=11, scenario="quiet", links="spatial", backend="sim")
     with Recorder.create(path, info) as rec:
         rec.tick(make_tick(0.0, "a.light0", 0.25))
-        rec.tick(TickRecord(1.0, "b.fin0", "prescribed", np.array([0.5, 0.7]), np.float64(0.75),
-                            None, None, None, None, None, None, None, None, None, None, None))
+        rec.tick(TickRecord(1.0, "b.fin0", "prescribed", np.array([0.5, 0.7]), np.float64(0.75)))
         rec.event(0.5, "trigger", None, {"at": [1, 2]})
         session = rec.session
     with LogReader(path) as log:

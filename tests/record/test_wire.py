@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
+from sculptor.contracts.switching import ENGINES
+from sculptor.contracts.ticks import ENGINE, FIELDS, FLAG, INT, NAME, REAL, TICK_FIELDS, VECTOR
 from sculptor.record import encode, wire
 from sculptor.record.recorder import _new_file, _open_for_writing
 from sculptor.record.vectors import as_json, from_blob
@@ -21,15 +23,13 @@ finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 maybe = lambda s: st.none() | s  # noqa: E731
 vector = maybe(st.lists(finite, max_size=5))
 
-record = st.fixed_dictionaries({
-    "time": finite, "node": st.sampled_from(["a", "b.c"]), "engine": maybe(st.sampled_from(["cbla", "prescribed"])),
-    "sensors": vector, "output": maybe(finite), "prediction": vector, "error": maybe(finite),
-    "region": maybe(st.integers(0, 1000)), "regions": maybe(st.integers(1, 1000)), "action_value": maybe(finite),
-    "best_action": maybe(finite), "epsilon": maybe(finite), "explored": maybe(st.booleans()),
-    "relative_action_value": maybe(finite), "m_max": maybe(finite), "idle": maybe(st.booleans()),
-})
-COLUMNS = ("time", "node", "engine", "sensors", "output", "prediction", "error", "region", "regions",
-           "action_value", "best_action", "epsilon", "explored", "relative_action_value", "m_max", "idle")
+#: A value of each kind of tick field (the node's name from the two of the test log).
+_BY_KIND = {REAL: maybe(finite), INT: maybe(st.integers(0, 1000)), FLAG: maybe(st.booleans()), VECTOR: vector,
+            NAME: st.sampled_from(["a", "b.c"]), ENGINE: maybe(st.sampled_from([*ENGINES]))}
+record = st.fixed_dictionaries({f.name: finite if f.kind is REAL and "NOT NULL" in f.constraint else _BY_KIND[f.kind]
+                                for f in FIELDS})
+COLUMNS = TICK_FIELDS
+VECTORS = [f.name for f in FIELDS if f.kind is VECTOR]
 
 #: The names frame of the test log: nodes 'a' (id 1) and 'b.c' (id 2), and the engine codes.
 NAMES = wire.encode_json({"nodes": [[1, "a", None], [2, "b.c", None]],
@@ -73,14 +73,14 @@ def test_every_field_round_trips_into_sqlite(log, records):
     assert len(rows) == len(records)
     for row, r in zip(rows, records):
         stored = dict(zip(COLUMNS, row))
-        for name in ("sensors", "prediction"):
+        for name in VECTORS:
             blob = stored.pop(name)
             assert blob is None or type(blob) is bytes, name
             assert (None if blob is None else from_blob(blob)) == r[name], name
-        expected = {k: (int(v) if isinstance(v, bool) else v) for k, v in r.items() if k not in ("sensors", "prediction")}
+        expected = {k: (int(v) if isinstance(v, bool) else v) for k, v in r.items() if k not in VECTORS}
         expected["node"] = {"a": 1, "b.c": 2}[r["node"]]
         assert stored == expected
-        for name in ("region", "regions", "explored", "idle"):
+        for name in (f.name for f in FIELDS if f.kind in (INT, FLAG)):
             assert stored[name] is None or type(stored[name]) is int, name
     (n, nodes, times, outputs), = blocks
     assert n == len(records)

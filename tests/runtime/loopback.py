@@ -3,7 +3,7 @@ IR sensors see scheduled objects. It records every exchange so tests can check t
 
 from __future__ import annotations
 
-from sculptor.runtime.backend import BoardReading
+from sculptor.contracts.backend import BoardReading
 
 
 class Loopback:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from sculptor.backends.sim import SimBackend
 from sculptor.lang import compile_source
 from sculptor.runtime import ListSink, simulate
 
@@ -38,7 +39,7 @@ def test_the_next_sensor_vector_reflects_the_previous_action(seed):
     result = compile_source(LIGHT)
     assert not result.diagnostics, result.diagnostics
     sink = ListSink()
-    summary = simulate(result.graph, duration=60.0, seed=seed, sink=sink)
+    summary = simulate(result.graph, SimBackend(), duration=60.0, seed=seed, sink=sink)
     assert summary.io_period <= 0.05 / 2  # at least two exchanges per tick
     action = np.array([r.output for r in sink.records])
     light = np.array([r.sensors[0] for r in sink.records])

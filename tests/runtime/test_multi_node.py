@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from sculptor.backends.sim import load_scenario
+from sculptor.backends.sim import SimBackend, load_scenario
 from sculptor.lang import compile_file
 from sculptor.runtime import ListSink, simulate
 
@@ -34,7 +34,7 @@ def ticks(request):
     graph = compile_file(str(EXAMPLES / "multi_node.sculpt")).graph
     scenario = load_scenario(EXAMPLES / "scenarios" / "multi_node_visitor.toml")
     sink = ListSink()
-    simulate(graph, scenario, seed=request.param, sink=sink)
+    simulate(graph, SimBackend(scenario), scenario, seed=request.param, sink=sink)
     by_node: dict[str, list] = {}
     for r in sink.records:
         by_node.setdefault(r.node, []).append(r)

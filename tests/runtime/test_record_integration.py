@@ -12,7 +12,9 @@ from sculptor.graph import ClusterActivity
 from sculptor.prescribed import activation_probability
 from sculptor.record import Recorder, SessionInfo
 from sculptor.runtime import ListSink, Runtime, Switch, VirtualClock, simulate
-from sculptor.runtime.records import BlockLayout, Fanout, TickBlock, TickRecord
+from sculptor.contracts.blocks import BlockLayout, TickBlock
+from sculptor.contracts.ticks import TickRecord
+from sculptor.runtime.records import Fanout
 from sculptor.backends.sim import Scenario, SimBackend
 from sculptor.backends.sim.scenario import PlacedObject
 
@@ -26,7 +28,7 @@ def test_resume_continues_from_the_snapshots_of_the_last_run(tmp_path):
         saved[node] = (t, meta)
         rec.snapshot(node, meta, arrays, time=t)
 
-    first = simulate(g, duration=60.0, seed=1, sink=rec, snapshot=snapshot, snapshot_every=20.0)
+    first = simulate(g, SimBackend(), duration=60.0, seed=1, sink=rec, snapshot=snapshot, snapshot_every=20.0)
     assert first.node_ticks == 2 * (60 + 12)
     assert {t for t, _ in saved.values()} == {60.0}  # the last snapshot of every node is taken at the end
     with sqlite3.connect(log) as db:
@@ -37,7 +39,7 @@ def test_resume_continues_from_the_snapshots_of_the_last_run(tmp_path):
     assert {n: e.get_state()[0] for n, e in learners.items()} == {n: m for n, (_, m) in saved.items()}
     regions = {n: len(e.regions()) for n, e in learners.items()}
     sink = ListSink()
-    simulate(g, duration=10.0, seed=2, sink=Fanout(rec2, sink), learners=learners)
+    simulate(g, SimBackend(), duration=10.0, seed=2, sink=Fanout(rec2, sink), learners=learners)
     firsts = {}
     for r in sink.records:
         firsts.setdefault(r.node, r)
@@ -79,7 +81,7 @@ def test_tick_blocks_store_the_same_rows_as_their_records(tmp_path):
     info = SessionInfo(graph=g, seed=3, backend="sim")
     sink = ListSink()
     with Recorder.create(tmp_path / "blocks.sqlite", info) as rec:
-        simulate(g, duration=30.0, seed=3, sink=Fanout(rec, sink),
+        simulate(g, SimBackend(), duration=30.0, seed=3, sink=Fanout(rec, sink),
                  switches=[Switch(10.0, "prescribed", "c1"), Switch(20.0, "cbla", "c1")])
     with Recorder.create(tmp_path / "records.sqlite", info) as rec:
         for record in sink.records:
@@ -94,7 +96,7 @@ def test_tick_blocks_store_the_same_rows_as_their_records(tmp_path):
 def test_records_and_blocks_given_in_turn_are_stored_in_that_order(tmp_path):
     g = small_graph()
     sink = ListSink()
-    simulate(g, duration=3.0, seed=1, sink=sink)
+    simulate(g, SimBackend(), duration=3.0, seed=1, sink=sink)
     first, *rest = sink.records
     block = TickBlock.pack(5.0, BlockLayout(("c1.l0.light",), (len(first.sensors),), (0.0,), (1.0,)),
                            [0.5], [None], np.array(first.sensors))
@@ -111,7 +113,7 @@ def test_a_fast_simulation_does_not_repeat_its_periodic_snapshots_within_the_wal
     rounds = {}
     for wall in (0.0, 1e9):
         times = []
-        simulate(g, duration=60.0, seed=1, snapshot=lambda node, meta, arrays, t: times.append(t),
+        simulate(g, SimBackend(), duration=60.0, seed=1, snapshot=lambda node, meta, arrays, t: times.append(t),
                  snapshot_every=10.0, snapshot_wall=wall)
         rounds[wall] = sorted(set(times))
     assert rounds[0.0] == [10.0, 20.0, 30.0, 40.0, 50.0, 60.0]

@@ -10,7 +10,7 @@ from .loopback import Loopback
 from sculptor.runtime.clock import VirtualClock
 from sculptor.runtime.records import ListSink
 from sculptor.runtime.runtime import Runtime
-from sculptor.runtime.switching import Switch, SwitchError
+from sculptor.contracts.switching import Switch, SwitchError
 
 
 def _runtime(graph, backend=None, **kw):

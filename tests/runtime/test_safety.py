@@ -61,7 +61,7 @@ def test_no_sma_wire_ever_passes_its_limit(levels, switches, direct, seed):
     g = small_graph(clusters=2, lights=1, fins=2, fin_period=0.5, sma_driver=not direct)
     backend = WatchedSim(Scenario(objects=(PlacedObject("c1.f0.ir_f", 5.0, 40.0), PlacedObject("c2.f1.ir_f", 0.0, 60.0))))
     learners = {n.name: ScriptedLearner(levels) for n in g.nodes if n.kind == "half_fin"}
-    simulate(g, duration=60.0, seed=seed, backend=backend, learners=learners,
+    simulate(g, backend, duration=60.0, seed=seed, learners=learners,
              switches=[Switch(t, e, s) for t, e, s in switches])
     limit = backend.physics.sma.limit
     assert len(backend.peaks) == 4 and max(backend.peaks.values()) <= limit
@@ -77,5 +77,5 @@ def test_the_property_can_fail_without_the_limits():
         dataclasses.replace(d, sma=dataclasses.replace(d.sma, max_level=1.0)) if d.sma else d for d in g.devices))
     backend = WatchedSim()
     learners = {n.name: ScriptedLearner([1.0]) for n in unsafe.nodes if n.kind == "half_fin"}
-    simulate(unsafe, duration=20.0, seed=0, backend=backend, learners=learners)
+    simulate(unsafe, backend, duration=20.0, seed=0, learners=learners)
     assert max(backend.peaks.values()) > backend.physics.sma.limit

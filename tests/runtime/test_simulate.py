@@ -18,7 +18,7 @@ from sculptor.runtime.simulate import SpeedError, parse_speed, run_length
 
 def _trace(graph, scenario, seed, duration=60.0):
     h = TraceHash()
-    simulate(graph, scenario, duration=duration, seed=seed, sink=h)
+    simulate(graph, SimBackend(scenario), scenario, duration=duration, seed=seed, sink=h)
     return h.hexdigest(), h.node_ticks
 
 
@@ -41,8 +41,8 @@ def test_the_batched_exchange_gives_the_trace_of_one_exchange_per_board():
     g = small_graph(clusters=2, lights=2, fins=2)
     sc = Scenario(objects=(PlacedObject("c1.f0.ir_f", 20.0, 30.0),))
     each, batched = TraceHash(), TraceHash()
-    simulate(g, sc, duration=60.0, seed=5, sink=each, backend=PerBoard(sc))
-    simulate(g, sc, duration=60.0, seed=5, sink=batched)
+    simulate(g, PerBoard(sc), sc, duration=60.0, seed=5, sink=each)
+    simulate(g, SimBackend(sc), sc, duration=60.0, seed=5, sink=batched)
     assert each.hexdigest() == batched.hexdigest() and each.node_ticks == batched.node_ticks > 0
 
 
@@ -58,7 +58,7 @@ def test_the_test_bed_file_with_a_scenario_and_seed_replays_bit_for_bit():
     runs = []
     for seed in (11, 11, 12):
         h = TraceHash()
-        simulate(graph, sc, duration=20.0, seed=seed, sink=h)
+        simulate(graph, SimBackend(sc), sc, duration=20.0, seed=seed, sink=h)
         runs.append((h.hexdigest(), h.node_ticks))
     assert runs[0] == runs[1] and runs[0][1] == 24 * 40 + 12 * 20 + 24 * 4  # Reflex 0.5 s, Light 1 s, Half-Fin 5 s
     assert runs[2][0] != runs[0][0]
@@ -69,7 +69,7 @@ def test_a_prescribed_trigger_is_answered_within_one_node_period():
     must command full output at its first tick after that, i.e. by 11.3 s."""
     g = small_graph(start_engine="prescribed")
     sink, sc = ListSink(), Scenario(objects=(PlacedObject("c1.l0.ir", 10.3, 20.0, distance=0.15),))
-    simulate(g, sc, duration=25.0, seed=1, sink=sink)
+    simulate(g, SimBackend(sc), sc, duration=25.0, seed=1, sink=sink)
     light = [(r.time, r.output) for r in sink.records if r.node == "c1.l0.light"]
     assert all(level == 0.0 for t, level in light if t < 10.3)
     first_on = min(t for t, level in light if level == 1.0)
@@ -84,7 +84,7 @@ def test_scenario_switches_are_applied_at_their_time():
     g = small_graph(clusters=2)
     sc = Scenario(switches=(EngineSwitch(10.0, "c2", "prescribed"), EngineSwitch(20.0, "all", "cbla")))
     sink = ListSink()
-    simulate(g, sc, duration=30.0, seed=2, sink=sink)
+    simulate(g, SimBackend(sc), sc, duration=30.0, seed=2, sink=sink)
     eng = {(r.node, r.time): r.engine for r in sink.records}
     assert eng[("c2.l0.light", 9.0)] == "cbla" and eng[("c2.l0.light", 10.0)] == "prescribed"
     assert eng[("c2.l0.light", 19.0)] == "prescribed" and eng[("c2.l0.light", 20.0)] == "cbla"
@@ -103,7 +103,7 @@ def test_ctrl_c_ends_cleanly_with_safe_outputs_and_a_closed_sink():
             raise KeyboardInterrupt
 
     sink, backend = ListSink(), Safe()
-    summary = simulate(small_graph(), duration=100.0, seed=1, sink=sink, backend=backend, progress=interrupt, chunk=5.0)
+    summary = simulate(small_graph(), backend, duration=100.0, seed=1, sink=sink, progress=interrupt, chunk=5.0)
     assert summary.interrupted and 20.0 <= summary.duration < 100.0
     assert backend.was_made_safe and sink.closed
 
@@ -131,7 +131,7 @@ def test_realtime_speed_waits_for_every_deadline_measured_from_the_start():
     g = small_graph()
     sink = ListSink()
     t0 = time.perf_counter()
-    s = simulate(g, duration=1.0, seed=1, speed="x4", sink=sink)
+    s = simulate(g, SimBackend(), duration=1.0, seed=1, speed="x4", sink=sink)
     elapsed = time.perf_counter() - t0
     last_io = (math.ceil(1.0 / s.io_period) - 1) * s.io_period  # the last I/O deadline before 1 s always runs
     assert s.duration == 1.0 and s.max_lateness >= 0.0
@@ -153,12 +153,12 @@ def test_the_trace_does_not_depend_on_the_process(tmp_path):
     examples = Path(__file__).resolve().parents[2] / "examples"
     script = (
         "from sculptor.lang import compile_file\n"
-        "from sculptor.backends.sim import load_scenario\n"
+        "from sculptor.backends.sim import SimBackend, load_scenario\n"
         "from sculptor.runtime import TraceHash, simulate\n"
         f"g = compile_file({str(examples / 'testbed.sculpt')!r}).graph\n"
         f"sc = load_scenario({str(examples / 'scenarios' / 'single_trigger.toml')!r})\n"
         "h = TraceHash()\n"
-        "simulate(g, sc, duration=10.0, seed=4, sink=h)\n"
+        "simulate(g, SimBackend(sc), sc, duration=10.0, seed=4, sink=h)\n"
         "print(h.hexdigest())\n"
     )
     digests = set()
@@ -176,7 +176,7 @@ def test_best_action_is_recorded_as_an_output_level_like_output():
     result = compile_source(src, "single_light.sculpt")
     assert result.ok
     sink = ListSink()
-    simulate(result.graph, duration=20.0, seed=0, sink=sink)
+    simulate(result.graph, SimBackend(), duration=20.0, seed=0, sink=sink)
     ticks = [r for r in sink.records if r.engine == "cbla"]
     assert len(ticks) > 300
     assert all(0.0 <= r.best_action <= 1.0 for r in ticks)

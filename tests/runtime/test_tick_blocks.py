@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 from sculptor.cbla.engine import TickResult
-from sculptor.record import wire
-from sculptor.runtime.records import ROW_FIELDS, BlockLayout, TickBlock, TickRecord
+from sculptor.contracts.blocks import BlockLayout, TickBlock
+from sculptor.contracts.ticks import FIELDS, FLAG, INT, RESULT_FIELDS, TickRecord
 
 # three nodes: a light (one sensor, actions 0..1), a fin with two sensors whose actions span
 # 0.2..0.6 (level = (a - 0.2) / 0.4), and a prescribed node with one sensor
@@ -43,9 +43,18 @@ def test_best_action_becomes_an_output_level_like_output():
     assert math.isclose(block.records()[1].best_action, (0.3 - 0.2) * 2.5)
 
 
-def test_the_writer_reads_the_row_layout_the_runtime_packs():
-    """The writer keeps its own copy of the layout (it imports neither numpy nor the runtime)."""
-    assert wire.ROW_FIELDS == ROW_FIELDS
+def test_every_field_taken_from_the_engine_result_lands_in_its_own_place():
+    """Each field of the spec that is packed from the engine's result gets a value of its own (0, 1, 2 ...
+    as its kind allows), so a row packed in another order than the spec's comes back with swapped values."""
+    kinds = {f.name: f.kind for f in FIELDS}
+    values = {name: (k % 2 == 1 if kinds[name] is FLAG else k if kinds[name] is INT else k + 0.5)
+              for k, name in enumerate(RESULT_FIELDS)}
+    result = _result([0.5], [0.7], 0.02)
+    for name, value in values.items():
+        setattr(result, name, value)
+    record = TickBlock.pack(3.0, LAYOUT, [0.25, 0.5, 1.0], [result, None, None], np.zeros(4)).records()[0]
+    assert {name: getattr(record, name) for name in RESULT_FIELDS} == values
+    assert (record.time, record.output, record.error, record.best_action) == (3.0, 0.25, 0.02, 0.7)
 
 
 def test_predictions_of_any_layout_pack_as_their_float64_values():

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from sculptor.backends.sim import SimBackend, SimDevice, SimSculpture, parse_scenario
-from sculptor.runtime.backend import Backend, BatchBackend, BatchReading, BoardReading
+from sculptor.contracts.backend import Backend, BatchBackend, BatchReading, BoardReading
 
 from .conftest import make_backend, run
 

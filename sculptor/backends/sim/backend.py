@@ -13,7 +13,8 @@ from sculptor.backends.sim.physics import SculpturePhysics
 from sculptor.backends.sim.scenario import Scenario
 from sculptor.backends.sim.sculpture import SimSculpture
 from sculptor.backends.sim.world import World
-from sculptor.runtime.backend import BatchExchange, BatchReading, BoardReading, Event
+from sculptor.contracts.backend import BatchExchange, BatchReading, BoardReading
+from sculptor.contracts.events import Event
 
 
 class SimBackend:

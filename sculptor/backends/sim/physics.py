@@ -29,7 +29,7 @@ from sculptor.backends.sim.light import LightSensors
 from sculptor.backends.sim.sculpture import AXES, SimDevice, SimSculpture, SmaSpec
 from sculptor.backends.sim.sma import SmaWires
 from sculptor.backends.sim.world import World
-from sculptor.runtime.backend import Event
+from sculptor.contracts.events import Event
 
 LED_KINDS = ("high_power_led", "led")
 _add, _multiply, _less, _rint = np.add, np.multiply, np.less, np.rint

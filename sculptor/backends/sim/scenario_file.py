@@ -13,8 +13,6 @@ from pathlib import Path
 from typing import Any
 
 from sculptor.backends.sim.scenario import (
-    ALL,
-    ENGINES,
     Ambient,
     AmbientChange,
     EngineSwitch,
@@ -28,6 +26,7 @@ from sculptor.backends.sim.scenario import (
     line_of,
     suggest,
 )
+from sculptor.contracts.switching import ALL, ENGINES
 
 _TIME = re.compile(r"^\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(ms|s|min|h)?\s*$")
 _SCALE = {"ms": 0.001, "s": 1.0, "min": 60.0, "h": 3600.0, None: 1.0}

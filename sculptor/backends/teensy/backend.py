@@ -22,7 +22,7 @@ from sculptor.backends.teensy.port import open_port
 from sculptor.backends.teensy.session import BoardSession, LinkError, LinkHealth, LinkOptions
 from sculptor.backends.teensy.wiring import Wiring, check_ports, plan
 from sculptor.graph import Board, Graph
-from sculptor.runtime.backend import BoardReading
+from sculptor.contracts.backend import BoardReading
 
 
 def level_to_wire(level: float) -> int:

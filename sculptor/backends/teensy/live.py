@@ -16,7 +16,7 @@ from sculptor.backends.teensy.session import LinkHealth
 from sculptor.graph import Graph
 from sculptor.runtime.clock import NS, WallClock
 from sculptor.runtime.nodes import Learner
-from sculptor.runtime.records import Sink
+from sculptor.contracts.sink import Sink
 from sculptor.runtime.runtime import Runtime
 from sculptor.runtime.simulate import RunSummary, SnapshotHandler, drive
 

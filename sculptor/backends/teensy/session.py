@@ -22,7 +22,7 @@ from typing import Protocol
 import numpy as np
 
 from sculptor.backends.teensy.errors import HardwareError
-from sculptor.runtime.backend import Event
+from sculptor.contracts.events import Event
 
 
 class LinkError(Exception):

@@ -1,19 +1,25 @@
-"""Engine switching (thesis 4.1, 4.5.5): the whole sculpture, a cluster or a node, while running.
+"""Engine switches (thesis 4.1, 4.5.5): the engines, and the scopes a switch may name.
 
-A switch only sets which engine a node runs from its next tick on; the
-node keeps both engines, so CBLA learning pauses while the prescribed
-engine runs and continues where it was when switched back.
+Shared by the runtime, which applies switches, and the scenario files of
+the simulated sculpture, which name them. A switch only sets which engine a
+node runs from its next tick on; the node keeps both engines, so CBLA
+learning pauses while the prescribed engine runs and continues where it was
+when switched back.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-from sculptor.graph import Graph
+if TYPE_CHECKING:
+    from sculptor.graph import Graph
 
+#: Every engine a node may run, in the order of their codes in packed tick rows.
 ENGINES = ("cbla", "prescribed")
 EngineName = Literal["cbla", "prescribed"]
+#: The word for the whole sculpture where a scope is written out (a scenario's switch ``target``).
+ALL = "all"
 
 
 class SwitchError(ValueError):
@@ -30,6 +36,11 @@ class Switch:
     time: float
     engine: EngineName
     scope: str | None = None
+
+
+def scope(target: str) -> str | None:
+    """The scope a written ``target`` names: None for :data:`ALL`, else the cluster or node name."""
+    return None if target == ALL else target
 
 
 def scope_nodes(graph: Graph, scope: str | None) -> list[str]:

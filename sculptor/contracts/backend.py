@@ -1,4 +1,4 @@
-"""The boundary between the runtime and a sculpture, simulated or real.
+"""The boundary between the runtime and a sculpture, simulated or real (docs/contracts.md "Backend").
 
 One :meth:`Backend.exchange` per board per I/O cycle carries all of that
 board's outputs and returns all of its inputs: the thesis' Messenger idea
@@ -13,35 +13,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
+
+from sculptor.contracts.events import Event
 
 if TYPE_CHECKING:  # the runtime graph is the compiler's output; only typed here
     import numpy as np
 
     from sculptor.graph import Graph
-
-
-@dataclass
-class Event:
-    """Something that happened at a board or in the run, for the recorder.
-
-    Attributes
-    ----------
-    time : float
-        Run time in seconds at which the event was observed.
-    kind : str
-        Short machine-readable kind: ``"fault"``, ``"reconnect"``, ``"stale"``,
-        ``"overrun"``, ``"switch"``, ``"trigger"`` ...
-    source : str
-        Board, node or channel the event concerns.
-    detail : dict
-        JSON-able details (counts, messages, old and new engine ...).
-    """
-
-    time: float
-    kind: str
-    source: str
-    detail: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
