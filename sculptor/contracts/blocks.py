@@ -11,9 +11,9 @@ that wants one object per node tick asks the block for its
 from __future__ import annotations
 
 from array import array
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from operator import attrgetter
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -23,11 +23,28 @@ from sculptor.contracts.ticks import ENGINE_CODES, FIELDS, FLAG, INT, RESULT_FIE
 _ENGINE_NAMES = {code: name for name, code in ENGINE_CODES.items()}
 _CBLA, _PRESCRIBED = float(ENGINE_CODES["cbla"]), float(ENGINE_CODES["prescribed"])
 _NAN = float("nan")
-_RESULT = attrgetter(*RESULT_FIELDS)  # a TickResult's fields packed as they are, in ROW_FIELDS order
-_NO_RESULT = (_NAN,) * len(RESULT_FIELDS)
+_NO_RESULT = SimpleNamespace(**dict.fromkeys(RESULT_FIELDS, _NAN))  # a prescribed tick's learner fields
 _INT_FIELDS = {f.name for f in FIELDS if f.kind is INT}
 _BOOL_FIELDS = {f.name for f in FIELDS if f.kind is FLAG}
 _ARRAY, _F8 = np.ndarray, np.dtype(float)
+
+
+def _row_packer() -> Callable[..., bytes]:
+    """``pack_row(time=, output=, error=, best_action=, engine=, prediction_length=, result=)``: one packed
+    row, the packer's own values by name and the rest read from ``result`` (an engine's TickResult).
+
+    Generated from :data:`ROW_FIELDS`, as dataclasses generate ``__init__``, so the row's order has one home
+    and the tick loop pays what writing the attributes out by hand costs (an attrgetter's tuple unpacked
+    into the call cost 0.3 µs more per node tick, a third more packing).
+    """
+    own = [name for name in ROW_FIELDS if name not in RESULT_FIELDS]
+    values = [name if name in own else f"result.{name}" for name in ROW_FIELDS]
+    namespace = {"pack": ROW.pack}
+    exec(f"def pack_row({', '.join(own)}, result):\n    return pack({', '.join(values)})\n", namespace)
+    return namespace["pack_row"]
+
+
+_pack_row = _row_packer()
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,20 +82,20 @@ class TickBlock:
              sensors: np.ndarray) -> TickBlock:
         """The block of one group tick: each node's output level and its engine's tick result
         (None for a prescribed tick; ``best_action`` becomes an output level like ``output``)."""
-        rows, predictions, pack = [], [], ROW.pack
+        rows, predictions, pack_row = [], [], _pack_row
         for level, res, lo, scale in zip(levels, results, layout.action_lo, layout.action_scale):
-            if res is None:  # in ROW_FIELDS order, as below
-                rows.append(pack(time, level, _NAN, _NAN, _PRESCRIBED, -1.0, *_NO_RESULT))
+            if res is None:
+                rows.append(pack_row(time=time, output=level, error=_NAN, best_action=_NAN, engine=_PRESCRIBED,
+                                     prediction_length=-1.0, result=_NO_RESULT))
                 continue
             prediction, best, error = res.prediction, res.best_action, res.error  # the engine's own arrays, inline:
             if type(prediction) is not _ARRAY or prediction.dtype is not _F8:
                 prediction = np.asarray(prediction, dtype=float)
             predictions.append(prediction)  # joined below through the buffer protocol, no bytes per node
             best = ((best.item(0) if type(best) is _ARRAY else _first(best)) - lo) * scale
-            best = 0.0 if best < 0.0 else 1.0 if best > 1.0 else best
-            # time, output, error, best_action, engine, prediction_length, then RESULT_FIELDS (ROW_FIELDS)
-            rows.append(pack(time, level, _NAN if error is None else error, best, _CBLA, prediction.size,
-                             *_RESULT(res)))
+            rows.append(pack_row(time=time, output=level, error=_NAN if error is None else error,
+                                 best_action=0.0 if best < 0.0 else 1.0 if best > 1.0 else best, engine=_CBLA,
+                                 prediction_length=prediction.size, result=res))
         return cls(time, layout, b"".join(rows), _float64_bytes(sensors), _join_floats(predictions))
 
     def records(self) -> list[TickRecord]:

@@ -107,12 +107,9 @@ FIELDS: tuple[TickField, ...] = (
 TICK_FIELDS: tuple[str, ...] = tuple(f.name for f in FIELDS)
 #: The fields packed as they are from the CBLA engine's ``TickResult``, in order.
 RESULT_FIELDS: tuple[str, ...] = tuple(f.name for f in FIELDS if f.from_result)
-#: The float64 values of a packed row: the row fields the packer works out (time, output, error,
-#: best_action), the engine's code and the prediction's length (-1: none), then :data:`RESULT_FIELDS`.
-ROW_FIELDS: tuple[str, ...] = (
-    *(f.name for f in FIELDS if f.kind.packed == "row" and not f.from_result), "engine", "prediction_length",
-    *RESULT_FIELDS,
-)
+#: The float64 values of a packed row: the fields packed in the row, in order (NaN for None),
+#: then the engine's code and the prediction's length (-1: none).
+ROW_FIELDS: tuple[str, ...] = (*(f.name for f in FIELDS if f.kind.packed == "row"), "engine", "prediction_length")
 #: One packed row, in the machine's byte order (a row goes from the run to its recorder's writer on this machine).
 ROW = struct.Struct(f"={len(ROW_FIELDS)}d")
 #: The engine codes of packed rows.
