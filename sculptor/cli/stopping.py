@@ -7,6 +7,11 @@ to their own host timeout, the engines' learning since their last periodic
 snapshot was lost, the session stayed open in the log and the rows in
 flight were lost. The exit status is the shell's 128 + the signal's number
 (130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP).
+
+Both are handed to whatever handles SIGINT at that moment: during a run,
+the runtime's handler, which stops the run between two tasks
+(sculptor.runtime.interrupts); otherwise Python's, which raises
+KeyboardInterrupt.
 """
 
 from __future__ import annotations
@@ -34,14 +39,17 @@ class Stop:
 
 @contextmanager
 def stopped_like_ctrl_c() -> Iterator[Stop]:
-    """While inside, SIGTERM and SIGHUP raise KeyboardInterrupt (once: another must not break the clean stop)."""
+    """While inside, SIGTERM and SIGHUP do what Ctrl-C does (once: another must not break the clean stop)."""
     stop = Stop()
 
     def on_signal(signum: int, frame: object) -> None:
         if stop.signum in SIGNALS:
             return
         stop.signum = signum
-        raise KeyboardInterrupt
+        ctrl_c = signal.getsignal(signal.SIGINT)
+        if not callable(ctrl_c):  # SIGINT ignored or left to the system: a stop is still a stop
+            raise KeyboardInterrupt
+        ctrl_c(signum, frame)
 
     previous = {signum: signal.signal(signum, on_signal) for signum in SIGNALS}
     try:

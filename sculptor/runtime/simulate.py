@@ -18,9 +18,10 @@ from typing import Any
 from sculptor.contracts.backend import Backend
 from sculptor.contracts.events import Event
 from sculptor.contracts.sink import Sink
-from sculptor.contracts.switching import Switch, scope
+from sculptor.contracts.switching import ENGINES, Switch, scope
 from sculptor.graph import Graph
 from sculptor.runtime.clock import NS, Clock, VirtualClock, WallClock
+from sculptor.runtime.interrupts import stop_between_tasks
 from sculptor.runtime.nodes import Learner
 from sculptor.runtime.runtime import Runtime
 
@@ -243,7 +244,9 @@ def drive(
     hands every engine's state to ``snapshot`` every ``snapshot_every``
     seconds (skipping a round that comes within ``snapshot_wall`` wall
     seconds of the last) and once at the end (also after Ctrl-C), and always
-    closes the runtime, which puts every output in its safe state.
+    closes the runtime, which puts every output in its safe state. Ctrl-C
+    stops the run between two tasks (:mod:`sculptor.runtime.interrupts`), so
+    the summary counts exactly the ticks the sink was given.
     """
     interrupted = False
     wall0 = time.perf_counter()
@@ -256,28 +259,30 @@ def drive(
             last_round = now
             snapshot_engines(rt, snapshot, t)
 
-    try:
-        rt.start()
-        if snapshot is not None:
-            rt.scheduler.add("snapshot", snapshot_every, periodic_snapshot, phase=snapshot_every, priority=2)
-        clock.start()
-        t = 0.0
-        while length is None or t < length:
-            t = rt.run(t + chunk if length is None else min(t + chunk, length), clock)
-            if rt.scheduler.stopped:
-                break
-            if after_chunk is not None:
-                after_chunk(t, time.perf_counter() - wall0)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        wall = time.perf_counter() - wall0
+    with stop_between_tasks(rt.stop) as interrupts:
         try:
-            if snapshot is not None and rt.started:
-                snapshot_engines(rt, snapshot, rt.time)
+            rt.start()
+            if snapshot is not None:
+                rt.scheduler.add("snapshot", snapshot_every, periodic_snapshot, phase=snapshot_every, priority=2)
+            clock.start()
+            t = 0.0
+            while (length is None or t < length) and not interrupts.requested:
+                t = rt.run(t + chunk if length is None else min(t + chunk, length), clock)
+                if rt.scheduler.stopped:
+                    break
+                if after_chunk is not None:
+                    after_chunk(t, time.perf_counter() - wall0)
+        except KeyboardInterrupt:
+            interrupted = True
         finally:
-            rt.close()
-    return summarise(rt, wall, interrupted)
+            interrupts.closing = True
+            wall = time.perf_counter() - wall0
+            try:
+                if snapshot is not None and rt.started:
+                    snapshot_engines(rt, snapshot, rt.time)
+            finally:
+                rt.close()
+    return summarise(rt, wall, interrupted or interrupts.requested)
 
 
 def snapshot_engines(rt: Runtime, handler: SnapshotHandler, t: float) -> None:
@@ -289,7 +294,7 @@ def snapshot_engines(rt: Runtime, handler: SnapshotHandler, t: float) -> None:
 
 def summarise(rt: Runtime, wall: float, interrupted: bool = False) -> RunSummary:
     """A :class:`RunSummary` of a runtime that has run for ``wall`` seconds."""
-    engines: dict[str, int] = {"cbla": 0, "prescribed": 0}
+    engines = dict.fromkeys(ENGINES, 0)
     for r in rt.runners:
         engines[r.engine] += 1
     done = rt.io.cycles * rt.io_period if interrupted else rt.time

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import random
+import re
 import signal
 import sqlite3
 import subprocess
@@ -163,3 +164,35 @@ def test_ctrl_c_sigterm_or_sighup_ends_the_session_cleanly(tmp_path, signum, cod
         assert s.ended is not None  # the recorder was closed: every row written, the session ended
         assert reader.query("SELECT count(*) FROM ticks")[0][0] > 0
         assert "light" in reader.latest_snapshots()  # the exit snapshot
+
+
+TESTBED = ROOT / "examples" / "testbed.sculpt"
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_after_ctrl_c_the_summary_counts_the_ticks_the_log_holds(tmp_path, seed):
+    """Ctrl-C at a random moment of the test bed's run (rate groups of 12 to 24 nodes): the summary's
+    node ticks are the rows in the log (issue 18, defect 11: 835 reported, 828 stored)."""
+    log = tmp_path / "run.sqlite"
+    delay = random.Random(seed).uniform(0.2, 1.5)
+    proc = subprocess.Popen([str(SCULPTOR), "simulate", str(TESTBED), "--log", str(log), "--duration", "100000s"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                            preexec_fn=default_sigint)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not (log.exists() and _committed(log)):
+            time.sleep(0.02)
+        time.sleep(delay)
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 130, stderr
+    reported = re.search(r"node ticks\W+([\d,]+)", stdout.decode())
+    assert reported, stdout.decode()
+    with LogReader(log) as reader:
+        assert reader.session(1).ended is not None
+        stored = reader.query("SELECT count(*) FROM ticks WHERE session = 1")[0][0]
+    assert int(reported.group(1).replace(",", "")) == stored, f"SIGINT {delay:.2f} s after the first commit"
