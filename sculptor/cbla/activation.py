@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from sculptor.cbla.params import logit_complement
+
 
 def adaptive_epsilon(q: float, eps_min: float, eps_max: float, q_min: float, q_max: float) -> float:
     """Exploration probability from the action value, eq. 3.1a-c.
@@ -26,8 +28,8 @@ def adaptive_epsilon(q: float, eps_min: float, eps_max: float, q_min: float, q_m
 
 def output_cap(x: float, b: float, k: float) -> float:
     """Maximum output level m_max for knowledge-gain potential x, eq. 3.6a-b."""
-    a = math.log(1.0 / b - 1.0)  # eq. 3.6b
-    z = -k * x + a
+    a = logit_complement(b)  # eq. 3.6b
+    z = a - k * x if x else a  # k may be infinite (a tiny sigmoid_c): at x = 0 the cap is b
     if z > 700.0:  # exp overflow: the cap is zero to double precision
         return 0.0
     return 1.0 / (1.0 + math.exp(z))

@@ -12,12 +12,11 @@ region's exemplars after every new one (slow, for comparison).
 
 from __future__ import annotations
 
-import difflib
 from operator import mul
 
 import numpy as np
 
-from sculptor.cbla.params import ParameterError
+from sculptor.cbla.params import check_value, regressors
 
 #: Coordinate descent stops when no coefficient moved more than this in a sweep.
 LASSO_TOL = 1e-9
@@ -254,17 +253,9 @@ class SklearnModel:
     uses_stats = False
 
     def __init__(self, name: str) -> None:
-        from sklearn.utils import all_estimators  # heavy; only when a named regressor is asked for
-
-        regressors = dict(all_estimators(type_filter="regressor"))
-        if name not in regressors:
-            close = difflib.get_close_matches(name, regressors, n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise ParameterError(
-                f"CBLA parameter 'model' = {name!r}: expected 'linear', 'lasso' or a "
-                f"scikit-learn regressor class name{hint}")
+        check_value("model", name)
         self.name = name
-        self._cls = regressors[name]
+        self._cls = regressors()[name]
 
     def refit(self, X: np.ndarray, Y: np.ndarray):
         """A new estimator fitted on (X, Y), or None when there is nothing to fit yet."""

@@ -80,27 +80,31 @@ class TickField:
 #: Every field of a tick record, in record and table-column order (thesis appendix B "Packet Type").
 FIELDS: tuple[TickField, ...] = (
     TickField("time", REAL, "run time in seconds", constraint="NOT NULL"),
-    TickField("node", NAME, "the node's name (`nodes.id` in the log)", constraint="NOT NULL REFERENCES nodes(id)"),
+    TickField("node", NAME, "the node that ticked", constraint="NOT NULL REFERENCES nodes(id)"),
     TickField("engine", ENGINE, "the engine that ticked: `cbla` or `prescribed`"),
-    TickField("sensors", VECTOR, "the normalised (0..1) sensor vector the engine saw, the period's averages"),
+    TickField("sensors", VECTOR, "the normalised (0..1) sensor vector the engine saw, the averages of the node's "
+                                 "period"),
     TickField("output", REAL, "the node's output level 0..1 (a vector output is stored as its mean)"),
     TickField("prediction", VECTOR, "S'(t+1) predicted for this tick's action", learner=True),
     TickField("error", REAL, "RMS error, over sensors, of the prediction the node's previous tick made for this "
-                             "tick's sensors; None when the tick learnt nothing (the first, or the first after a "
-                             "resume)", learner=True),
+                             "tick's sensors; none on a tick that learnt nothing, the first or the first after a "
+                             "resume (exported as `prediction_error`)", learner=True),
     TickField("region", INT, "id of the region the action chosen at this tick falls in (the region of this tick's "
-                             "prediction, and of the next exemplar)", learner=True, from_result=True),
+                             "prediction, and of the next exemplar); `error` scores the previous tick's prediction, "
+                             "so it belongs to the previous row's `region` (`sculptor plot --kind error` groups it "
+                             "so)", learner=True, from_result=True),
     TickField("regions", INT, "number of leaf regions", learner=True, from_result=True),
-    TickField("action_value", REAL, "action value of the region of the chosen action: the KGA's smoothed reward "
-                                    "(thesis Figure 3.3)", learner=True, from_result=True),
-    TickField("best_action", REAL, "the candidate with the highest action value, as an output level 0..1 like "
+    TickField("action_value", REAL, "action value of the region of the chosen action: the KGA's smoothed reward, "
+                                    "the knowledge gained (thesis Figure 3.3, IAC steps 6-10; docs/cbla.md)",
+              learner=True, from_result=True),
+    TickField("best_action", REAL, "the action with the highest value in this state, as an output level 0..1 like "
                                    "`output`", learner=True),
-    TickField("epsilon", REAL, "exploration probability used (eq. 3.1)", learner=True, from_result=True),
+    TickField("epsilon", REAL, "the exploration rate used (eq. 3.1)", learner=True, from_result=True),
     TickField("explored", FLAG, "whether this action was exploratory", learner=True, from_result=True),
-    TickField("relative_action_value", REAL, "relative action value (eq. 3.9)", learner=True, from_result=True),
-    TickField("m_max", REAL, "output cap of the sigmoid activation (eq. 3.6); 1 without it", learner=True,
+    TickField("relative_action_value", REAL, "the relative action value (eq. 3.9)", learner=True, from_result=True),
+    TickField("m_max", REAL, "the output cap of the sigmoid activation (eq. 3.6); 1 without it", learner=True,
               from_result=True),
-    TickField("idle", FLAG, "whether the node is in threshold Idle Mode", learner=True, from_result=True),
+    TickField("idle", FLAG, "whether the node was in threshold Idle Mode", learner=True, from_result=True),
 )
 
 #: The names of :data:`FIELDS`, in order.

@@ -1,86 +1,65 @@
-"""CBLA engine parameters: defaults per node kind and the language's forms.
+"""CBLA parameters in the language: values read from a cbla block or profile, checked against the table.
 
-Every parameter of thesis chapter 3 has a name (exactly the names of
-docs/contracts.md "CBLA engine") and a default for each node kind (the
-test bed's values, original-system-facts.md). The language also offers the
-structured forms `model = lasso(0.02)`, `exploration = adaptive(...)`,
-`actions = range(0, 1, count = 100)` and `activation = sigmoid(b, c, d)`,
-and the thesis symbols as aliases (tau1, tau2, delta, tau, W, nu).
+Every fact about a parameter (type, bounds, default per node kind, thesis
+symbol, aliases) is in the engine's table, sculptor.cbla.params; this module
+only turns the language's values into the engine's: units and percentages
+(sculptor.lang.options), the structured forms of the table's ``FORMS``
+(``model = lasso(0.02)``, ``exploration = adaptive(...)``,
+``activation = sigmoid(b, c, d)``), ``actions = [..] | lo..hi |
+range(lo, hi, count = n)``, and the aliases (tau1, tau2, delta, tau, W, nu).
+A value is then checked by the same table functions the engine's
+validation calls, so the compiler accepts exactly what the engine runs.
 """
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
-from sculptor.cbla.params import DEFAULTS_BY_KIND
+from sculptor.cbla.params import ALIASES, ALTERNATIVES, BY_NAME, DEFAULTS_BY_KIND, FORMS, PARAMETERS, Form, rule_problems
 from sculptor.lang.diagnostics import did_you_mean
 from sculptor.lang.model import RProp
 from sculptor.lang.options import Opt, OptionError, coerce
 from sculptor.lang.values import CallVal, ListVal, RangeVal, RefVal, Value
 
-_INT1 = dict(lo=1)
+#: How the language reads a value of each table type (bounds are the table's, checked after).
+_READ_AS = {"int": "int", "number": "number", "fraction": "level", "choice": "choice", "range": "range",
+            "action": "level"}
 
-SPECS: dict[str, Opt] = {o.name: o for o in (
-    Opt("lasso_alpha", "number", lo=0, lo_open=True),
-    Opt("max_exemplars", "int", **_INT1),
-    Opt("split_threshold", "int", **_INT1),                               # tau1, eq. 3.3
-    Opt("split_threshold_growth", "number", lo=1),
-    Opt("mean_error_threshold", "number", lo=0),                          # tau2, eq. 3.4
-    Opt("split_quality", "number", lo=0),                                 # eq. 3.5
-    Opt("split_quality_decay", "number", lo=0, hi=1, lo_open=True),
-    Opt("split_lock_count", "int", lo=0),
-    Opt("zoom_candidates", "int", lo=3, lo_open=True),
-    Opt("zoom_rounds", "int", **_INT1),
-    Opt("kga_window", "int", **_INT1),                                    # delta
-    Opt("kga_offset", "int", lo=0),                                       # tau
-    Opt("reward_smoothing", "int", **_INT1),
-    Opt("exploration", "choice", choices=("fixed", "adaptive")),
-    Opt("epsilon", "level", lo=0, hi=1),
-    Opt("eps_min", "level", lo=0, hi=1),                                  # eq. 3.1
-    Opt("eps_max", "level", lo=0, hi=1),
-    Opt("q_min", "number"),
-    Opt("q_max", "number"),
-    Opt("action_range", "range"),
-    Opt("n_candidates", "int", **_INT1),
-    Opt("activation", "choice", choices=("none", "idle", "sigmoid")),
-    Opt("idle_enter_threshold", "number", lo=0),
-    Opt("idle_exit_threshold", "number", lo=0),
-    Opt("idle_change_threshold", "number", lo=0),
-    Opt("idle_min_active", "int", lo=0),
-    Opt("idle_window", "int", **_INT1),
-    Opt("idle_probability", "level", lo=0, hi=1),
-    Opt("idle_action", "level", lo=0, hi=1),
-    Opt("sigmoid_b", "number", lo=0, hi=1, lo_open=True, hi_open=True),   # eq. 3.6b
-    Opt("sigmoid_k", "number", lo=0, lo_open=True),                       # eq. 3.6a
-    Opt("sigmoid_c", "number", lo=0, lo_open=True),
-    Opt("sigmoid_d", "number", lo=0, hi=1, lo_open=True, hi_open=True),
-    Opt("rel_window", "int", **_INT1),                                    # W, eq. 3.7-3.8
-    Opt("sensitivity", "number", lo=0, lo_open=True),                     # nu, eq. 3.9
-    Opt("merge_tolerance", "number", lo=0),
-    Opt("max_regions", "int", **_INT1),
-)}
+#: The option each parameter's value is read as.
+SPECS: dict[str, Opt] = {p.name: Opt(p.name, _READ_AS[p.type], choices=p.choices) for p in PARAMETERS
+                         if p.type in _READ_AS}
+#: How one action of an ``actions`` list is read.
+_ACTION = Opt("actions", "level")
 
-ALIASES = {"tau1": "split_threshold", "tau2": "mean_error_threshold", "delta": "kga_window",
-           "tau": "kga_offset", "W": "rel_window", "nu": "sensitivity"}
+#: Parameter -> its structured forms by name.
+_FORMS: dict[str, dict[str, Form]] = {}
+for _form in FORMS:
+    _FORMS.setdefault(_form.parameter, {})[_form.name] = _form
 
-STRUCTURED = ("model", "actions", "exploration", "activation")
+#: The parameters written in a structured way (forms, or the actions' list and range).
+STRUCTURED = (*_FORMS, "actions")
+
+#: How the language writes the candidate actions (the docs' tables say it so).
+SYNTAX = {"actions": "`[a, b, ..]`, `lo..hi`, `range(lo, hi, count = n)`",
+          "action_range": "`actions = lo..hi` or `actions = range(lo, hi)`",
+          "n_candidates": "`count` in `actions = range(..)`"}
 
 #: every parameter name the language accepts in a cbla block or profile
-NAMES = tuple(sorted(set(SPECS) | set(ALIASES) | set(STRUCTURED)))
+NAMES = tuple(sorted(set(BY_NAME) | set(ALIASES)))
 
 #: loop period (s) and samples averaged per step, per node kind
 TIMING = {"light": (1.0, 15), "half_fin": (5.0, 20), "reflex": (0.5, 5), "generic": (5.0, 30)}
 
 
 def defaults(kind: str) -> dict[str, Any]:
-    """Every CBLA parameter with its default for node kind `kind` (the engine's own table)."""
+    """Every CBLA parameter with its default for node kind `kind` (the engine's table)."""
     return dict(DEFAULTS_BY_KIND[kind])
 
 
-def sigmoid_k(b: float, c: float, d: float) -> float:
-    """k with m_max = b at rel = 0 and d at rel = c (eq. 3.6; a = ln(1/b - 1))."""
-    return (math.log(1 / b - 1) - math.log(1 / d - 1)) / c
+def node_problems(values: dict[str, Any], n_sensors: int) -> list[OptionError]:
+    """The table's rules that a node's checked parameters break given its sensor count (one action per
+    node: the runtime drives one output), without spans."""
+    return [OptionError("E307", p.message, p.hint, None) for p in rule_problems(values, n_sensors, 1)]
 
 
 class Params:
@@ -91,19 +70,36 @@ class Params:
         self.spans: dict[str, Any] = {}
 
     def set(self, key: str, value: Any, span) -> None:
+        """Set one parameter; one of a group of alternatives (sigmoid k, or c and d) clears the others."""
         self.values[key] = value
         self.spans[key] = span
+        for groups in ALTERNATIVES:
+            if any(key in group for group in groups):
+                for other in (name for group in groups if key not in group for name in group):
+                    self.values[other] = None
 
     def apply(self, prop: RProp) -> None:
         key = ALIASES.get(prop.key, prop.key)
-        v = prop.value
-        if key in STRUCTURED:
-            getattr(self, f"_{key}")(v)
+        if key in _FORMS:
+            self._form(key, prop.value)
+        elif key == "actions":
+            self._actions(prop.value)
         elif key in SPECS:
-            self.set(key, coerce(SPECS[key], v), v.span)
+            self.set(key, self._read(key, prop.value), prop.value.span)
         else:
             raise OptionError("E209", f"'{prop.key}' is not a CBLA parameter.",
                               ("See docs/language.md for the parameter names." + did_you_mean(prop.key, NAMES)), prop.key_span)
+
+    def _read(self, key: str, v: Value) -> Any:
+        """The engine's value of parameter ``key`` written as ``v``, refused unless the table allows it."""
+        value = coerce(SPECS[key], v)
+        param = BY_NAME[key]
+        if param.problem(value) is not None:
+            allowed = param.interval() or param.expected()
+            shown = f" (it is {value:g})" if isinstance(value, (int, float)) else ""
+            raise OptionError("E307", f"'{key}' must be {allowed}{shown}.",
+                              f"Change '{key}' to a value {allowed}" + (f": {param.why}." if param.why else "."), v.span)
+        return value
 
     def _call(self, v: Value, allowed: tuple[str, ...], what: str) -> tuple[str, CallVal | None]:
         if isinstance(v, RefVal) and len(v.parts) == 1 and v.parts[0] in allowed:
@@ -114,108 +110,71 @@ class Params:
         raise OptionError("E307", f"'{what}' must be one of {', '.join(allowed)}.",
                           f"Write e.g. {what} = {allowed[-1]}(...)." + (did_you_mean(word, allowed) if word else ""), v.span)
 
-    def _kwargs(self, call: CallVal, names: tuple[str, ...], what: str) -> None:
-        if len(call.args) > len(names):
-            raise OptionError("E311", f"{call.name}() takes at most {len(names)} values here.",
-                              f"Name them: {', '.join(names)}.", call.span)
-        given = dict(zip(names, call.args))
-        for k, val in call.kwargs.items():
-            canonical = ALIASES.get(k, k)
-            full = canonical if canonical in names else f"{what}_{k}" if f"{what}_{k}" in names else None
-            if full is None:
-                raise OptionError("E209", f"{call.name}() has no option '{k}'.",
-                                  f"Its options are: {', '.join(n.removeprefix(what + '_') for n in names)}."
-                                  + did_you_mean(k, [n.removeprefix(what + "_") for n in names]), val.span)
-            given[full] = val
-        for k, val in given.items():
-            self.set(k, coerce(SPECS[k], val), val.span)
-
-    def _model(self, v: Value) -> None:
-        name, call = self._call(v, ("linear", "lasso"), "model")
-        self.set("model", name, v.span)
-        if call is not None:
-            if name == "linear" and (call.args or call.kwargs):
-                raise OptionError("E311", "linear() takes no values.", "Write model = linear.", call.span)
-            if name == "lasso":
-                self._kwargs(call, ("lasso_alpha",), "lasso")
-                if "alpha" in call.kwargs:
-                    self.set("lasso_alpha", coerce(SPECS["lasso_alpha"], call.kwargs["alpha"]), call.span)
-
-    def _exploration(self, v: Value) -> None:
-        name, call = self._call(v, ("fixed", "adaptive"), "exploration")
-        self.set("exploration", name, v.span)
-        if call is not None:
-            self._kwargs(call, ("epsilon",) if name == "fixed" else ("eps_min", "eps_max", "q_min", "q_max"), "exploration")
-
-    def _activation(self, v: Value) -> None:
-        name, call = self._call(v, ("none", "idle", "sigmoid"), "activation")
-        self.set("activation", name, v.span)
+    def _form(self, key: str, v: Value) -> None:
+        """``key = name`` or ``key = name(values)``: one of the table's forms of ``key``."""
+        forms = _FORMS[key]
+        name, call = self._call(v, tuple(forms), key)
+        self.set(key, name, v.span)
         if call is None:
             return
-        if name == "none" and (call.args or call.kwargs):
-            raise OptionError("E311", "none() takes no values.", "Write activation = none.", call.span)
-        if name == "idle":
-            short = {"enter": "enter_threshold", "exit": "exit_threshold", "change": "change_threshold"}
-            renamed = CallVal(call.name, call.args, {"idle_" + short.get(k, k).removeprefix("idle_"): x for k, x in call.kwargs.items()}, call.span)
-            self._kwargs(renamed, ("idle_enter_threshold", "idle_exit_threshold", "idle_change_threshold",
-                                   "idle_min_active", "idle_window",
-                                   "idle_probability", "idle_action"), "idle")
-        if name == "sigmoid":
-            kw = {k: x for k, x in call.kwargs.items()}
-            if "k" in kw and ("c" in kw or "d" in kw):
-                raise OptionError("E311", "sigmoid() takes either k or (c, d), not both.",
-                                  "Give the steepness k, or the level d reached at relative value c.", call.span)
-            renamed = CallVal(call.name, call.args, {("sigmoid_" + k if k in ("b", "k", "c", "d") else k): x for k, x in kw.items()}, call.span)
-            self._kwargs(renamed, ("sigmoid_b", "sigmoid_k", "sigmoid_c", "sigmoid_d", "rel_window", "sensitivity"), "sigmoid")
-            if "k" in kw:
-                self.set("sigmoid_c", None, call.span)
-                self.set("sigmoid_d", None, call.span)
-            elif "c" in kw or "d" in kw:
-                self.set("sigmoid_k", None, call.span)
+        form = forms[name]
+        if not form.options and (call.args or call.kwargs):
+            raise OptionError("E311", f"{name}() takes no values.", f"Write {key} = {name}.", call.span)
+        ordered = form.options[:form.positional]
+        if len(call.args) > len(ordered):
+            raise OptionError("E311", f"{name}() takes at most {len(ordered)} values here.",
+                              f"Name them: {', '.join(short for short, _ in form.options)}.", call.span)
+        given = {param: value for (_, param), value in zip(ordered, call.args)}
+        shorts = [short for short, _ in form.options]
+        for word, value in call.kwargs.items():
+            param = _option(form, word)
+            if param is None:
+                raise OptionError("E209", f"{name}() has no option '{word}'.",
+                                  f"Its options are: {', '.join(shorts)}." + did_you_mean(word, shorts), value.span)
+            given[param] = value
+        short = {param: s for s, param in form.options}
+        for groups in ALTERNATIVES:
+            used = [group for group in groups if any(p in given for p in group)]
+            if len(used) > 1:
+                words = [" and ".join(short[p] for p in group) for group in groups]
+                raise OptionError("E311", f"{name}() takes either {' or '.join(words)}, not both.",
+                                  f"Give {' or '.join(words)}.", call.span)
+        for param, value in given.items():
+            self.set(param, self._read(param, value), value.span)
 
     def _actions(self, v: Value) -> None:
         if isinstance(v, ListVal):
-            levels = tuple(coerce(Opt("actions", "level", lo=0, hi=1), x) for x in v.items)
-            if not levels:
+            self.set("actions", tuple(coerce(_ACTION, x) for x in v.items), v.span)
+            if BY_NAME["actions"].problem(self.values["actions"]) is not None:
                 raise OptionError("E307", "'actions' is an empty list.", "List at least one action level.", v.span)
-            self.set("actions", levels, v.span)
-            return
-        if isinstance(v, RangeVal):
-            self.set("actions", None, v.span)
-            self.set("action_range", coerce(SPECS["action_range"], v), v.span)
             return
         if isinstance(v, CallVal) and v.name == "range":
             if len(v.args) != 2:
                 raise OptionError("E311", "range() needs a low and a high value.", "Write actions = range(0, 1, count = 100).", v.span)
-            lo, hi = v.args
-            self.set("actions", None, v.span)
-            self.set("action_range", coerce(SPECS["action_range"], RangeVal(lo, hi, v.span)), v.span)
             for k, x in v.kwargs.items():
                 if k != "count":
                     raise OptionError("E209", f"range() has no option '{k}'.", "Its only option is count." + did_you_mean(k, ["count"]), x.span)
-                self.set("n_candidates", coerce(Opt("count", "int", lo=1), x), x.span)
+                self.set("n_candidates", self._read("n_candidates", x), x.span)
+            v = RangeVal(*v.args, v.span)
+        if isinstance(v, RangeVal):
+            self.set("actions", None, v.span)
+            self.set("action_range", self._read("action_range", v), v.span)
             return
         raise OptionError("E311", "'actions' must be a list of levels or range(lo, hi, count = n).",
                           "Write actions = [0, 0.5, 1] or actions = range(0, 1, count = 100).", v.span)
 
     def cross_check(self) -> list[OptionError]:
-        """Constraints between parameters (eq. 3.1, 3.6)."""
-        v, problems = self.values, []
+        """The table's rules between parameters (eq. 3.1, 3.6, idle mode)."""
+        return [OptionError("E307", f"{p.message}.", p.hint, self.spans.get(p.name)) for p in rule_problems(self.values)]
 
-        def need(cond: bool, key: str, message: str, hint: str) -> None:
-            if not cond:
-                problems.append(OptionError("E307", message, hint, self.spans.get(key)))
 
-        need(v["eps_min"] <= v["eps_max"], "eps_min", f"eps_min ({v['eps_min']:g}) is above eps_max ({v['eps_max']:g}).",
-             "Make eps_min at most eps_max (eq. 3.1).")
-        need(v["q_min"] < v["q_max"], "q_min", f"q_min ({v['q_min']:g}) must be below q_max ({v['q_max']:g}).",
-             "Make q_min smaller than q_max (eq. 3.1).")
-        need(v["idle_enter_threshold"] <= v["idle_exit_threshold"], "idle_enter_threshold",
-             "The idle enter threshold is above the exit threshold.", "Make idle enter at most idle exit.")
-        if v["sigmoid_d"] is not None:
-            need(v["sigmoid_d"] > v["sigmoid_b"], "sigmoid_d", f"sigmoid d ({v['sigmoid_d']:g}) must be above b ({v['sigmoid_b']:g}).",
-                 "The cap d at relative value c must exceed the cap b at zero (eq. 3.6).")
-        if v["sigmoid_k"] is None:
-            need(v["sigmoid_c"] is not None and v["sigmoid_d"] is not None, "sigmoid_c",
-                 "The sigmoid needs either k or both c and d.", "Give sigmoid(b = .., c = .., d = ..) or sigmoid(b = .., k = ..).")
-        return problems
+def _option(form: Form, word: str) -> str | None:
+    """The parameter that ``word`` names in ``form``: a short name, the parameter's own name or an alias."""
+    word = ALIASES.get(word, word)
+    for short, param in form.options:
+        if word in (short, param):
+            return param
+    return None
+
+
+__all__ = ["NAMES", "Params", "SPECS", "STRUCTURED", "TIMING", "defaults", "node_problems"]

@@ -16,7 +16,7 @@ from typing import Any
 from sculptor.graph import ACTUATOR_KINDS, DEVICE_KINDS, NODE_KINDS, SENSOR_KINDS, Prescribed, Span
 from sculptor.lang import rules
 from sculptor.lang.cbla_params import NAMES as CBLA_NAMES
-from sculptor.lang.cbla_params import TIMING, Params
+from sculptor.lang.cbla_params import TIMING, Params, node_problems
 from sculptor.lang.diagnostics import Diagnostic, did_you_mean, error, warning
 from sculptor.lang.model import Entity, RProp, Resolved, RSection
 from sculptor.lang.names import NameTable, Target
@@ -450,8 +450,8 @@ class Checker:
                     self.out.links.append((src, dst, call.span))
 
     def sensor_counts(self) -> None:
-        """A CBLA engine needs at least one sensor, and room in each region for
-        more exemplars than sensorimotor dimensions (engine validation)."""
+        """A CBLA engine needs at least one sensor, and its parameters must keep the engine's rules
+        that depend on the node's sensors (sculptor.cbla.params.RULES)."""
         linked: dict[str, set[str]] = {}
         for src, dst, _ in self.out.links:
             linked.setdefault(dst, set()).add(src)
@@ -463,9 +463,9 @@ class Checker:
             if sensors == 0:
                 self.err("E310", f"CBLA node {name} has no inputs, so it has nothing to learn from.",
                          "Name a sensor in 'inputs', or link another node to it.", span)
-            elif n.cbla["max_exemplars"] < sensors + 3:
-                self.err("E307", f"max_exemplars ({n.cbla['max_exemplars']}) of node {name} is too small for its "
-                         f"{sensors} inputs and 1 output.", f"Make max_exemplars at least {sensors + 3}.", span)
+            else:
+                for problem in node_problems(n.cbla, sensors):
+                    self.err(problem.code, f"{problem.message} in node {name}.", problem.hint, span)
 
     def random_request(self, call) -> tuple[int, int]:
         if len(call.args) != 1 or set(call.kwargs) - {"seed"}:

@@ -15,6 +15,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from sculptor.cbla.params import DEFAULTS, action_bounds
 from sculptor.contracts.blocks import BlockLayout, TickBlock
 from sculptor.contracts.events import Event
 from sculptor.contracts.sink import Sink
@@ -132,11 +133,10 @@ class NodeRunner:
 
 
 def _action_bounds(cbla: Mapping[str, Any] | None) -> tuple[float, float]:
-    """The action space mapped onto output levels 0..1."""
+    """The action space mapped onto output levels 0..1 (a single action: the span from it to one above)."""
     if not cbla:
         return 0.0, 1.0
-    actions = cbla.get("actions")
-    lo, hi = (min(actions), max(actions)) if actions else cbla.get("action_range", (0.0, 1.0))
+    lo, hi = action_bounds({**DEFAULTS, **cbla})
     return (float(lo), float(hi)) if hi > lo else (float(lo), float(lo) + 1.0)
 
 

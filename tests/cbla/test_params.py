@@ -28,9 +28,9 @@ def test_defaults_by_kind_use_only_contract_names():
 
 
 @pytest.mark.parametrize("params,match", [
-    ({"split_threshold": 0}, "'split_threshold' = 0: expected an integer >= 1"),
+    ({"split_threshold": 0}, "'split_threshold' = 0: expected an integer at least 1"),
     ({"exploration": "greedy"}, "'exploration' = 'greedy': expected 'adaptive' or 'fixed'"),
-    ({"epsilon": 1.5}, "'epsilon' = 1.5: expected a number in \\[0, 1\\]"),
+    ({"epsilon": 1.5}, "'epsilon' = 1.5: expected a number between 0 and 1"),
     ({"split_treshold": 3}, "unknown CBLA parameter 'split_treshold'; did you mean 'split_threshold'"),
     ({"action_range": (1, 0)}, "'action_range'"),
     ({"actions": []}, "'actions'"),

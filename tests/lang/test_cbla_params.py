@@ -1,13 +1,17 @@
 """CBLA parameters in the graph: every contract name, kind defaults from the
-facts table, the language's structured forms, profiles, and acceptance by
-the engine's own validator."""
+facts table, the language's structured forms, profiles, and the same
+verdict as the engine's at both ends of every parameter's range."""
 
+import dataclasses
 from pathlib import Path
 
 import pytest
 
-from sculptor.cbla import DEFAULTS, validate_params
+from sculptor.backends.sim import SimBackend
+from sculptor.cbla import DEFAULTS, DEFAULTS_BY_KIND, CBLAEngine, ParameterError, validate_params
 from sculptor.lang import compile_file, compile_source
+from sculptor.runtime import PlanError, Runtime
+from tests.param_probes import ALL_PROBES
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -93,9 +97,63 @@ def test_engine_validator_accepts_every_compiled_node(monkeypatch):
                 validate_params(n.cbla, n_sensors=max(1, len(n.sensors)), n_actions=1)
 
 
-def test_language_defaults_equal_the_engine_defaults_per_kind():
-    from sculptor.cbla import DEFAULTS_BY_KIND
-    from sculptor.lang.cbla_params import defaults
+def _source(overrides: dict) -> str:
+    """A light node whose cbla block sets ``overrides`` (a None is not written: the language clears it)."""
+    lines = "  ".join(f"{k} = {_literal(v)}" for k, v in overrides.items() if v is not None)
+    return HEAD + f"node n : light {{ output = drv  inputs = [als]  cbla {{ {lines} }} }}\n"
 
-    for kind, engine in DEFAULTS_BY_KIND.items():
-        assert defaults(kind) == engine, kind
+
+def _literal(value) -> str:
+    return value if isinstance(value, str) else repr(value)
+
+
+def _engine_verdict(params: dict) -> str | None:
+    """None when the engine starts with ``params``, else its message."""
+    try:
+        CBLAEngine(n_sensors=1, n_actions=1, seed=0, **params).tick([0.5])
+    except ParameterError as exc:
+        return str(exc)
+    return None
+
+
+@pytest.mark.parametrize("probe", ALL_PROBES, ids=str)
+def test_the_compiler_and_the_engine_judge_each_end_of_each_range_alike(probe):
+    """At and just beyond both ends of every declared range, what `validate` accepts is what the
+    engine starts with, and the compiled parameters are the kind's defaults with the probe's values."""
+    expected = {**DEFAULTS_BY_KIND["light"], **probe.overrides}
+    result = compile_source(_source(probe.overrides), "t.sculpt")
+    refused_by_engine = _engine_verdict(expected)
+    assert result.ok == (refused_by_engine is None), (
+        [d.message for d in result.diagnostics] if not result.ok else refused_by_engine)
+    assert result.ok == probe.inside, [d.message for d in result.diagnostics]
+    if result.ok:
+        assert result.graph.node("n").cbla == expected
+    else:
+        assert [d.code for d in result.diagnostics if d.is_error] == ["E307"]
+        assert f"'{probe.name}'" in refused_by_engine
+
+
+@pytest.mark.parametrize("source, word", [
+    ("exploration = greedy", "exploration"), ("activation = sleepy", "activation"), ("model = ridge", "model"),
+    ("actions = 1..0", "action_range"), ("actions = []", "actions"), ("idle_action = -0.5", "idle_action"),
+    ("activation = sigmoid(b = 0.5, d = 0.4)", "sigmoid_d"), ("q_min = 0.004", "q_min"),
+    ("activation = idle(enter = 30, exit = 20)", "idle enter threshold"), ("sigmoid_k = 0", "sigmoid_k"),
+    ("activation = sigmoid(k = 1, c = 2)", "either k or c and d"),
+])
+def test_values_outside_the_table_are_refused_with_the_parameter_named(source, word):
+    result = compile_source(_source({}).replace("cbla {  }", f"cbla {{ {source} }}"), "t.sculpt")
+    messages = [d.message for d in result.diagnostics if d.is_error]
+    assert len(messages) == 1 and (word in messages[0] or word.replace("_", " ") in messages[0]), messages
+
+
+@pytest.mark.parametrize("kind", ["light", "half_fin", "reflex", "generic"])
+def test_sensitivity_zero_is_refused_by_the_compiler_the_engine_and_the_runtime(kind):
+    """nu = 0 validated and then divided by zero in the run's first learning tick (activation.py)."""
+    result = compile_source(HEAD + f"node n : {kind} {{ output = drv  inputs = [als]  cbla {{ nu = 0 }} }}\n", "t.sculpt")
+    assert [d.code for d in result.diagnostics] == ["E307"] and "'sensitivity'" in result.diagnostics[0].message
+    assert "'sensitivity'" in _engine_verdict({**DEFAULTS_BY_KIND[kind], "sensitivity": 0.0})
+    graph = compile_source(HEAD + f"node n : {kind} {{ output = drv  inputs = [als] }}\n", "t.sculpt").graph
+    broken = dataclasses.replace(graph, nodes=tuple(dataclasses.replace(n, cbla={**n.cbla, "sensitivity": 0.0})
+                                                    for n in graph.nodes))
+    with pytest.raises(PlanError, match="'sensitivity'"):
+        Runtime(broken, SimBackend())
