@@ -15,10 +15,12 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from sculptor.runtime.backend import Event
+from sculptor.cbla.params import DEFAULTS, action_bounds
+from sculptor.contracts.blocks import BlockLayout, TickBlock
+from sculptor.contracts.events import Event
+from sculptor.contracts.sink import Sink
+from sculptor.contracts.switching import EngineName
 from sculptor.runtime.plan import NodePlan
-from sculptor.runtime.records import BlockLayout, Sink, TickBlock
-from sculptor.runtime.switching import EngineName
 
 _LEVEL, _RESULT = attrgetter("level"), attrgetter("result")  # what a group's block packs of each runner
 
@@ -131,11 +133,10 @@ class NodeRunner:
 
 
 def _action_bounds(cbla: Mapping[str, Any] | None) -> tuple[float, float]:
-    """The action space mapped onto output levels 0..1."""
+    """The action space mapped onto output levels 0..1 (a single action: the span from it to one above)."""
     if not cbla:
         return 0.0, 1.0
-    actions = cbla.get("actions")
-    lo, hi = (min(actions), max(actions)) if actions else cbla.get("action_range", (0.0, 1.0))
+    lo, hi = action_bounds({**DEFAULTS, **cbla})
     return (float(lo), float(hi)) if hi > lo else (float(lo), float(lo) + 1.0)
 
 

@@ -15,13 +15,15 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from sculptor.contracts.backend import Backend
+from sculptor.contracts.events import Event
+from sculptor.contracts.sink import Sink
+from sculptor.contracts.switching import ENGINES, Switch, scope
 from sculptor.graph import Graph
-from sculptor.runtime.backend import Backend, Event
 from sculptor.runtime.clock import NS, Clock, VirtualClock, WallClock
+from sculptor.runtime.interrupts import stop_between_tasks
 from sculptor.runtime.nodes import Learner
-from sculptor.runtime.records import Sink
 from sculptor.runtime.runtime import Runtime
-from sculptor.runtime.switching import Switch
 
 SnapshotHandler = Callable[[str, dict, dict, float], None]
 
@@ -122,10 +124,7 @@ def run_length(graph: Graph, scenario: Any, duration: float | None, steps: int |
 
 def scenario_switches(scenario: Any) -> list[Switch]:
     """A sim scenario's engine switches (``target`` "all" is the whole sculpture)."""
-    return [
-        Switch(s.at, s.engine, None if s.target == "all" else s.target)
-        for s in getattr(scenario, "switches", ())
-    ]
+    return [Switch(s.at, s.engine, scope(s.target)) for s in getattr(scenario, "switches", ())]
 
 
 def scenario_marks(scenario: Any) -> list[Event]:
@@ -136,15 +135,9 @@ def scenario_marks(scenario: Any) -> list[Event]:
     ]
 
 
-def default_backend(scenario: Any) -> Backend:
-    """The simulated sculpture acting out ``scenario``."""
-    from sculptor.backends.sim import SimBackend
-
-    return SimBackend(scenario)
-
-
 def simulate(
     graph: Graph,
+    backend: Backend,
     scenario: Any = None,
     *,
     duration: float | None = None,
@@ -153,7 +146,6 @@ def simulate(
     engine: str | None = None,
     speed: str | float | None = "max",
     sink: Sink | None = None,
-    backend: Backend | None = None,
     learners: Mapping[str, Learner] | None = None,
     switches: Iterable[Switch] = (),
     progress: Callable[[Progress], None] | None = None,
@@ -163,14 +155,17 @@ def simulate(
     snapshot_wall: float = SNAPSHOT_WALL,
     **runtime_options: Any,
 ) -> RunSummary:
-    """Run ``graph`` against the simulated sculpture (or ``backend``) and summarise.
+    """Run ``graph`` against ``backend`` (the simulated sculpture, as a rule) and summarise.
 
     Parameters
     ----------
     graph : Graph
         The compiled sculpture.
+    backend : Backend
+        The sculpture to run on, e.g. ``SimBackend(scenario)`` (sculptor.backends.sim),
+        which acts out the scenario's visitors, objects and light.
     scenario : sculptor.backends.sim.Scenario, optional
-        Visitors, objects, ambient light, engine switches, default length.
+        Its engine switches, trigger marks and default length apply to the run.
     duration, steps : optional
         Run length in seconds, or in ticks of the slowest node.
     seed : int
@@ -212,7 +207,7 @@ def simulate(
     try:
         rt = Runtime(
             graph,
-            backend if backend is not None else default_backend(scenario),
+            backend,
             seed=seed,
             sink=sink,
             engine=engine,
@@ -249,7 +244,9 @@ def drive(
     hands every engine's state to ``snapshot`` every ``snapshot_every``
     seconds (skipping a round that comes within ``snapshot_wall`` wall
     seconds of the last) and once at the end (also after Ctrl-C), and always
-    closes the runtime, which puts every output in its safe state.
+    closes the runtime, which puts every output in its safe state. Ctrl-C
+    stops the run between two tasks (:mod:`sculptor.runtime.interrupts`), so
+    the summary counts exactly the ticks the sink was given.
     """
     interrupted = False
     wall0 = time.perf_counter()
@@ -262,28 +259,30 @@ def drive(
             last_round = now
             snapshot_engines(rt, snapshot, t)
 
-    try:
-        rt.start()
-        if snapshot is not None:
-            rt.scheduler.add("snapshot", snapshot_every, periodic_snapshot, phase=snapshot_every, priority=2)
-        clock.start()
-        t = 0.0
-        while length is None or t < length:
-            t = rt.run(t + chunk if length is None else min(t + chunk, length), clock)
-            if rt.scheduler.stopped:
-                break
-            if after_chunk is not None:
-                after_chunk(t, time.perf_counter() - wall0)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        wall = time.perf_counter() - wall0
+    with stop_between_tasks(rt.stop) as interrupts:
         try:
-            if snapshot is not None and rt.started:
-                snapshot_engines(rt, snapshot, rt.time)
+            rt.start()
+            if snapshot is not None:
+                rt.scheduler.add("snapshot", snapshot_every, periodic_snapshot, phase=snapshot_every, priority=2)
+            clock.start()
+            t = 0.0
+            while (length is None or t < length) and not interrupts.requested:
+                t = rt.run(t + chunk if length is None else min(t + chunk, length), clock)
+                if rt.scheduler.stopped:
+                    break
+                if after_chunk is not None:
+                    after_chunk(t, time.perf_counter() - wall0)
+        except KeyboardInterrupt:
+            interrupted = True
         finally:
-            rt.close()
-    return summarise(rt, wall, interrupted)
+            interrupts.closing = True
+            wall = time.perf_counter() - wall0
+            try:
+                if snapshot is not None and rt.started:
+                    snapshot_engines(rt, snapshot, rt.time)
+            finally:
+                rt.close()
+    return summarise(rt, wall, interrupted or interrupts.requested)
 
 
 def snapshot_engines(rt: Runtime, handler: SnapshotHandler, t: float) -> None:
@@ -295,7 +294,7 @@ def snapshot_engines(rt: Runtime, handler: SnapshotHandler, t: float) -> None:
 
 def summarise(rt: Runtime, wall: float, interrupted: bool = False) -> RunSummary:
     """A :class:`RunSummary` of a runtime that has run for ``wall`` seconds."""
-    engines: dict[str, int] = {"cbla": 0, "prescribed": 0}
+    engines = dict.fromkeys(ENGINES, 0)
     for r in rt.runners:
         engines[r.engine] += 1
     done = rt.io.cycles * rt.io_period if interrupted else rt.time
