@@ -24,7 +24,7 @@ def test_fuzz_frame_parser_and_core_under_sanitizers(build_dir):
         done = subprocess.run(
             [str(build_dir / "asan" / "fw-fuzz"), str(seed), "20000"], capture_output=True, text=True, timeout=120
         )
-        assert done.returncode == 0, done.stderr[-3000:]
+        assert done.returncode == 0 and done.stderr == "", done.stderr[-3000:]
         words = done.stdout.split()
         stats = dict(zip(words[::2], map(int, words[1::2])))
         assert stats["ok"] > 1000 and stats["rejected"] > 1000  # both paths exercised
@@ -32,15 +32,16 @@ def test_fuzz_frame_parser_and_core_under_sanitizers(build_dir):
 
 
 def test_sanitized_firmware_survives_garbage_on_its_pty(build_dir):
+    # the harness fails the test on any sanitizer report the board prints
     rng = random.Random(7)
     with HostFirmware(build_dir / "asan" / "sculptor-fw", ("--quiet",)) as board:
-        board.request(p.Configure(ports=(p.PortConfig(8, p.KIND_SMA), p.PortConfig(24, p.KIND_IR))))
+        board.connect(p.Configure(ports=(p.PortConfig(8, p.KIND_SMA), p.PortConfig(24, p.KIND_IR))))
         for i in range(300):
-            wire = bytearray(p.encode(p.Write((rng.randrange(5000),)), i))
+            wire = bytearray(p.encode(p.Write((rng.randrange(5000),)), i, board.link().session))
             for _ in range(rng.randrange(4)):
                 wire[rng.randrange(len(wire))] = rng.randrange(256)
-            board.port.write(bytes(wire) + bytes(rng.randrange(256) for _ in range(rng.randrange(40))))
-        board.port.write(b"\x00")
+            board.link().port.write(bytes(wire) + bytes(rng.randrange(256) for _ in range(rng.randrange(40))))
+        board.link().port.write(b"\x00")
         time.sleep(0.2)
         assert isinstance(board.request(p.IdentifyRequest()), p.Identify)
         counters = board.request(p.CountersRequest())
@@ -52,6 +53,7 @@ def test_arm_cortex_m4_compile_check():
     done = subprocess.run(["make", "-s", "-C", str(FIRMWARE), f"BUILD={BUILD}", "arm-check"], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "teensy_hal.o" in done.stdout and "board.o" in done.stdout
+    assert "-DSCULPTOR_PCA_OE_PIN=2 -c teensy/teensy_hal.cpp" in done.stdout  # the output-enable variant too
 
 
 def _stream(rng: random.Random) -> bytes:

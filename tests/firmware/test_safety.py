@@ -1,15 +1,16 @@
-"""Safety enforced by the board itself: host silence, SMA limits, watchdog.
+"""Safety enforced by the board itself, in real time: host silence, the watchdog, a clean shutdown.
 
 Timing is read from the board's own millisecond stamps on its `out` lines;
-margins are generous because the test machine is shared (2 cores).
+margins are generous because the test machine is shared (2 cores). The SMA
+limits are checked to the millisecond on a fake clock in test_limits.py.
 """
 
 from __future__ import annotations
 
+import subprocess
 import time
 
 from sculptor.backends.teensy import protocol as p
-from tests.firmware.harness import HostFirmware
 
 MARGIN_MS = 150  # scheduling slack on a loaded machine; the limits themselves are exact
 
@@ -22,20 +23,6 @@ def stalled(board, start: int, stop: int) -> int:
     """
     words = [line.words for line in list(board.lines)]
     return sum(int(w[3]) for w in words if w[0] == "event" and w[2] == "stall" and start <= int(w[1]) <= stop + int(w[3]))
-
-
-def on_periods(changes: list[tuple[int, int]], end_ms: int) -> list[tuple[int, int]]:
-    """(start, end) board-ms spans where an output was non-zero."""
-    spans, start = [], None
-    for at, value in changes:
-        if value and start is None:
-            start = at
-        elif not value and start is not None:
-            spans.append((start, at))
-            start = None
-    if start is not None:
-        spans.append((start, end_ms))
-    return spans
 
 
 def hammer(board, values: tuple[int, ...], seconds: float, every: float = 0.005) -> list[p.Inputs]:
@@ -51,7 +38,7 @@ def hammer(board, values: tuple[int, ...], seconds: float, every: float = 0.005)
 
 
 def test_host_silence_puts_outputs_in_safe_state_within_timeout(board):
-    board.request(p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(12, p.KIND_MOTOR))))
+    board.connect(p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(12, p.KIND_MOTOR))))
     last = hammer(board, (4095, 4095), 0.3)[-1]
     sent = time.monotonic()
     for port in (0, 12):
@@ -60,59 +47,29 @@ def test_host_silence_puts_outputs_in_safe_state_within_timeout(board):
         assert 200 <= at - last.board_ms <= 200 + MARGIN_MS + stalled(board, last.board_ms, at), "safe state too early or late"
         assert off.at - sent < 0.2 + 1.5  # and on the host clock, with room for a loaded machine
     assert p.Error(p.ERR_HOST_TIMEOUT) in [f.message for f in board.unsolicited] or _unsolicited_error(board)
-    assert board.request(p.Heartbeat()).state == p.STATE_SAFE
+    # the session is over: its frames are refused, and a new session drives again
+    assert board.request(p.Write((4095, 0))) == p.Error(p.ERR_STALE_SESSION, p.STATE_SAFE, board.seq)
+    board.connect(p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(12, p.KIND_MOTOR))))
     resumed = board.request(p.Write((4095, 0)))
-    assert resumed.flags & p.FLAG_TIMED_OUT
+    assert isinstance(resumed, p.Inputs)
     board.wait_line(lambda w: w[0] == "out" and w[2:] == ["0", "4095"] and int(w[1]) >= resumed.board_ms)
 
 
 def _unsolicited_error(board) -> bool:
-    board.request(p.Heartbeat())  # drains frames that arrived before it
+    board.request(p.LayoutRequest())  # drains frames that arrived before it
     return p.Error(p.ERR_HOST_TIMEOUT) in [f.message for f in board.unsolicited]
 
 
 def test_host_timeout_is_configurable(board):
-    board.request(p.Configure(host_timeout_ms=50, ports=(p.PortConfig(3, p.KIND_LED),)))
+    board.connect(p.Configure(host_timeout_ms=50, ports=(p.PortConfig(3, p.KIND_LED),)))
     last = hammer(board, (4095,), 0.1)[-1]
     off = board.wait_line(lambda w: w[0] == "out" and w[2:] == ["3", "0"] and int(w[1]) >= last.board_ms)
     at = int(off.words[1])
     assert 50 <= at - last.board_ms <= 50 + MARGIN_MS + stalled(board, last.board_ms, at)
 
 
-def test_sma_limits_hold_against_a_host_commanding_full_power_forever(board):
-    limits = dict(max_on_ms=300, min_cool_ms=600, duty_permille=250, duty_window_ms=4000)
-    ports = (p.PortConfig(8, p.KIND_SMA, **limits), p.PortConfig(9, p.KIND_SMA, **limits), p.PortConfig(0, p.KIND_LED))
-    # a long host timeout, so a stall of this test process cannot end an on-period early
-    board.request(p.Configure(host_timeout_ms=5000, ports=ports))
-    replies = hammer(board, (4095, 4095, 1024), 4.6)  # ports 0 (led), 8, 9 in port order
-    end = replies[-1].board_ms
-    full = on_periods(board.outputs(8), end)
-    # full power: on-periods cut at max_on, then at least min_cool off
-    assert len(full) >= 3, full
-    for start, stop in full[:-1]:
-        assert stop - start <= 300 + MARGIN_MS + stalled(board, start, stop), full
-    for (_, stop), (start, _) in zip(full, full[1:]):
-        assert start - stop >= 600 - 1, full
-    # rolling duty cap: at most 25 % of any 4 s window (+ one 250 ms bucket of slack)
-    for t0 in range(full[0][0], end - 4000 + 1, 50):
-        on = sum(max(0, min(b, t0 + 4000) - max(a, t0)) for a, b in full)
-        assert on <= 1000 + 250 + MARGIN_MS + stalled(board, t0, t0 + 4000), (t0, on, full)
-    # the duty cap made at least one on-period shorter than max_on or one gap longer than min_cool
-    assert any(b - a < 290 for a, b in full[:-1]) or any(s - e > 700 for (_, e), (s, _) in zip(full, full[1:]))
-    # quarter power (1024 of 4095) heats four times slower: its first on-period lasts ~1200 ms
-    quarter = on_periods(board.outputs(9), end)
-    assert 1150 <= quarter[0][1] - quarter[0][0] <= 1200 + MARGIN_MS + stalled(board, *quarter[0]), quarter
-    # an LED is not an SMA wire: never limited
-    assert [v for _, v in board.outputs(0)] == [0, 4095]
-    assert any(r.flags & p.FLAG_LIMITED for r in replies)
-    counters = {a.port: a for a in board.request(p.CountersRequest()).actuators}
-    assert counters[8].activations == len(full)
-    assert counters[8].limit_hits >= len(full) - 1
-    assert counters[0].limit_hits == 0
-
-
 def test_hung_board_is_reset_by_watchdog_into_safe_state(board):
-    board.request(p.Configure(ports=(p.PortConfig(0, p.KIND_LED),)))
+    board.connect(p.Configure(ports=(p.PortConfig(0, p.KIND_LED),)))
     board.request(p.Write((4095,)))
     pty = board.pty
     mark = len(board.lines)
@@ -123,33 +80,18 @@ def test_hung_board_is_reset_by_watchdog_into_safe_state(board):
     board.wait_line(lambda w: w[0] == "event" and w[2:] == ["boot", "watchdog"], timeout=5.0, start=mark)
     assert ready.text == f"ready pty={pty}"  # same port, as a rebooted board on its USB port
     assert reset.at - hung < 3.0  # 100 ms of the spinning loop's CPU time, on a loaded machine
-    assert board.outputs(0)[-1][1] == 0
+    assert board.output(0) == 0
     ident = board.request(p.IdentifyRequest())
     assert ident.reset_cause == p.RESET_WATCHDOG
-    assert board.request(p.Heartbeat()).state == p.STATE_UNCONFIGURED
-
-
-def test_reconfiguring_does_not_cool_a_hot_wire(board):
-    config = p.Configure(host_timeout_ms=5000, ports=(p.PortConfig(8, p.KIND_SMA, max_on_ms=200, min_cool_ms=1000),))
-    board.request(config)
-    hammer(board, (4095,), 0.35)  # on for 200 ms, then cut
-    board.request(config)  # a host (or a bug) trying to start afresh
-    replies = hammer(board, (4095,), 0.5)
-    spans = on_periods(board.outputs(8), replies[-1].board_ms)
-    assert len(spans) == 1, spans  # still cooling: no second on-period
-    assert all(r.flags & p.FLAG_LIMITED for r in replies)
-
-
-def test_ports_pinned_as_sma_cannot_be_declared_otherwise(build_dir):
-    with HostFirmware(build_dir / "host" / "sculptor-fw", ("--sma-ports", "8,9")) as pinned:
-        as_led = p.Configure(ports=(p.PortConfig(0, p.KIND_LED), p.PortConfig(9, p.KIND_LED)))
-        assert pinned.request(as_led) == p.Error(p.ERR_CONFIG_INVALID, 1, pinned.seq)
-        assert isinstance(pinned.request(p.Configure(ports=(p.PortConfig(9, p.KIND_SMA),))), p.ConfigureAck)
+    assert board.request(p.Heartbeat()) == p.Error(p.ERR_STALE_SESSION, p.STATE_UNCONFIGURED, board.seq)
+    # the rebooted board holds its limited ports: it cannot know how hot their wires were
+    held = {a.port: a.hold_ms for a in board.request(p.CountersRequest()).actuators}
+    assert held[8] > 19000 and held.get(0, 0) == 0
 
 
 def test_heartbeats_keep_outputs_alive(board):
     # 1 s timeout, a heartbeat every 30 ms for 1.5 s: only a heartbeat can have kept it on
-    board.request(p.Configure(host_timeout_ms=1000, ports=(p.PortConfig(0, p.KIND_LED),)))
+    board.connect(p.Configure(host_timeout_ms=1000, ports=(p.PortConfig(0, p.KIND_LED),)))
     board.request(p.Write((4095,)))
     deadline = time.monotonic() + 1.5
     while time.monotonic() < deadline:
@@ -157,3 +99,11 @@ def test_heartbeats_keep_outputs_alive(board):
         time.sleep(0.03)
     assert [v for _, v in board.outputs(0)] == [0, 4095]
     assert board.request(p.Heartbeat()).state == p.STATE_RUNNING
+
+
+def test_the_sanitizer_build_quits_clean_every_time(build_dir):
+    # defect 10: the detached watchdog thread used the destroyed HostHal (invalid-vptr in 2 of 5 runs)
+    for _ in range(8):
+        done = subprocess.run([str(build_dir / "asan" / "sculptor-fw"), "--quiet"], input="quit\n", text=True,
+                              capture_output=True, timeout=30)
+        assert done.returncode == 0 and done.stderr == "", done.stderr[-2000:]

@@ -103,15 +103,20 @@ def test_a_batched_exchange_reads_and_writes_exactly_what_one_exchange_per_board
     outputs = [f"{b}.{c}" for b in boards for c in ("f0.sma_l", "l0.led", "f1.motor")]
     inputs = [n for b in boards for n in each.sculpture.boards[b].names][::-1]  # any order
     exchange = batched.batch_exchange(outputs, inputs)
+    limited = 0
     for k in range(1, 301):
         level = (k % 17) / 16
         levels = np.array([level, 1 - level, level] * 2)
-        values = {}
+        values, events = {}, []
         for i, b in enumerate(boards):
-            values.update(each.exchange(b, dict(zip(outputs[3 * i:3 * i + 3], levels[3 * i:3 * i + 3])), k * 0.1).values)
+            reading = each.exchange(b, dict(zip(outputs[3 * i:3 * i + 3], levels[3 * i:3 * i + 3])), k * 0.1)
+            values.update(reading.values)
+            events += reading.events
         reading = exchange(levels, k * 0.1)
-        assert isinstance(reading, BatchReading) and not reading.stale and reading.events == []
+        assert isinstance(reading, BatchReading) and not reading.stale and reading.events == events
         assert reading.values.tolist() == [values[n] for n in inputs]
+        limited += len(events)
+    assert limited  # the boards' SMA limits cut the wires the same way in both
 
 
 def test_a_batched_exchange_clamps_reports_and_names_unknown_channels(backend):

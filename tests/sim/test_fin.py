@@ -12,10 +12,10 @@ from .conftest import make_backend, run
 AXES = ("c1.f0.acc.x", "c1.f0.acc.y", "c1.f0.acc.z")
 
 
-def _fin(outputs: dict[str, float], scenario=None, seconds: float = 8.0):
+def _fin(outputs: dict[str, float], scenario=None, seconds: float = 8.0, last: int = 40):
     _, r = run(make_backend(scenario, seed=5), outputs, until=seconds)
-    # the last 2 s, after the wires have settled
-    return np.array([r[a][-40:] for a in AXES])
+    # the last ``last`` samples (2 s by default, after the wires have settled)
+    return np.array([r[a][-last:] for a in AXES])
 
 
 def test_at_rest_reads_gravity_through_the_rest_tilt():
@@ -25,11 +25,11 @@ def test_at_rest_reads_gravity_through_the_rest_tilt():
 
 
 def test_both_wires_pitch_the_fin_and_one_wire_rolls_it():
-    rest = _fin({}).mean(axis=1)
-    held = 0.6  # below the continuous level, so the wires settle hot but safe
-    both = _fin({"c1.f0.sma_l": held, "c1.f0.sma_r": held}).mean(axis=1)
-    left = _fin({"c1.f0.sma_l": held}).mean(axis=1)
-    right = _fin({"c1.f0.sma_r": held}).mean(axis=1)
+    # full power for 1.9 s: the wires bend before the board's 2 s on-time cuts them
+    rest = _fin({}, seconds=1.9, last=6).mean(axis=1)
+    both = _fin({"c1.f0.sma_l": 1.0, "c1.f0.sma_r": 1.0}, seconds=1.9, last=6).mean(axis=1)
+    left = _fin({"c1.f0.sma_l": 1.0}, seconds=1.9, last=6).mean(axis=1)
+    right = _fin({"c1.f0.sma_r": 1.0}, seconds=1.9, last=6).mean(axis=1)
     assert both[0] < rest[0] - 0.3  # pitched down: x more negative
     assert abs(both[1] - rest[1]) < 0.03  # no roll
     assert left[1] < rest[1] - 0.2 < rest[1] + 0.2 < right[1]  # rolls opposite ways

@@ -75,15 +75,38 @@ def test_contraction_follows_temperature():
     assert wires.bend[-1] == 0.0  # the phantom wire never moves
 
 
-def test_backend_reports_a_wire_over_its_limit_once_each_way():
+def test_the_physics_reports_a_wire_over_its_limit_once_each_way():
+    # past the board: the physics' own check, with a wire held at full power for 3 s
     backend = make_backend()
+    physics = backend.sculpture
+    wire = physics.wire_names.index("c1.f0.sma_l")
     events = []
     for k in range(1, 200):
         t = k * 0.05
-        level = 1.0 if t <= 3.0 else 0.0
-        events += backend.exchange("c1", {"c1.f0.sma_l": level}, t).events
+        physics.advance(t)
+        physics.sma_level[wire] = 1.0 if t <= 3.0 else 0.0
+        events += physics.take_events()
     faults = [(e.source, e.detail["reason"]) for e in events]
     assert faults == [("c1.f0.sma_l", "sma wire above its continuous limit"),
                       ("c1.f0.sma_l", "sma wire back under its limit")]
     assert backend.sma_peaks()["c1.f0.sma_l"] > C.limit
     assert backend.sma_peaks()["c1.f0.sma_r"] == 0.0
+
+
+def test_the_simulated_board_limits_a_wire_driven_at_full_power_forever():
+    # the wire's declared 2 s on and 10 s cool-down, applied as its board applies them
+    backend = make_backend()
+    events, levels = [], []
+    for k in range(1, 600):
+        t = k * 0.05
+        events += backend.exchange("c1", {"c1.f0.sma_l": 1.0}, t).events
+        levels.append(float(backend.sculpture.sma_level[backend.sculpture.wire_names.index("c1.f0.sma_l")]))
+    on = np.flatnonzero(levels)
+    cuts = [e for e in events if e.kind == "board"]
+    assert len(cuts) == 3 and all(e.detail == {"condition": "limited"} for e in cuts)  # one per on-period cut
+    first = on[on < 100]  # the first on-period: under 2 s of 50 ms exchanges ...
+    rest = (on[len(first)] - first[-1] - 1) * 0.05
+    assert len(first) == 39 and rest >= len(first) * 0.05 * 10 / 2  # ... then the rest it earned at 10 s per 2 s
+    # from cold the wire stays under its limit; after a cool-down to 5 % of it, a full period may pass
+    # the limit by at most that 5 % (the board counts on-time, not the heat left in the wire)
+    assert backend.sma_peaks()["c1.f0.sma_l"] < C.limit * (1 + C.rest_fraction)

@@ -13,6 +13,8 @@ from sculptor.backends.teensy.backend import TeensyBackend
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.session import LinkOptions
 
+from tests.firmware.vectors import rows, unhex
+
 from .hostfw import board_graph
 
 LED_PORT, SMA_PORT, IR_PORT, ALS_PORT, ACC_PORT = 0, 8, 24, 25, 36
@@ -87,8 +89,8 @@ def test_a_missing_board_is_named_with_the_way_to_find_it(backend):
 
 
 def test_a_declared_protocol_other_than_ours_is_refused(board, backend):
-    with pytest.raises(HardwareError, match="protocol 2"):
-        backend.start(board_graph(board.pty, protocol=2), seed=0)
+    with pytest.raises(HardwareError, match="declared with protocol 1; this sculptor speaks protocol 2"):
+        backend.start(board_graph(board.pty, protocol=1), seed=0)
 
 
 def test_a_pin_the_board_lacks_is_named_before_anything_is_driven(board, backend):
@@ -103,28 +105,40 @@ def test_a_pin_the_board_lacks_is_named_before_anything_is_driven(board, backend
 
 
 class OtherVersionBoard:
-    """A board on a pty whose firmware speaks protocol 2 (the real codec builds its identify)."""
+    """A board on a pty whose firmware speaks another protocol version.
 
-    def __init__(self):
+    ``version`` 1: it answers what the version 1 firmware answered, from the
+    bytes recorded of it (tests/vectors/legacy_v1.txt); 3: a later firmware,
+    whose IDENTIFY the version 2 codec can read (its layout never changes).
+    """
+
+    def __init__(self, version: int):
         self.master, slave = os.openpty()
         tty.setraw(slave)
         self.path = os.ttyname(slave)
         self._slave = slave
         self._stop = False
+        self.version = version
         self._thread = threading.Thread(target=self._serve, daemon=True)
         self._thread.start()
 
     def _serve(self):
+        recorded = {name: unhex(wire) for name, _, wire in rows("legacy_v1.txt")}
         decoder = p.Decoder()
         ports = tuple(p.PortInfo(kinds=0b1110, bits=8) for _ in range(8))
         while not self._stop:
             ready, _, _ = select.select([self.master], [], [], 0.05)
             if not ready:
                 continue
-            for frame in decoder.feed(os.read(self.master, 4096)):
+            data = os.read(self.master, 4096)
+            if self.version == 1:
+                asked_v1 = recorded["identify_req_v1"] in data
+                os.write(self.master, recorded["identify_v1" if asked_v1 else "bad_frame_v1"])
+                continue
+            for frame in decoder.feed(data):
                 if isinstance(frame.message, p.IdentifyRequest):
-                    me = p.Identify(2, (2, 0, 0), 0, 0, "future", ports)
-                    os.write(self.master, p.encode(me, frame.seq, version=2))
+                    me = p.Identify(3, (3, 0, 0), 0, 0, "future", ports, 99)
+                    os.write(self.master, p.encode(me, frame.seq, frame.session, version=3))
 
     def close(self):
         self._stop = True
@@ -133,15 +147,16 @@ class OtherVersionBoard:
         os.close(self._slave)
 
 
-def test_a_board_with_other_firmware_is_refused_with_both_versions_and_the_fix(backend):
-    other = OtherVersionBoard()
+@pytest.mark.parametrize("version", [1, 3])
+def test_a_board_with_other_firmware_is_refused_with_both_versions_and_the_fix(backend, version):
+    other = OtherVersionBoard(version)
     try:
         with pytest.raises(HardwareError) as info:
             backend.start(board_graph(other.path), seed=0)
     finally:
         other.close()
     message = info.value.message
-    assert "b0" in message and "protocol version 2" in message and "protocol version 1" in message
+    assert "b0" in message and f"protocol version {version}" in message and "protocol version 2" in message
     assert "reflash" in info.value.hint
 
 

@@ -6,11 +6,13 @@ from click.testing import CliRunner
 
 from sculptor.cli import main
 
+from tests.firmware.harness import on_periods
+
 from .hostfw import REPO
 
 LIGHT = """
 sculpture "one light on a pty"
-board teensy {{ port = "{port}"  protocol = 1 }}
+board teensy {{ port = "{port}"  protocol = 2 }}
 ambient_light als {{ pin = "A0"  range = 0..4095 }}
 high_power_led led {{ pin = "pwm0" }}
 node light : light {{
@@ -34,7 +36,7 @@ def invoke(*args):
 def test_devices_lists_identity_port_map_and_counters(board):
     result = invoke("devices", "--port", board.pty)
     assert result.exit_code == 0, result.output
-    assert "b0" in result.output and "1.0.0" in result.output
+    assert "b0" in result.output and "2.0.0" in result.output
     assert "0-7 led/sma/motor (8-bit)" in result.output and "36-41 acc" in result.output
     assert "host timeouts" in result.output
 
@@ -114,7 +116,7 @@ def test_run_drives_the_board_and_ends_safe(board, tmp_path):
 
 LEARNING_LIGHT = """
 sculpture "a learning light on a pty"
-board teensy {{ port = "{port}"  protocol = 1 }}
+board teensy {{ port = "{port}"  protocol = 2 }}
 ambient_light als {{ pin = "A0"  range = 0..4095 }}
 high_power_led led {{ pin = "pwm0" }}
 led_driver led_drv {{ drives = led  rate = 0.5 }}
@@ -144,3 +146,79 @@ def test_a_run_resumes_what_the_last_run_learnt(board, tmp_path):
     (snapshots,) = reader.query("SELECT count(*) FROM snapshots")[0]
     reader.close()
     assert len(sessions) == 2 and sessions[1].resumed_from == sessions[0].id and snapshots >= 2
+
+
+def test_an_led_on_a_port_the_layout_does_not_free_is_limited_like_a_wire(firmware):
+    # defect 1: `poke PORT pwm8 1.0 --kind led --hold 6s` held port 8 at 4095 for 6 s on a default build
+    from .hostfw import HostFirmware
+
+    with HostFirmware(firmware, board_id="b0", args=("--ceilings", "300,1000,333,1000")) as board:
+        result = invoke("poke", board.pty, "pwm8", "1.0", "--kind", "led", "--hold", "1s")
+        assert result.exit_code == 0, result.output
+        assert "the board limited it" in result.output and "layout write" in result.output
+        on = [span for span in on_periods(board.outputs(8), 10**9) if span[1] > span[0]]
+        assert on and all(b - a + 1 <= 300 for a, b in on)
+
+
+def test_a_board_fresh_from_a_reset_holds_its_limited_ports(firmware):
+    from .hostfw import HostFirmware
+
+    with HostFirmware(firmware, board_id="b0", cold=False) as board:
+        result = invoke("poke", board.pty, "pwm8", "1.0", "--kind", "sma_wire", "--hold", "0.3s")
+        assert result.exit_code == 0, result.output
+        assert "the board limited it" in result.output and "held after a reset" in result.output
+        assert board.values_seen(8) <= {0}
+
+
+def test_the_layout_is_written_from_the_file_shown_and_kept_across_a_power_cycle(firmware, tmp_path):
+    from .hostfw import HostFirmware
+
+    store = tmp_path / "eeprom.bin"
+    sculpt = tmp_path / "fin.sculpt"
+    with HostFirmware(firmware, board_id="b0", args=("--store", str(store))) as board:
+        sculpt.write_text(FIN.format(port=board.pty))
+        assert "build default" in invoke("layout", "show", board.pty).output
+        written = invoke("layout", "write", "-f", sculpt)
+        assert written.exit_code == 0, written.output
+        assert "layout (stored): free ports 2; limited ports 0-1, 3-23" in written.output
+        board.wait_for(lambda: False, timeout=0.2)  # the slot is written one byte per loop pass
+    with HostFirmware(firmware, board_id="b0", args=("--store", str(store))) as board:
+        listed = invoke("devices", "--port", board.pty)
+        assert "layout (stored): free ports 2;" in listed.output
+        assert invoke("layout", "write", board.pty, "--default").output.count("build default") == 1
+        bad = invoke("layout", "write", board.pty, "--free", "0-30")
+        assert bad.exit_code == 2 and "output ports are 0-23" in bad.output
+
+
+def test_a_port_held_by_another_program_is_refused_naming_it(board):
+    # defect 9: while a plain serial.Serial(port) held the port, `sculptor poke` succeeded
+    import subprocess
+    import sys
+
+    holder = subprocess.Popen([sys.executable, "-c", f"import serial, sys, time; s = serial.Serial({board.pty!r}); "
+                               "print('open', flush=True); time.sleep(30)"], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "open"
+        result = invoke("poke", board.pty, "pwm2", "0.5", "--kind", "led", "--hold", "0.1s")
+        assert result.exit_code == 1
+        assert "already in use by another program" in result.output and f"pid {holder.pid}" in result.output
+        assert board.values_seen(2) <= {0}
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+FIN = """
+sculpture "one fin on a pty"
+board teensy {{ port = "{port}" }}
+sma_wire left {{ pin = "pwm0" }}
+sma_wire right {{ pin = "pwm1" }}
+vibration_motor motor {{ pin = "pwm2" }}
+ir_proximity ir {{ pin = "A0" }}
+sma_controller cl {{ drives = left }}
+sma_controller cr {{ drives = right }}
+led_driver md {{ drives = motor }}
+node l : half_fin {{ output = cl  inputs = [ir] }}
+node r : half_fin {{ output = cr  inputs = [ir] }}
+node m : reflex {{ output = md  inputs = [ir] }}
+"""

@@ -16,6 +16,8 @@ import pytest
 from sculptor.backends.teensy.backend import TeensyBackend
 from sculptor.backends.teensy.session import LinkOptions
 
+from tests.firmware.harness import on_periods
+
 from .faultproxy import FaultProxy
 from .hostfw import board_graph
 
@@ -162,3 +164,65 @@ def test_another_board_in_its_place_is_refused_until_the_right_one_is_back(rig, 
     proxy.unplug()
     proxy.replug(board.pty)
     assert recovery_time(backend, time.monotonic()) < RECOVERY
+
+
+def test_delayed_writes_never_drive_an_output_after_the_board_went_safe(rig):
+    # defect 7: with 300 ms of delay towards the board, it went safe and was re-driven 122 ms later
+    board, proxy, backend = rig
+    proxy.set_faults("to_board", delay=0.3)
+    since = time.monotonic()
+    while "safe" not in " ".join(board.events()) and time.monotonic() - since < 10.0:
+        drive(backend, 0.5)
+    drive(backend, 1.0)
+    proxy.clear()
+    assert recovery_time(backend, time.monotonic()) < RECOVERY
+    # between the board's safe state and the next session it started, no output was driven
+    safe = False
+    for words in board.words():
+        if words[:1] == ["event"] and words[2] in ("safe", "session"):
+            safe = words[2] == "safe"
+        elif words[:1] == ["out"] and safe:
+            assert words[3] == "0", words
+    assert "safe" in " ".join(board.events())
+
+
+def test_a_reset_in_the_middle_of_an_on_period_does_not_give_the_wire_more(firmware):
+    # defect 2: through `sculptor run`, one on-period got 1,023 ms before and 1,761 ms after a reset
+    import dataclasses
+
+    from sculptor.graph import SmaLimits
+    from sculptor.safety.ceilings import Ceilings
+
+    from .hostfw import start_board
+
+    ceilings = Ceilings(300, 1000, 333, 1000)  # 300 ms on; after a reset, held 1 s
+    board = start_board(firmware, "b0", args=("--ceilings", "300,1000,333,1000"))
+    backend = TeensyBackend(LinkOptions(reply_timeout=0.05))
+    try:
+        graph = board_graph(board.pty)
+        sma = dataclasses.replace(graph.devices[1], sma=SmaLimits(0.3, 1.0, 1.0, 0.5))
+        graph = dataclasses.replace(graph, devices=(graph.devices[0], sma, *graph.devices[2:]),
+                                    boards=(dataclasses.replace(graph.boards[0], ceilings=ceilings),))
+        backend.start(graph, seed=0)
+        full = lambda seconds: [backend.exchange("b0", {"b0.sma": 1.0}, 0.0) for _ in range(int(seconds / 0.005))
+                                if time.sleep(0.005) is None]
+        while not any(v for _, v in board.outputs(8)):
+            full(0.01)
+        full(0.15)  # half-way through its first on-period ...
+        mark = len(board.lines)
+        board.command("reset watchdog")  # ... the board resets; the host reconnects and asks for full power again
+        board.wait_line(lambda w: w[:3] == ["event", "0", "boot"] or w[2:] == ["boot", "watchdog"], 5.0, start=mark)
+        full(2.5)
+    finally:
+        backend.close()
+        board.stop()
+    lines = board.words()
+    boot = next(i for i, w in enumerate(lines) if i >= mark and w[:1] == ["ready"])  # the board's second life
+    before = [(int(w[1]), int(w[3])) for w in lines[:boot] if w[0] == "out" and w[2] == "8"]
+    after = [(int(w[1]), int(w[3])) for w in lines[boot:] if w[0] == "out" and w[2] == "8"]
+    reset_at = next(int(w[1]) for w in lines[mark:boot] if w[:1] == ["event"] and w[2] == "watchdog")  # old clock
+    spans_before = on_periods(before, reset_at)
+    spans_after = on_periods(after, 10**9)
+    assert spans_before and spans_after and spans_before[-1][1] == reset_at  # on when the board reset
+    assert all(0 <= b - a < 300 for a, b in spans_before + spans_after)
+    assert spans_after[0][0] >= 1000  # nothing until the hold after the reset is over

@@ -1,8 +1,9 @@
 """The link's reply matching, property-tested with real bytes over a pty.
 
 A scripted board answers every request with distractors first (garbage,
-replies to other requests, a damaged copy of the right reply, unsolicited
-errors) and the right reply last: the link must return exactly that reply.
+replies to other requests, replies of an earlier link, a damaged copy of the
+right reply, unsolicited errors) and the right reply last: the link must
+return exactly that reply.
 """
 
 import os
@@ -23,26 +24,29 @@ RIGHT = (1234, 777, 4095)
 distractor = st.one_of(
     st.binary(min_size=1, max_size=40).map(lambda b: ("garbage", b)),
     st.integers(1, 50).map(lambda d: ("other_seq", d)),
+    st.integers(1, 2**32 - 1).map(lambda d: ("other_session", d)),
     st.integers(0, 8 * 20 - 1).map(lambda bit: ("damaged", bit)),
     st.just(("unsolicited", 0)),
 )
 
 
-def script(seq, distractors):
-    """The bytes the board sends back for request ``seq``."""
-    right = p.encode(p.Inputs(5, 0, RIGHT), seq)
+def script(seq, session, distractors):
+    """The bytes the board sends back for request ``seq`` of link ``session``."""
+    right = p.encode(p.Inputs(5, 0, RIGHT), seq, session)
     out = b""
     for kind, arg in distractors:
         if kind == "garbage":
             out += arg + b"\x00"
         elif kind == "other_seq":
-            out += p.encode(p.Inputs(5, 0, (1, 2, 3)), (seq - arg) % p.UNSOLICITED_SEQ)
+            out += p.encode(p.Inputs(5, 0, (1, 2, 3)), (seq - arg) % p.UNSOLICITED_SEQ, session)
+        elif kind == "other_session":  # the same request number, of an earlier link: a late reply
+            out += p.encode(p.Inputs(5, 0, (1, 2, 3)), seq, (session + arg) % 2**32)
         elif kind == "damaged":
             body = bytearray(right[:-1])
             body[arg // 8 % len(body)] ^= 1 << (arg % 8)
             out += bytes(body).replace(b"\x00", b"\x01") + b"\x00"
-        else:
-            out += p.encode(p.Error(p.ERR_HOST_TIMEOUT), p.UNSOLICITED_SEQ)
+        else:  # another link's host timeout: not news for this one
+            out += p.encode(p.Error(p.ERR_HOST_TIMEOUT), p.UNSOLICITED_SEQ, (session + 1) % 2**32)
     return out + right
 
 
@@ -63,7 +67,7 @@ class ScriptedBoard:
             except OSError:
                 return
             for frame in decoder.feed(data):
-                os.write(self.master, script(frame.seq, self.distractors))
+                os.write(self.master, script(frame.seq, frame.session, self.distractors))
 
 
     def close(self):
@@ -87,6 +91,19 @@ def test_only_the_intact_reply_to_this_request_is_returned(rig, distractors):
     board.distractors = distractors
     reply = link.request(p.Write((0, 0)), p.Inputs)
     assert reply.words == RIGHT
+    assert link.take_notes() == frozenset()  # another link's host timeout is none of this one's business
+
+
+def test_a_late_reply_of_an_earlier_link_is_not_taken_by_the_next(rig):
+    # defect 6: sequence numbers restart at 0 on every reconnect; a 300 ms-delayed reply
+    # of the previous link was taken as the answer to the new link's first WRITE
+    board, old = rig
+    board.distractors = []
+    new = FrameLink("b0", old.port, timeout=0.5)
+    assert new.session != old.session and new._seq == 0
+    board.distractors = [("other_session", (old.session - new.session) % 2**32)]  # old's reply to seq 0 first
+    assert new.request(p.Write((0, 0)), p.Inputs).words == RIGHT
+    assert new.stats.stray == 1
 
 
 class LateAfterWrite:

@@ -41,3 +41,33 @@ def test_url_opens():
     port.write(b"ok")
     assert port.read(2) == b"ok"
     port.close()
+
+
+def test_a_port_already_open_in_another_process_is_refused_with_its_name(pty_path):
+    import subprocess
+    import sys
+
+    holder = subprocess.Popen([sys.executable, "-c", f"import os, time; os.open({pty_path!r}, os.O_RDWR); "
+                               "print('open', flush=True); time.sleep(30)"], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "open"
+        with pytest.raises(HardwareError) as info:
+            open_port("c1", pty_path)
+        assert f"pid {holder.pid}" in info.value.message and "python" in info.value.message
+    finally:
+        holder.kill()
+        holder.wait()
+    open_port("c1", pty_path).close()  # free again once it let go
+
+
+def test_an_open_port_is_in_the_terminal_s_exclusive_mode(pty_path):
+    import fcntl
+    import struct
+
+    tiocgexcl = 0x80045440  # Linux: is TIOCEXCL set? (later opens without CAP_SYS_ADMIN get EBUSY)
+    port = open_port("c1", pty_path)
+    try:
+        flag = fcntl.ioctl(port.fileno(), tiocgexcl, struct.pack("i", 0))
+        assert struct.unpack("i", flag)[0] == 1
+    finally:
+        port.close()

@@ -25,7 +25,7 @@ from .faultproxy import FaultProxy
 
 CLUSTER = """
 cluster {name} {{
-    board teensy {{ port = "{port}"  protocol = 1 }}
+    board teensy {{ port = "{port}"  protocol = 2 }}
     ambient_light als {{ pin = "A0"  range = 0..4095 }}
     high_power_led led {{ pin = "pwm0" }}
     node light : light {{

@@ -37,7 +37,7 @@ def test_plan_orders_the_wire_by_port_and_keeps_declared_sma_limits():
     assert w.outputs == ("b0.led", "b0.sma")
     assert w.inputs == ("b0.ir", "b0.als", "b0.acc.x", "b0.acc.y", "b0.acc.z")
     sma = next(c for c in w.configure.ports if c.port == 8)
-    assert (sma.max_on_ms, sma.min_cool_ms, sma.duty_permille) == (2000, 10000, 200)
+    assert (sma.max_on_ms, sma.min_cool_ms, sma.duty_permille) == (2000, 10000, 0)  # the duty: the board's own
 
 
 def test_two_devices_on_one_port_are_refused_by_name():

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from sculptor.backends.sim.sculpture import SimDevice, SimSculpture
-from sculptor.runtime.backend import Event
+from sculptor.contracts.events import Event
 from sculptor.safety.ceilings import FULL
 from sculptor.safety.limiter import SmaLimiterBank
 
