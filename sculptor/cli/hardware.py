@@ -144,7 +144,7 @@ def devices(udev_file: Path | None, ports: tuple[str, ...]) -> None:
 @click.option("--file", "-f", "file", type=FILE, help="The .sculpt file declaring BOARD and CHANNEL.")
 @click.option("--kind", type=click.Choice(OUTPUT_KIND_NAMES),
               help="Device kind on CHANNEL when no --file declares it (so the board applies its limits).")
-@click.option("--hold", type=DURATION, default=1.0, show_default=True, help="How long to drive it, e.g. 2s.")
+@click.option("--hold", type=DURATION, default="1 s", show_default=True, help="How long to drive it, e.g. 2s.")
 def poke(board: str, channel: str, value: float, file: Path | None, kind: str | None, hold: float) -> None:
     """Drive one output CHANNEL of BOARD at VALUE (0..1) for a while, then every output safe.
 
@@ -165,7 +165,7 @@ def poke(board: str, channel: str, value: float, file: Path | None, kind: str | 
 @click.argument("board")
 @click.option("--file", "-f", "file", type=FILE, help="The .sculpt file declaring BOARD.")
 @click.option("--count", "-n", type=click.IntRange(min=1), default=10, show_default=True, help="Samples to take.")
-@click.option("--interval", type=DURATION, default=0.1, show_default=True, help="Time between samples, e.g. 100ms.")
+@click.option("--interval", type=DURATION, default="100 ms", show_default=True, help="Time between samples, e.g. 100ms.")
 def sample(board: str, file: Path | None, count: int, interval: float) -> None:
     """Read every input of BOARD (tab-separated: time, then one column per channel).
 

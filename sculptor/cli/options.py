@@ -3,10 +3,11 @@ are spelt and documented the same everywhere."""
 
 from __future__ import annotations
 
-import re
 from typing import Callable
 
 import click
+
+from sculptor import units
 
 links_option = click.option(
     "--links", "links", metavar="NAME", default=None,
@@ -30,23 +31,19 @@ def format_option(*choices: str, default: str | None = None) -> Callable:
     )
 
 
-_UNITS = {"ms": 0.001, "s": 1.0, "m": 60.0, "min": 60.0, "h": 3600.0}
-_PART = re.compile(r"(\d+(?:\.\d*)?|\.\d+)\s*(ms|min|s|m|h)?")
-
-
 class Duration(click.ParamType):
-    """Seconds written as ``30``, ``30s``, ``500ms``, ``2m``, ``1h30m``, ``7m30s``."""
+    """Seconds written with the time units of :mod:`sculptor.units`: ``30``, ``30s``, ``500ms``, ``2m``, ``1h30m``."""
 
     name = "duration"
 
     def convert(self, value, param, ctx):
         if isinstance(value, (int, float)):
             return float(value)
-        text = value.strip().lower()
-        parts = list(_PART.finditer(text))
-        if not text or "".join(p.group(0) for p in parts).replace(" ", "") != text.replace(" ", ""):
-            self.fail(f"{value!r} is not a duration; write e.g. 30, 30s, 500ms, 2m or 1h30m", param, ctx)
-        return sum(float(p.group(1)) * _UNITS[p.group(2) or "s"] for p in parts)
+        try:
+            return units.parse_duration(value)
+        except units.UnitError as exc:
+            self.fail(str(exc), param, ctx)
 
 
 DURATION = Duration()
+

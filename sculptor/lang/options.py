@@ -1,6 +1,6 @@
 """Typed options: turning an evaluated value into the number, time, level,
-name or list an option expects, with units checked (`ms`, `s`, `min`, `Hz`,
-`%`) and ranges enforced. Every failure is a :class:`OptionError` naming the
+name or list an option expects, with units checked against the one unit
+table (:mod:`sculptor.units`) and ranges enforced. Every failure is a :class:`OptionError` naming the
 option and what to write instead."""
 
 from __future__ import annotations
@@ -9,13 +9,12 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from sculptor import units
 from sculptor.graph import Span
 from sculptor.lang.diagnostics import did_you_mean
 from sculptor.lang.values import ListVal, Quantity, RangeVal, RefVal, Text, TupleVal, Value, as_plain
 
 REQUIRED = object()
-
-_TIME = {None: 1.0, "s": 1.0, "ms": 0.001, "min": 60.0}
 
 
 class OptionError(Exception):
@@ -89,20 +88,23 @@ def coerce(opt: Opt, v: Value) -> Any:
     t = opt.type
     if t in ("time", "period"):
         x = _number(opt, v, "a time")
-        if v.unit == "Hz" and t == "period":
+        unit = units.lookup(v.unit)
+        if unit is not None and unit.dimension == "frequency" and t == "period":
             if x <= 0:
                 raise OptionError("E307", f"'{opt.name}' must be a positive frequency.", "Write e.g. 2 Hz.", v.span)
-            x = 1.0 / x
-        elif v.unit in _TIME:
-            x *= _TIME[v.unit]
+            x = 1.0 / (x * unit.factor)
+        elif v.unit is None or (unit is not None and unit.dimension == "time"):
+            x *= unit.factor if unit is not None else 1.0
         else:
-            raise _unit_error(opt, v, "a time (ms, s, min)" + (" or a frequency (Hz)" if t == "period" else ""))
+            raise _unit_error(opt, v, f"a time ({units.symbols('time')})"
+                              + (f" or a frequency ({units.symbols('frequency')})" if t == "period" else ""))
         _check_interval(opt, x, v.span)
         return x
     if t == "level":
         x = _number(opt, v, "a level")
-        if v.unit == "%":
-            x /= 100.0
+        unit = units.lookup(v.unit)
+        if unit is not None and unit.dimension == "fraction":
+            x *= unit.factor
         elif v.unit is not None:
             raise _unit_error(opt, v, "a level (0..1 or a percentage)")
         _check_interval(opt, x, v.span)

@@ -8,13 +8,13 @@ names the expected tokens in plain words, and for the common mistakes
 
 from __future__ import annotations
 
-import difflib
 import re
 
 import lark
 from lark import Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
+from sculptor import units
 from sculptor.graph import Span
 from sculptor.lang import ast
 from sculptor.lang.diagnostics import Diagnostic, error
@@ -58,6 +58,7 @@ class _ToAst:
 
     def __init__(self, path: str):
         self.path = path
+        self.unit_typos: list[Diagnostic] = []
 
     def convert(self, root: Tree):
         stack: list[tuple[object, bool]] = [(root, False)]
@@ -161,6 +162,8 @@ class _ToAst:
     # ----------------------------------------------------------- expressions
     def number(self, meta, c):
         text, unit = c
+        if unit is not None and units.lookup(str(unit)) is None:
+            self.unit_typos.append(unit_typo(str(text), str(unit), _tok_span(self.path, unit)))
         return ast.Number(float(text), str(unit) if unit is not None else None, str(text), self.s(meta))
 
     def hex(self, meta, c):
@@ -262,7 +265,7 @@ _PLAIN = {
     "STRING": 'a quoted string ("...")',
     "NUMBER": "a number",
     "HEX": "a hex number",
-    "UNIT": "a unit (ms, s, min, Hz, %)",
+    "UNIT": f"a unit ({units.symbols()})",
     "ARROW": "an arrow (->, <- or <->)",
     "COMPARE": "a comparison (>, <, >=, <=)",
     "ACTION_WORD": "an action (set, ramp, rate, pulse, on, off, hold)",
@@ -337,11 +340,53 @@ def _looks_like_arrow(text: str, pos: int) -> bool:
     return len(run) >= 2 and run not in ("->", "<-", "<->", "<=", ">=") and (">" in run or "<" in run)
 
 
-_UNITS = ("ms", "s", "min", "Hz", "%")
-_GLUED = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?)([A-Za-z_]\w*)")
-# `50 mss`: a number, spaces, then a lone word ending its line (or the block) that
-# is no unit; the parser only fails on the next statement, so say it here.
-_SPACED = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?)[ \t]+([A-Za-z_]\w*)(?=[ \t]*(?:#[^\n]*)?(?:\n|\}|$))")
+# `50 mss`: a number, spaces, then a word that is no unit and is followed by the
+# end of its line, a closing bracket, a comma or another word. The parser only
+# fails on what comes next, so the typo is named here.
+_SPACED = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?)[ \t]+([A-Za-z_]\w*)(?=[ \t]*(?:#[^\n]*)?(?:\n|[}\]),]|$|[A-Za-z_]))")
+
+
+_STRING_OR_COMMENT = re.compile(r'"(?:[^"\\\n]|\\.)*"|#[^\n]*')
+
+
+def unit_typo(number: str, word: str, span: Span) -> Diagnostic:
+    """E107: `word`, written after `number`, is not a unit of :mod:`sculptor.units`."""
+    guess = units.closest(word)
+    advice = f"did you mean {number} {guess.symbol}?" if guess else "write the number alone or with one of them."
+    return error("E107", f"'{word}' is not a unit.", f"Units are {units.symbols()}; {advice}", span)
+
+
+def _last_number(e: ast.Expr) -> ast.Number | None:
+    """The number an expression ends with (`2 * 5` ends with 5), if any."""
+    while isinstance(e, (ast.BinOp, ast.Neg, ast.Range)):
+        e = e.right if isinstance(e, ast.BinOp) else e.operand if isinstance(e, ast.Neg) else e.hi
+    return e if isinstance(e, ast.Number) else None
+
+
+def unit_typo_before(prev: ast.Item | None, decl: ast.Decl) -> Diagnostic | None:
+    """E107 when `decl` is really a misspelt unit: `period = 5 seconds` and then
+    `cbla { }` parse as a declaration of kind 'seconds' named 'cbla'. The caller
+    knows that `decl.kind` is no kind of declaration."""
+    number = _last_number(prev.value) if isinstance(prev, ast.Prop) else None
+    if number is None or number.unit is not None or number.span.end_line != decl.kind_span.line:
+        return None
+    return unit_typo(number.text, decl.kind, decl.kind_span)
+
+
+def _spaced_unit(text: str, pos: int, path: str) -> Diagnostic | None:
+    """`50 mss` in the statement the syntax error at offset `pos` belongs to (E107)."""
+    text = _STRING_OR_COMMENT.sub(lambda m: " " * len(m.group(0)), text)
+    start = text.rfind("=", 0, pos) + 1
+    found = None
+    for m in _SPACED.finditer(text, start, min(len(text), pos + 1)):
+        if units.lookup(m.group(2)) is None and m.start(2) < max(pos, 1) and (found is None or m.start() > found.start()):
+            found = m
+    if found is None:
+        return None
+    at = found.start(2)
+    line = text.count("\n", 0, at) + 1
+    col = at - (text.rfind("\n", 0, at) + 1) + 1
+    return unit_typo(found.group(1), found.group(2), Span(path, line, col, line, col + len(found.group(2))))
 
 
 def _at_end(exc: UnexpectedInput) -> bool:
@@ -367,40 +412,17 @@ def _end_of_file(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:
     return error("E106", "The file ends in the middle of a statement.", f"Expected {expected}.", span)
 
 
-def _glued_unit(text: str, pos: int, path: str) -> Diagnostic | None:
-    """`5sec` or `50 mss`: a number followed by a word that is not a unit (E107)."""
-    start = text.rfind("=", 0, pos) + 1
-    found = None
-    for pattern in (_GLUED, _SPACED):
-        for m in pattern.finditer(text, start, pos):
-            word = m.group(2)
-            if word in _UNITS or (m.group(1) == "0" and word[0] in "xX") or re.fullmatch(r"[eE]\d+", word):
-                continue
-            if found is None or m.start() > found.start():
-                found = m
-    if found is None:
-        return None
-    number, word = found.group(1), found.group(2)
-    at = found.start(2)
-    line = text.count("\n", 0, at) + 1
-    col = at - (text.rfind("\n", 0, at) + 1) + 1
-    close = difflib.get_close_matches(word, _UNITS + tuple(u.lower() for u in _UNITS), n=1, cutoff=0.5)
-    unit = next((u for u in _UNITS if close and u.lower() == close[0].lower()), "s")
-    advice = f"did you mean {number} {unit}?" if close else f"write e.g. {number} s."
-    return error("E107", f"'{word}' is not a unit.",
-                 f"Units are ms, s, min, Hz and %; {advice}", Span(path, line, col, line, col + len(word)))
-
-
 def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:
     """One syntax diagnostic: the common mistakes by name, else the expected tokens in plain words."""
-    if _at_end(exc):
+    at_end = _at_end(exc)
+    pos = exc.pos_in_stream if isinstance(getattr(exc, "pos_in_stream", None), int) else 0
+    typo = _spaced_unit(text, len(text) if at_end else pos, path)
+    if typo is not None:
+        return typo
+    if at_end:
         return _end_of_file(exc, text, path)
     line, col = getattr(exc, "line", 1) or 1, getattr(exc, "column", 1) or 1
     span = Span(path, line, col, line, col + 1)
-    pos = exc.pos_in_stream if isinstance(getattr(exc, "pos_in_stream", None), int) else 0
-    glued = _glued_unit(text, pos, path)
-    if glued is not None:
-        return glued
     plain = _expected_words(getattr(exc, "expected", None) or getattr(exc, "allowed", None) or set())
     label = _common_mistake(exc)
     arrowish = _looks_like_arrow(text, pos) or text[pos:pos + 1] in ("=", ">", "<", "-")
@@ -513,10 +535,13 @@ def parse_source(text: str, path: str = "<string>") -> ast.File:
                                 Span(path, 1, 1, 1, 2))])
     try:
         tree = parser().parse(text)
-        items = _ToAst(path).convert(tree)
+        to_ast = _ToAst(path)
+        items = to_ast.convert(tree)
     except UnexpectedInput as exc:
         raise ParseError(_syntax_errors(exc, text, path)) from None
     except (RecursionError, lark.exceptions.LarkError) as exc:
         raise ParseError([error("E101", f"The file could not be parsed ({type(exc).__name__}).",
                                 "Simplify the statement near the end of the file.", Span(path, 1, 1, 1, 2))]) from None
+    if to_ast.unit_typos:
+        raise ParseError(to_ast.unit_typos)
     return ast.File(path, items, _comments(text, path), Span(path, 1, 1, 1, 1))

@@ -29,7 +29,7 @@ from sculptor.lang.model import (
     Resolved,
     RSection,
 )
-from sculptor.lang.parse import ParseError, parse_source
+from sculptor.lang.parse import ParseError, parse_source, unit_typo_before
 from sculptor.lang.sources import read_source
 from sculptor.lang.values import Binding, EvalError, Evaluator, ListVal, Quantity, RangeVal, RefVal
 
@@ -170,11 +170,24 @@ class Resolver:
         return self.out
 
     def expand(self, items, ev: Evaluator, ctx: _Ctx) -> None:
+        prev = None
         for item in items:
             try:
-                self.item(item, ev, ctx)
+                if not self.unit_typo(prev, item):
+                    self.item(item, ev, ctx)
             except EvalError as exc:
                 self.err("E212", exc.message, exc.hint, exc.span)
+            prev = item
+
+    def unit_typo(self, prev: ast.Item | None, item: ast.Item) -> bool:
+        """Report `period = 5 seconds` followed by `cbla { }` (which parses as a
+        declaration of kind 'seconds') as the misspelt unit it is (E107)."""
+        if not isinstance(item, ast.Decl) or item.kind in DECL_KINDS:
+            return False
+        typo = unit_typo_before(prev, item)
+        if typo is not None:
+            self.diags.append(typo)
+        return typo is not None
 
     def item(self, item: ast.Item, ev: Evaluator, ctx: _Ctx) -> None:
         if isinstance(item, ast.Decl):
@@ -230,8 +243,10 @@ class Resolver:
         if d.hint is not None and d.kind != "node":
             self.err("E210", f"Only nodes take a kind after ':'; '{d.kind} {name}' does not.", "Remove ': " + d.hint + "'.", d.span)
         sections = NODE_SECTIONS if d.kind == "node" else ()
-        for item in d.body:
+        for prev, item in zip((None,) + d.body, d.body):
             try:
+                if self.unit_typo(prev, item):
+                    continue
                 if isinstance(item, ast.Prop):
                     self.add_prop(ent.props, item, ev, f"{d.kind} {qname}")
                 elif isinstance(item, ast.Section) and item.name in sections:

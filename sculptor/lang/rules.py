@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Callable
 
+from sculptor import units
 from sculptor.graph import Action, Compare, Prescribed, RandomActivation, Rule, Trigger
 from sculptor.lang.diagnostics import did_you_mean
 from sculptor.lang.model import RAction, RCond, RRandom, RSection
@@ -79,10 +80,11 @@ def _compares(conds: tuple[RCond, ...], bind: BindInput) -> tuple[Compare, ...] 
             ok = False
             continue
         v = c.value
-        if not isinstance(v, Quantity) or v.unit not in (None, "%"):
+        unit = units.lookup(v.unit) if isinstance(v, Quantity) else None
+        if not isinstance(v, Quantity) or (v.unit is not None and (unit is None or unit.dimension != "fraction")):
             raise OptionError("E311", "A condition compares with a plain number (raw sensor units).",
                               "Write e.g. 'ir_f > 1000'.", v.span)
-        out.append(Compare(name, c.op, v.value / 100.0 if v.unit == "%" else v.value))
+        out.append(Compare(name, c.op, v.value * unit.factor if unit is not None else v.value))
     return tuple(out) if ok else None
 
 

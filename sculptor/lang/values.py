@@ -9,6 +9,7 @@ import re
 from dataclasses import dataclass
 from typing import Any, Mapping, Union
 
+from sculptor import units
 from sculptor.graph import Span
 from sculptor.lang import ast
 
@@ -150,7 +151,8 @@ class Evaluator:
 
     def eval(self, e: ast.Expr) -> Value:
         if isinstance(e, ast.Number):
-            return _finite(Quantity(e.value, e.unit, e.span))
+            unit = units.lookup(e.unit)  # the parser let no unknown unit through
+            return _finite(Quantity(e.value, unit.symbol if unit is not None else None, e.span))
         if isinstance(e, ast.Hex):
             return Quantity(float(e.value), None, e.span)
         if isinstance(e, ast.String):

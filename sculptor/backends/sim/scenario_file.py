@@ -12,6 +12,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from sculptor import units
 from sculptor.backends.sim.scenario import (
     ALL,
     ENGINES,
@@ -29,9 +30,7 @@ from sculptor.backends.sim.scenario import (
     suggest,
 )
 
-_TIME = re.compile(r"^\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(ms|s|min|h)?\s*$")
-_SCALE = {"ms": 0.001, "s": 1.0, "min": 60.0, "h": 3600.0, None: 1.0}
-_TIME_HINT = 'write seconds as a number (450) or a string with a unit ("450s", "500ms", "7.5min")'
+_TIME_HINT = 'write seconds as a number (450) or a string with a unit ("450s", "500ms", "7.5min", "1h30m")'
 
 
 class _Reader:
@@ -66,11 +65,11 @@ class _Reader:
             self.problem(path, f"expected a time, got {_kind(value)}", _TIME_HINT)
             return default
         if isinstance(value, str):
-            m = _TIME.match(value)
-            if not m:
-                self.problem(path, f"'{value}' is not a time", _TIME_HINT)
+            try:
+                return units.parse_duration(value)
+            except units.UnitError as exc:
+                self.problem(path, f"'{value}' is not a time", exc.advice if exc.word else _TIME_HINT)
                 return default
-            return float(m.group(1)) * _SCALE[m.group(2)]
         if value < 0:
             self.problem(path, f"a time cannot be negative ({value})", "times count from the start of the run")
             return default
