@@ -17,6 +17,7 @@ import click
 from rich.console import Group
 from rich.live import Live
 from rich.table import Table
+from rich.text import Text
 
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.discovery import BoardTarget, resolve_cli
@@ -27,7 +28,7 @@ from sculptor.backends.teensy.tools import OUTPUT_KIND_NAMES, BoardInfo, list_bo
 from sculptor.backends.teensy.tools import port_ranges, sample as sample_board
 from sculptor.backends.teensy.udev import udev_rules
 from sculptor.cli import main
-from sculptor.cli.console import err, out
+from sculptor.cli.console import err, out, report
 from sculptor.cli.options import DURATION, links_option, profile_option, seed_option
 from sculptor.cli.recording import check_log_options, log_options, open_log
 from sculptor.cli.stopping import stopped_like_ctrl_c
@@ -49,11 +50,10 @@ def _reported() -> Iterator[None]:
 
 
 def _compile(file: Path, links: str | None = None, profile: str | None = None) -> Graph:
-    from sculptor.lang import compile_file, render_diagnostics
+    from sculptor.lang import compile_file
 
     result = compile_file(str(file), links=links, profile=profile)
-    if result.diagnostics:
-        err.print(render_diagnostics(result.diagnostics), markup=False, highlight=False)
+    report(result.diagnostics, result.sources)
     if result.graph is None:
         sys.exit(1)
     return result.graph
@@ -193,7 +193,7 @@ def _live_view(state: LiveState) -> Group:
                    "last problem"):
         boards.add_column(column)
     for b in state.boards:
-        link = "[red]STALE[/]" if b.stale or not b.connected else "[green]ok[/]"
+        link = Text("STALE", style="red") if b.stale or not b.connected else Text("ok", style="green")
         boards.add_row(b.name, link, f"{b.exchanges:,}", f"{b.misses:,}", f"{b.rejected:,}", f"{b.losses:,}",
                        f"{b.rtt_p50_ms:.2f} ms", f"{b.rtt_p99_ms:.2f} ms", b.last_error)
     nodes = Table(title="nodes", title_justify="left")

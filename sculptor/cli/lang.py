@@ -8,13 +8,13 @@ import sys
 import click
 
 from sculptor.cli import main
-from sculptor.cli.console import err, out
+from sculptor.cli.console import data, err, out, report
 from sculptor.cli.options import format_option, links_option, profile_option
-from sculptor.lang import compile_file, diagnostics_json, render_diagnostics
+from sculptor.lang import compile_file, diagnostics_json
 
 _FILE = click.Path(exists=True, dir_okay=False)
 #: `sculptor graph`'s formats by the output's extension.
-_GRAPH_FORMATS = {"dot": "dot", "gv": "dot", "svg": "svg", "png": "png"}
+_GRAPH_FORMATS = {"dot": "dot", "gv": "dot", "txt": "dot", "svg": "svg", "png": "png"}
 
 
 def _summary(result) -> str:
@@ -39,12 +39,11 @@ def validate(files: tuple[str, ...], links: str | None, profile: str | None, fmt
         if fmt == "json":
             collected.extend(result.diagnostics)
             continue
-        if result.diagnostics:
-            err.print(render_diagnostics(result.diagnostics, result.sources), markup=False, end="")
+        report(result.diagnostics, result.sources)
         if result.ok:
-            out.print(f"{path}: ok ({_summary(result)})", markup=False)
+            out.print(f"{path}: ok ({_summary(result)})")
     if fmt == "json":
-        out.print(diagnostics_json(collected), markup=False, end="")
+        data(diagnostics_json(collected))
     sys.exit(1 if failed else 0)
 
 
@@ -57,21 +56,20 @@ def validate(files: tuple[str, ...], links: str | None, profile: str | None, fmt
 def compile_(file: str, links: str | None, profile: str | None, output: str | None) -> None:
     """Compile FILE to its runtime graph (canonical JSON)."""
     result = compile_file(file, links=links, profile=profile)
-    if result.diagnostics:
-        err.print(render_diagnostics(result.diagnostics, result.sources), markup=False, end="")
+    report(result.diagnostics, result.sources)
     if not result.ok:
         sys.exit(1)
     text = result.graph.to_json()
     if output is None:
-        out.print(text, markup=False, end="")
+        data(text)
         return
     try:
         with open(output, "w", encoding="utf-8") as fh:
             fh.write(text)
     except OSError as exc:
-        err.print(f"error: cannot write {output}: {exc.strerror or exc}", markup=False)
+        err.print(f"error: cannot write {output}: {exc.strerror or exc}")
         sys.exit(1)
-    err.print(f"{file}: wrote {output} ({_summary(result)})", markup=False)
+    err.print(f"{file}: wrote {output} ({_summary(result)})")
 
 
 def _write_or_exit(path: str, data: bytes) -> None:
@@ -79,7 +77,7 @@ def _write_or_exit(path: str, data: bytes) -> None:
         with open(path, "wb") as fh:
             fh.write(data)
     except OSError as exc:
-        err.print(f"error: cannot write {path}: {exc.strerror or exc}", markup=False)
+        err.print(f"error: cannot write {path}: {exc.strerror or exc}")
         sys.exit(1)
 
 
@@ -98,27 +96,29 @@ def graph_(file: str, links: str | None, profile: str | None, fmt: str | None, o
     ext = os.path.splitext(output)[1].lower().lstrip(".") if output else ""
     named = _GRAPH_FORMATS.get(ext)
     if fmt is not None and named is not None and named != fmt:
-        err.print(f"error: {output} names a .{ext} file but --format is {fmt}; give the one you want", markup=False)
+        err.print(f"error: {output} names a .{ext} file but --format is {fmt}; give the one you want")
         sys.exit(2)
+    if fmt is None and ext and named is None:
+        raise click.BadParameter(f"cannot draw a .{ext} file; name the output .dot, .gv, .txt, .svg or .png, "
+                                 "or give --format", param_hint="'-o' / '--output'")
     fmt = fmt or named or "dot"
     result = compile_file(file, links=links, profile=profile)
-    if result.diagnostics:
-        err.print(render_diagnostics(result.diagnostics, result.sources), markup=False, end="")
+    report(result.diagnostics, result.sources)
     if not result.ok:
         sys.exit(1)
     if output is None and fmt != "dot":
-        err.print(f"error: --format {fmt} is binary; give -o OUT.{fmt}", markup=False)
+        err.print(f"error: --format {fmt} is binary; give -o OUT.{fmt}")
         sys.exit(2)
     try:
-        data = render(result.graph, fmt)
+        drawing = render(result.graph, fmt)
     except GraphvizError as exc:
-        err.print(f"error: {exc}", markup=False)
+        err.print(f"error: {exc}")
         sys.exit(1)
     if output is None:
-        out.print(data.decode(), markup=False, end="")
+        data(drawing.decode())
         return
-    _write_or_exit(output, data)
-    err.print(f"{file}: drew {output} ({_summary(result)})", markup=False)
+    _write_or_exit(output, drawing)
+    err.print(f"{file}: drew {output} ({_summary(result)})")
 
 
 @main.command("fmt")
@@ -134,21 +134,21 @@ def fmt_(files: tuple[str, ...], check: bool) -> None:
     for path in files:
         text, problem = read_source(path)
         if problem is not None:
-            err.print(render_diagnostics([problem]), markup=False, end="")
+            report([problem])
             failed = True
             continue
         try:
             formatted = format_source(text, path)
         except ParseError as exc:
-            err.print(render_diagnostics(exc.diagnostics, {path: text}), markup=False, end="")
+            report(exc.diagnostics, {path: text})
             failed = True
             continue
         if formatted == text:
             continue
         if check:
-            out.print(f"{path}: would reformat", markup=False)
+            out.print(f"{path}: would reformat")
             failed = True
         else:
             _write_or_exit(path, formatted.encode())
-            out.print(f"{path}: reformatted", markup=False)
+            out.print(f"{path}: reformatted")
     sys.exit(1 if failed else 0)

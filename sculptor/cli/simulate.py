@@ -15,7 +15,7 @@ from rich.progress import BarColumn, Progress as Bar, TextColumn, TimeElapsedCol
 from rich.table import Table
 
 from sculptor.cli import main
-from sculptor.cli.console import err, out
+from sculptor.cli.console import err, out, report
 from sculptor.cli.options import links_option, profile_option, seed_option
 from sculptor.cli.options import DURATION
 from sculptor.cli.recording import check_log_options, log_options, open_log
@@ -56,7 +56,7 @@ def find_scenario(name: str, sculpt: Path) -> Path:
 def simulate(file, scenario_name, duration, steps, seed, links, profile, engine, speed, log, no_log, resume):
     """Run FILE on the simulated sculpture and print a summary."""
     from sculptor.backends.sim import ScenarioError, load_scenario
-    from sculptor.lang import compile_file, render_diagnostics
+    from sculptor.lang import compile_file
 
     check_log_options(log, no_log, resume)
     if duration is not None and steps is not None:
@@ -68,8 +68,7 @@ def simulate(file, scenario_name, duration, steps, seed, links, profile, engine,
     except SpeedError as exc:
         raise click.BadParameter(str(exc), param_hint="'--speed'") from None
     result = compile_file(file, links=links, profile=profile)
-    if result.diagnostics:
-        err.print(render_diagnostics(result.diagnostics), markup=False, highlight=False)
+    report(result.diagnostics, result.sources)
     if result.graph is None:
         sys.exit(1)
     graph = result.graph

@@ -161,7 +161,8 @@ class Checker:
             return self.out  # an unused device is often only a misspelt reference: say nothing yet
         if not any(e.kind == "node" for e in ents):
             self.diags.append(warning("W303", "The sculpture declares no behaviour nodes.",
-                                      "Add a 'node NAME : kind { output = ... }' so something happens.", _first_span(ents)))
+                                      "Add a 'node NAME : kind { output = ... }' so something happens.",
+                                      ents[0].span if ents else Span(self.r.path, 1, 1, 1, 1)))
         for ent in ents:
             if ent.kind in DEVICE_KINDS and ent.name not in self.used:
                 self.diags.append(warning("W301", f"The device '{ent.name}' is declared but nothing reads or drives it.",
@@ -496,10 +497,6 @@ def _span_of(ent: Entity, key: str) -> Span:
 
 def _nospan() -> Span:
     return Span("", 1, 1, 1, 1)
-
-
-def _first_span(ents: list[Entity]) -> Span | None:
-    return ents[0].span if ents else None
 
 
 def _article(word: str) -> str:

@@ -57,40 +57,72 @@ def did_you_mean(word: str, candidates: Iterable[str]) -> str:
     return f" Did you mean '{close[0]}'?" if close else ""
 
 
-def _source_line(span: Span, sources: Mapping[str, str]) -> str | None:
-    text = sources.get(span.file)
-    if text is None:
-        try:
-            text = Path(span.file).read_text(encoding="utf-8", errors="replace")
-        except OSError:
-            return None
-    lines = text.splitlines()
-    if 1 <= span.line <= len(lines):
-        return lines[span.line - 1]
-    return None
+#: diagnostics shown in full by :func:`render_diagnostics`; the rest are counted
+MAX_SHOWN = 50
 
 
-def render_diagnostics(diagnostics: Iterable[Diagnostic], sources: Mapping[str, str] | None = None) -> str:
-    """Text form: `file:line:col: severity[code]: message`, the source line, a caret, the hint."""
-    sources = sources or {}
-    blocks = []
-    for d in diagnostics:
-        s = d.span
-        where = f"{s.file}:{s.line}:{s.col}: " if s else ""
-        lines = [f"{where}{d.severity}[{d.code}]: {d.message}"]
-        line = _source_line(s, sources) if s else None
-        if line is not None:
-            # never echo control characters (a binary file) to the terminal
-            shown = "".join(ch if ch.isprintable() else "\ufffd" for ch in line.expandtabs(1)[:200])
-            width = 1
-            if s.end_line == s.line and s.end_col > s.col:
-                width = s.end_col - s.col
-            width = max(1, min(width, len(shown) - s.col + 1))
-            lines.append(f"  {shown}")
-            lines.append("  " + " " * (s.col - 1) + "^" * width)
-        if d.hint:
-            lines.append(f"  hint: {d.hint}")
-        blocks.append("\n".join(lines))
+class _Lines:
+    """Source lines by file, read and split once however many diagnostics point there."""
+
+    def __init__(self, sources: Mapping[str, str]):
+        self.sources = sources
+        self.split: dict[str, list[str] | None] = {}
+
+    def line(self, span: Span) -> str | None:
+        if span.file not in self.split:
+            text = self.sources.get(span.file)
+            if text is None:
+                try:
+                    text = Path(span.file).read_text(encoding="utf-8", errors="replace")
+                except OSError:
+                    text = None
+            self.split[span.file] = text.splitlines() if text is not None else None
+        lines = self.split[span.file]
+        return lines[span.line - 1] if lines is not None and 1 <= span.line <= len(lines) else None
+
+
+def _block(d: Diagnostic, lines: _Lines) -> str:
+    s = d.span
+    where = f"{s.file}:{s.line}:{s.col}: " if s else ""
+    out = [f"{where}{d.severity}[{d.code}]: {d.message}"]
+    line = lines.line(s) if s else None
+    if line is not None:
+        # never echo control characters (a binary file) to the terminal
+        shown = "".join(ch if ch.isprintable() else "\ufffd" for ch in line.expandtabs(1)[:200])
+        width = 1
+        if s.end_line == s.line and s.end_col > s.col:
+            width = s.end_col - s.col
+        width = max(1, min(width, len(shown) - s.col + 1))
+        out.append(f"  {shown}")
+        out.append("  " + " " * (s.col - 1) + "^" * width)
+    if d.hint:
+        out.append(f"  hint: {d.hint}")
+    return "\n".join(out)
+
+
+def _more(n: int, word: str) -> str:
+    return f"{n:,} more {word}{'s' if n != 1 else ''}"
+
+
+def render_diagnostics(diagnostics: Iterable[Diagnostic], sources: Mapping[str, str] | None = None,
+                       limit: int | None = MAX_SHOWN) -> str:
+    """Text form: `file:line:col: severity[code]: message`, the source line, a caret, the hint.
+
+    Only the first `limit` diagnostics are shown (None: all); a last line
+    counts the rest, as compilers do, so 10,000 errors stay readable.
+    The text is plain: the CLI's consoles print it without markup or emoji.
+    """
+    diagnostics = list(diagnostics)
+    shown = diagnostics if limit is None else diagnostics[:limit]
+    lines = _Lines(sources or {})
+    blocks = [_block(d, lines) for d in shown]
+    rest = diagnostics[len(shown):]
+    if rest:
+        errors = sum(1 for d in rest if d.is_error)
+        parts = [_more(errors, "error")] if errors else []
+        parts += [_more(len(rest) - errors, "warning")] if len(rest) > errors else []
+        blocks.append(f"... and {' and '.join(parts)}, not shown (the first {len(shown)} are above); "
+                      "`sculptor validate --format json` lists every one.")
     return "\n".join(blocks) + ("\n" if blocks else "")
 
 

@@ -101,6 +101,7 @@ class RGenerator:
 @dataclass
 class Resolved:
     sculpture: str
+    path: str = ""  # the main file
     header: dict[str, RProp] = field(default_factory=dict)
     entities: dict[str, Entity] = field(default_factory=dict)
     links: list[RLink] = field(default_factory=list)

@@ -423,6 +423,9 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
         return _end_of_file(exc, text, path)
     line, col = getattr(exc, "line", 1) or 1, getattr(exc, "column", 1) or 1
     span = Span(path, line, col, line, col + 1)
+    if isinstance(exc, UnexpectedCharacters) and text[pos:pos + 1] == '"':
+        return error("E103", "This string is not closed before the end of its line.",
+                     "Add the closing '\"' before the end of the line (write \\n for a line break inside a string).", span)
     plain = _expected_words(getattr(exc, "expected", None) or getattr(exc, "allowed", None) or set())
     label = _common_mistake(exc)
     arrowish = _looks_like_arrow(text, pos) or text[pos:pos + 1] in ("=", ">", "<", "-")

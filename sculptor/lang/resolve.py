@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from sculptor.graph import DEVICE_KINDS, DRIVER_KINDS, Span
 from sculptor.lang import ast
-from sculptor.lang.diagnostics import Diagnostic, did_you_mean, error
+from sculptor.lang.diagnostics import Diagnostic, did_you_mean, error, warning
 from sculptor.lang.model import (
     Entity,
     RAction,
@@ -154,6 +154,7 @@ class Resolver:
 
     # ------------------------------------------------------------ expansion
     def run(self, path: str) -> Resolved:
+        self.out.path = path
         main = self.load(path, None, ())
         if main is None:
             return self.out
@@ -386,6 +387,9 @@ class Resolver:
             if hi - lo + 1 > MAX_REPEAT:
                 raise EvalError(f"The repeat runs {int(hi - lo + 1)} times, more than {MAX_REPEAT}.", "Use a smaller range.", r.over.span)
             values = [Quantity(float(v), None, r.over.span) for v in range(int(lo), int(hi) + 1)]
+            if not values:
+                self.diags.append(warning("W304", f"The range {lo:g}..{hi:g} is empty, so this repeat makes nothing.",
+                                          f"A range runs upwards from low to high: write {hi:g}..{lo:g}.", r.over.span))
         elif isinstance(over, ListVal):
             values = list(over.items)
         else:

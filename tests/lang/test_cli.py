@@ -66,3 +66,17 @@ def test_compile_unknown_profile_exit_1(run):
     r = run("compile", "examples/testbed.sculpt", "--profile", "low")
     assert r.exit_code == 1
     assert "E213" in r.stderr and "There is no profile called 'low'." in r.stderr and r.stdout == ""
+
+
+def test_graph_refuses_an_output_it_cannot_draw(run, tmp_path):
+    target = tmp_path / "g.jpg"
+    r = run("graph", "examples/single_light.sculpt", "-o", str(target))
+    assert r.exit_code == 2 and "cannot draw a .jpg file" in r.stderr
+    assert not target.exists()
+    r = run("graph", "examples/single_light.sculpt", "--format", "dot", "-o", str(target))
+    assert r.exit_code == 0 and target.read_text().startswith("digraph")
+
+
+def test_the_top_level_help_keeps_each_first_sentence_whole(run):
+    text = run("--help").stdout
+    assert "analyze   Activation metrics of a logged run (thesis equations 5.1-5.8)." in text

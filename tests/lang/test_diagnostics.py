@@ -123,3 +123,118 @@ def test_rendering_never_echoes_control_characters(tmp_path):
     r = compile_file(str(path))
     text = render_diagnostics(r.diagnostics, r.sources)
     assert "E001" in text and "\x1b" not in text and "\x07" not in text
+
+
+# --------------------------------------- what the consoles print is the text
+# rich used to turn `file.sculpt:100:` into `file.sculpt💯` and `:fire:` in an
+# echoed source line into 🔥, moving the caret (issue 18, defect 1).
+
+from sculptor.cli.console import err, out, report  # noqa: E402
+from sculptor.graph import Span  # noqa: E402
+from sculptor.lang.diagnostics import MAX_SHOWN, Diagnostic, error, warning  # noqa: E402
+
+TRAPS = ("# :smile: :fire: :100:", "# [bold]loud[/bold] [red]", "# a \\ back\\slash \\[bold]")
+
+
+def _printed(console, text: str) -> str:
+    with console.capture() as cap:
+        console.print(text, end="")
+    return cap.get()
+
+
+def test_every_line_number_and_every_trap_is_printed_as_it_is():
+    lines = [f"board b{n} {{ pin = 1 }}  {TRAPS[n % 3]}" for n in range(1, 2001)]
+    sources = {"f.sculpt": "\n".join(lines) + "\n"}
+    for n in range(1, 2001):
+        d = error("E209", f"'pin' is not an option of board b{n}.", "Remove it [bold]now[/bold] :smile:",
+                  Span("f.sculpt", n, 11 + len(str(n)), n, 14 + len(str(n))))
+        text = render_diagnostics([d], sources)
+        assert text.startswith(f"f.sculpt:{n}:{11 + len(str(n))}: error[E209]")
+        assert lines[n - 1] in text
+        with err.capture() as cap:
+            report([d], sources)
+        assert cap.get() == text, n
+    assert _printed(out, "[bold]x[/bold] :fire: \\") == "[bold]x[/bold] :fire: \\"
+
+
+def test_the_caret_stays_under_the_word_after_an_emoji_code(tmp_path):
+    from click.testing import CliRunner
+
+    from sculptor.cli import main
+
+    lines = ["# filler"] * 1233 + ['board b { pin = 1 }  # :fire: [bold] \\ :smile:']
+    lines[99] = 'board a { pin = 1 }  # :fire: [bold] \\ :100:'
+    path = tmp_path / "e.sculpt"
+    path.write_text("\n".join(lines) + "\n")
+    r = CliRunner().invoke(main, ["validate", str(path)])
+    text = r.stderr
+    assert f"{path}:100:11: error[E209]" in text and f"{path}:1234:11: error[E209]" in text
+    assert "  board a { pin = 1 }  # :fire: [bold] \\ :100:\n            ^^^\n" in text
+    assert not any(ord(ch) > 0x2000 for ch in text)
+
+
+# ------------------------------------------------- a cap on what is shown
+
+def _inputless(n: int) -> str:
+    return "board b { }\n" + "".join(f"led l{i} {{ }}\nnode n{i} {{ output = l{i}  cbla {{ }} }}\n" for i in range(n))
+
+
+def test_only_the_first_diagnostics_are_shown_then_a_count():
+    result = compile_source(_inputless(120), "many.sculpt")
+    errors = [d for d in result.diagnostics if d.code == "E310"]
+    assert len(errors) == 120
+    text = render_diagnostics(result.diagnostics, result.sources)
+    assert text.count("error[E310]") == MAX_SHOWN == 50
+    assert text.splitlines()[-1].startswith(f"... and {len(result.diagnostics) - 50} more errors, not shown")
+    assert render_diagnostics(result.diagnostics, result.sources, limit=None).count("error[E310]") == 120
+
+
+def test_the_count_names_errors_and_warnings():
+    span = Span("w.sculpt", 1, 1, 1, 2)
+    diags = [error("E307", "x", "", span)] * 3 + [warning("W301", "y", "", span)] * 2
+    assert render_diagnostics(diags, limit=1).splitlines()[-1].startswith("... and 2 more errors and 2 more warnings,")
+
+
+def test_validate_caps_the_text_and_json_keeps_every_diagnostic(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from sculptor.cli import main
+
+    path = tmp_path / "many.sculpt"
+    path.write_text(_inputless(300))
+    runner = CliRunner()
+    text = runner.invoke(main, ["validate", str(path)])
+    assert text.exit_code == 1 and text.stderr.count("error[E310]") == 50
+    assert "more errors, not shown" in text.stderr
+    data = runner.invoke(main, ["validate", "--format", "json", str(path)])
+    items = json.loads(data.stdout)
+    assert data.exit_code == 1 and sum(d["code"] == "E310" for d in items) == 300
+    assert set(items[0]) == {"code", "severity", "message", "hint", "file", "line", "col", "end_line", "end_col"}
+    assert (items[0]["line"], items[0]["col"], items[0]["end_col"]) == (3, 24, 32)
+
+
+# --------------------------------------------------------- smaller ones
+
+def test_a_sculpture_without_nodes_is_warned_about_with_its_file():
+    (d,) = compile_source('sculpture "empty"\n', "empty.sculpt").diagnostics
+    assert (d.code, d.span.file, d.span.line, d.span.col) == ("W303", "empty.sculpt", 1, 1)
+    assert render_diagnostics([d], {"empty.sculpt": 'sculpture "empty"\n'}).startswith("empty.sculpt:1:1: warning[W303]")
+
+
+def test_an_empty_repeat_range_is_warned_about():
+    r = compile_source('board b { }\nrepeat j in 3..0 { led "l{j}" { } }\n', "r.sculpt")
+    w = [d for d in r.diagnostics if d.code == "W304"]
+    assert [(d.span.line, d.span.col, d.span.end_col) for d in w] == [(2, 13, 17)]
+    assert "3..0 is empty" in w[0].message and "0..3" in w[0].hint
+
+
+def test_an_unclosed_string_says_so():
+    for src in ('board b { serial = "abc }\n', 'board b { serial = "abc\n}\n', 'x = "abc'):
+        try:
+            parse_source(src, "s.sculpt")
+        except ParseError as exc:
+            (d,) = exc.diagnostics
+        assert (d.code, d.span.line, d.span.col) == ("E103", 1, src.index('"') + 1), src
+        assert d.message == "This string is not closed before the end of its line."
