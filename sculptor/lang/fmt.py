@@ -1,13 +1,16 @@
 """The canonical layout of a .sculpt file (`sculptor fmt`).
 
-Printed from the syntax tree, so the layout depends only on what was
-written, never on how: four spaces per level, one statement per line, a
-body of plain properties on one line when it fits, single blank lines kept
-where the author put them. Comments are woven back in by line: a comment on
-the line where a statement ends stays at its end; any other comment goes on
-its own line before the statement that follows it. The result parses to
-the same tree (and so compiles to the same graph), and formatting it again
-changes nothing.
+Printed from the syntax tree: four spaces per level, one statement per
+line, a space between a number and its unit (``100 %``, ``5 s``). Two
+choices stay the author's, as in most formatters: a block written on one
+line stays on one line when it fits in :data:`MAX_WIDTH` columns (a
+multi-line block stays multi-line), and single blank lines are kept where
+they were, between statements and comments alike (runs of blank lines
+become one). Comments are woven back in by line: a comment on the line
+where a statement ends stays at its end; any other comment goes on its own
+line before the statement that follows it. The result parses to the same
+tree (and so compiles to the same graph), and formatting it again changes
+nothing.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from sculptor.lang import ast
 from sculptor.lang.parse import parse_source
 
 INDENT = "    "
-MAX_WIDTH = 100
+MAX_WIDTH = 132  # the classic wide-terminal width: the test bed's one-line device declarations fit
 
 # Binding strength of each expression form, loosest first.
 _PREC_RANGE, _PREC_SUM, _PREC_PRODUCT, _PREC_UNARY, _PREC_ATOM = range(5)
@@ -61,9 +64,7 @@ def expr(e: ast.Expr, at_least: int = _PREC_RANGE) -> str:
 
 def _expr(e: ast.Expr) -> str:
     if isinstance(e, ast.Number):
-        if e.unit is None:
-            return e.text
-        return f"{e.text}%" if e.unit == "%" else f"{e.text} {e.unit}"
+        return e.text if e.unit is None else f"{e.text} {e.unit}"
     if isinstance(e, ast.Hex):
         return e.text
     if isinstance(e, ast.String):
@@ -184,24 +185,29 @@ class _Printer:
     # -------------------------------------------------------- statements
     def block(self, items: tuple[ast.Item, ...], depth: int, close_line: int | None) -> None:
         pad = INDENT * depth
-        prev_end: int | None = None
+        last: int | None = None  # the source line printed last in this block
         for item in items:
-            leading = self.take(item.span.line)
-            first_line = leading[0].span.line if leading else item.span.line
-            if prev_end is not None and first_line > prev_end + 1:
-                self.lines.append("")
-            for c in leading:
-                self.lines.append(pad + c.text)
+            for c in self.take(item.span.line):
+                last = self.put(pad + c.text, c.span.line, last)
+            self.blank_before(item.span.line, last)
             self.statement(item, depth)
             trailing = self.take(item.span.end_line + 1, after=(item.span.end_line, item.span.end_col - 1))
             if trailing:
                 self.lines[-1] += "  " + trailing[0].text
-                self.lines.extend(pad + c.text for c in trailing[1:])
-            prev_end = item.span.end_line
-        closing = self.take(close_line if close_line is not None else float("inf"))
-        if closing and prev_end is not None and closing[0].span.line > prev_end + 1:
+            last = item.span.end_line
+        for c in self.take(close_line if close_line is not None else float("inf")):
+            last = self.put(pad + c.text, c.span.line, last)
+
+    def blank_before(self, line: int, last: int | None) -> None:
+        """One blank line where the source had one or more (never at the top of a block)."""
+        if last is not None and line > last + 1:
             self.lines.append("")
-        self.lines.extend(pad + c.text for c in closing)
+
+    def put(self, text: str, line: int, last: int | None) -> int:
+        """Print a comment that stood on source line `line`; returns that line."""
+        self.blank_before(line, last)
+        self.lines.append(text)
+        return line
 
     def statement(self, item: ast.Item, depth: int) -> None:
         pad = INDENT * depth
@@ -214,7 +220,7 @@ class _Printer:
             self.lines.append(pad + _head(item))
             return
         head = pad + _head(item)
-        one_line = self.one_line(item, body)
+        one_line = self.one_line(item)
         if one_line is not None and len(head) + 1 + len(one_line) <= MAX_WIDTH:
             self.lines.append(f"{head} {one_line}")
             return
@@ -222,10 +228,13 @@ class _Printer:
         self.block(body, depth + 1, close_line=item.span.end_line)
         self.lines.append(pad + "}")
 
-    def one_line(self, item: ast.Item, body: tuple[ast.Item, ...]) -> str | None:
-        """`{ a = 1  b = 2 }` for a body of plain properties with no comments."""
-        if not all(isinstance(i, (ast.Prop, ast.Link)) for i in body) or self.has_comments(item.span):
+    def one_line(self, item: ast.Item) -> str | None:
+        """`{ a = 1  b = 2 }` for a block its author wrote on one line, without comments inside."""
+        body = _body(item)
+        if item.span.line != item.span.end_line or self.has_comments(item.span):
             return None
-        if not body:
-            return "{ }"
-        return "{ " + "  ".join(_head(i) for i in body) + " }"
+        parts = []
+        for i in body:
+            inner = _body(i)
+            parts.append(_head(i) if inner is None else f"{_head(i)} {self.one_line(i)}")
+        return "{ " + "  ".join(parts) + " }" if parts else "{ }"
