@@ -48,6 +48,8 @@ _BY_SPELLING: dict[str, Unit] = {s: u for u in UNITS for s in u.spellings}
 
 #: what each dimension is called in messages ("a unit of time")
 DIMENSION_NOUNS = {"time": "time", "frequency": "frequency", "fraction": "fractions"}
+#: the base unit of each dimension, which `factor` converts to
+BASE = {"time": "s", "frequency": "Hz", "fraction": ""}
 
 
 class UnitError(ValueError):
@@ -128,3 +130,12 @@ def parse_duration(text: str) -> float:
         raise UnitError(text, f"write e.g. {DURATION_EXAMPLES}")
     return total
 
+
+
+def markdown_table() -> str:
+    """The unit table of docs/language.md (a test keeps the two equal)."""
+    rows = ["| unit | dimension | equals | also written |", "|---|---|---|---|"]
+    for u in UNITS:
+        also = ", ".join(f"`{a}`" for a in u.aliases)
+        rows.append(f"| `{u.symbol}` | {u.dimension} | {u.factor:g}{(' ' + BASE[u.dimension]) if BASE[u.dimension] else ''} | {also} |")
+    return "\n".join(rows) + "\n"

@@ -20,8 +20,12 @@ _GRAPH_FORMATS = {"dot": "dot", "gv": "dot", "txt": "dot", "svg": "svg", "png": 
 def _summary(result) -> str:
     g = result.graph
     warnings = sum(1 for d in result.diagnostics if not d.is_error)
-    extra = f", {warnings} warning{'s' if warnings != 1 else ''}" if warnings else ""
-    return f"{len(g.nodes)} nodes, {len(g.links)} links{extra}"
+    extra = f", {_count(warnings, 'warning')}" if warnings else ""
+    return f"{_count(len(g.nodes), 'node')}, {_count(len(g.links), 'link')}{extra}"
+
+
+def _count(n: int, word: str) -> str:
+    return f"{n} {word}{'s' if n != 1 else ''}"
 
 
 @main.command()

@@ -78,3 +78,10 @@ def parser() -> lark.Lark:
         postlex=UnitWords(),
         cache=_cache_file(text),
     )
+
+
+@functools.cache
+def keywords() -> frozenset[str]:
+    """The grammar's keywords (`links`, `when`, `mod`, ...): the words it spells out."""
+    return frozenset(t.pattern.value for t in parser().terminals
+                     if isinstance(t.pattern, lark.lexer.PatternStr) and t.pattern.value.isidentifier())

@@ -29,6 +29,7 @@ from sculptor.lang.model import (
     Resolved,
     RSection,
 )
+from sculptor.lang.grammar import keywords
 from sculptor.lang.parse import ParseError, parse_source, unit_typo_before
 from sculptor.lang.sources import read_source
 from sculptor.lang.values import Binding, EvalError, Evaluator, ListVal, Quantity, RangeVal, RefVal
@@ -223,6 +224,9 @@ class Resolver:
         text = ev.interpolate(name.text, name.span) if name.quoted else name.text
         if not text or not all(p.isidentifier() for p in text.split(".")) or "." in text:
             raise EvalError(f"'{text}' is not a valid name.", "Names are letters, digits and '_', starting with a letter.", name.span)
+        if text in keywords():
+            raise EvalError(f"'{text}' is a keyword of the language, so it cannot name a declaration.",
+                            f"Choose another name, e.g. '{text}_1'.", name.span)
         return text
 
     def decl(self, d: ast.Decl, ev: Evaluator, ctx: _Ctx) -> None:
