@@ -2,10 +2,21 @@
 
 Plain frozen dataclasses with every default materialised, so the runtime,
 simulator, drivers and recorder never need to know a default of the
-language. The canonical JSON form (:meth:`Graph.to_json`) is the golden-file
-format: keys sorted, lists in a stable order (by name), ``schema_version``
-at the top. Every element keeps the :class:`Span` of the declaration it came
+language. Every element keeps the :class:`Span` of the declaration it came
 from so later stages can point a user back at their source.
+
+The canonical JSON form (:meth:`Graph.to_json`, schema 2) is the golden-file
+format and what a log stores: keys sorted at every level; each top-level list
+(in a stable order, by name) with one element per line, so a diff names the
+node or device that changed; a span as one string,
+``"file:line:col-end_line:end_col"``. A CBLA parameter set is written once,
+in the top-level ``cbla_sets`` (one parameter per line, named by node kind:
+``light``, then ``light-2`` for a second distinct set of Light nodes), and a
+node's ``cbla`` names its set, so a changed default changes one line rather
+than every node, and 10,000 nodes do not repeat the defaults 10,000 times.
+:meth:`Graph.from_json` also reads schema 1 (sets inline in every node,
+spans as objects), as logs recorded before schema 2 hold it; in memory a
+node's ``cbla`` is always its own dict.
 
 Fields (units: seconds, 0..1 levels, raw device units for sensor ranges and
 prescribed thresholds)
@@ -63,9 +74,11 @@ import json
 import types
 import typing
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Callable, Literal
 
-SCHEMA_VERSION = 1
+from sculptor.gcpause import paused_gc
+
+SCHEMA_VERSION = 2
 
 DEVICE_KINDS = (
     "led",
@@ -92,6 +105,18 @@ class Span:
     col: int
     end_line: int
     end_col: int
+
+    def text(self) -> str:
+        """``file:line:col-end_line:end_col``, the span's form in graph JSON."""
+        return f"{self.file}:{self.line}:{self.col}-{self.end_line}:{self.end_col}"
+
+    @classmethod
+    def parse(cls, text: str) -> Span:
+        """The span written by :meth:`text` (file names may hold ':' and '-')."""
+        start, _, end = text.rpartition("-")
+        file, line, col = start.rsplit(":", 2)
+        end_line, end_col = end.split(":")
+        return cls(file, int(line), int(col), int(end_line), int(end_col))
 
 
 @dataclass(frozen=True)
@@ -277,12 +302,34 @@ class Graph:
         raise KeyError(name)
 
     def to_json(self) -> str:
-        """Canonical JSON: sorted keys, two-space indent, trailing newline."""
-        return json.dumps(to_data(self), sort_keys=True, indent=2, allow_nan=False) + "\n"
+        """Canonical JSON (schema 2): keys sorted, each list one element per line,
+        every distinct CBLA parameter set once in ``cbla_sets``, trailing newline."""
+        sets, set_of = _cbla_sets(self.nodes)
+
+        def plain(value: Any) -> Any:
+            """What the C encoder cannot write itself: a graph element as its fields."""
+            if type(value) is Span:
+                return value.text()
+            if _field_names(type(value)) is None:
+                raise TypeError(f"{type(value).__name__} is not part of a graph")
+            fields = value.__dict__
+            if type(value) is Node and value.cbla is not None:
+                return {**fields, "cbla": set_of[value.name]}
+            return fields
+
+        encode = json.JSONEncoder(sort_keys=True, allow_nan=False, separators=(", ", ": "), default=plain).encode
+        top = {name: getattr(self, name) for name in _field_names(Graph)}
+        top["cbla_sets"] = sets
+        parts = []
+        with paused_gc():
+            for name in sorted(top):
+                parts.append(f"  {encode(name)}: {_layout(name, top[name], encode)}")
+        return "{\n" + ",\n".join(parts) + "\n}\n"
 
     @classmethod
     def from_json(cls, text: str) -> Graph:
-        """Rebuild a graph from :meth:`to_json` output.
+        """Rebuild a graph from :meth:`to_json` output, of this schema or of schema 1
+        (each node's CBLA parameters inline, as logs recorded before schema 2 hold them).
 
         Raises
         ------
@@ -291,14 +338,54 @@ class Graph:
         """
         data = json.loads(text)
         version = data.get("schema_version") if isinstance(data, dict) else None
-        if version != SCHEMA_VERSION:
+        if version not in (1, SCHEMA_VERSION):
             raise ValueError(
                 f"graph schema_version {version!r} is not {SCHEMA_VERSION}; recompile the .sculpt file"
             )
         try:
+            if version == SCHEMA_VERSION:
+                sets = data.pop("cbla_sets")
+                for node in data["nodes"]:
+                    if node["cbla"] is not None:
+                        node["cbla"] = sets[node["cbla"]]
+            data["schema_version"] = SCHEMA_VERSION
             return from_data(cls, data)
         except (KeyError, TypeError, AttributeError) as exc:
             raise ValueError(f"not a sculptor graph ({type(exc).__name__}: {exc}); recompile the .sculpt file") from None
+
+
+def _layout(name: str, value: Any, encode: Callable[[Any], str]) -> str:
+    """One top-level value of the canonical JSON: a list one element per line,
+    the CBLA sets one parameter per line, anything else on its line."""
+    if isinstance(value, tuple) and value:
+        return "[\n    " + ",\n    ".join(map(encode, value)) + "\n  ]"
+    if name == "cbla_sets" and value:
+        return "{\n" + ",\n".join(
+            f"    {encode(k)}: {{\n" + ",\n".join(f"      {encode(p)}: {encode(v)}" for p, v in sorted(params.items())) + "\n    }"
+            for k, params in sorted(value.items())) + "\n  }"
+    return encode(value)
+
+
+def _cbla_sets(nodes: tuple[Node, ...]) -> tuple[dict[str, dict[str, Any]], dict[str, str]]:
+    """The distinct CBLA parameter sets of `nodes`, named by node kind in node order
+    (``light``, then ``light-2`` for a second distinct set of Light nodes, ...),
+    and the set of each node that has one."""
+    sets: dict[str, dict[str, Any]] = {}
+    by_content: dict[tuple, str] = {}
+    set_of: dict[str, str] = {}
+    count: dict[str, int] = {}
+    for n in nodes:
+        if n.cbla is None:
+            continue
+        key = (n.kind, tuple(sorted(n.cbla.items())))
+        name = by_content.get(key)
+        if name is None:
+            count[n.kind] = count.get(n.kind, 0) + 1
+            name = n.kind if count[n.kind] == 1 else f"{n.kind}-{count[n.kind]}"
+            by_content[key] = name
+            sets[name] = n.cbla
+        set_of[n.name] = name
+    return sets, set_of
 
 
 @functools.cache
@@ -339,6 +426,8 @@ def _freeze(value: Any) -> Any:
 
 def from_data(tp: Any, data: Any) -> Any:
     """Rebuild a value of type `tp` from :func:`to_data` output."""
+    if tp is Span and isinstance(data, str):
+        return Span.parse(data)
     if isinstance(tp, type) and _field_names(tp) is not None:
         return tp(**{name: from_data(ftp, data[name]) for name, ftp in _field_types(tp) if name in data})
     origin = typing.get_origin(tp)

@@ -10,7 +10,7 @@ import click
 from sculptor.cli import main
 from sculptor.cli.console import data, err, out, report
 from sculptor.cli.options import format_option, links_option, profile_option
-from sculptor.lang import compile_file, diagnostics_json
+from sculptor.lang import check_file, compile_file, diagnostics_json
 
 _FILE = click.Path(exists=True, dir_okay=False)
 #: `sculptor graph`'s formats by the output's extension.
@@ -18,10 +18,9 @@ _GRAPH_FORMATS = {"dot": "dot", "gv": "dot", "txt": "dot", "svg": "svg", "png": 
 
 
 def _summary(result) -> str:
-    g = result.graph
     warnings = sum(1 for d in result.diagnostics if not d.is_error)
     extra = f", {_count(warnings, 'warning')}" if warnings else ""
-    return f"{_count(len(g.nodes), 'node')}, {_count(len(g.links), 'link')}{extra}"
+    return f"{_count(result.nodes, 'node')}, {_count(result.links, 'link')}{extra}"
 
 
 def _count(n: int, word: str) -> str:
@@ -38,7 +37,7 @@ def validate(files: tuple[str, ...], links: str | None, profile: str | None, fmt
     failed = False
     collected = []
     for path in files:
-        result = compile_file(path, links=links, profile=profile)
+        result = check_file(path, links=links, profile=profile)
         failed |= not result.ok
         if fmt == "json":
             collected.extend(result.diagnostics)

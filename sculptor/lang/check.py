@@ -10,6 +10,7 @@ The result, :class:`Checked`, holds validated plain values ready to lower.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -62,6 +63,8 @@ class Checker:
         self.diags: list[Diagnostic] = []
         self.used: set[str] = set()
         self.out = Checked(resolved)
+        self.activity_of: dict[str, str] = {}  # cluster -> its activity node
+        self._big_outputs: dict[str | None, list[str]] | None = None
 
     def err(self, code: str, message: str, hint: str, span: Span | None) -> None:
         self.diags.append(error(code, message, hint, span))
@@ -104,7 +107,7 @@ class Checker:
 
     # ---------------------------------------------------------- options
     def options(self, ent: Entity, schema: tuple[Opt, ...]) -> dict[str, Any]:
-        known = {o.name: o for o in schema}
+        known = _by_name(schema)
         values: dict[str, Any] = {}
         for key, p in ent.props.items():
             if key not in known:
@@ -373,15 +376,14 @@ class Checker:
         if ent.cluster is None:
             self.err("E210", f"Activity node {ent.name} is not inside a cluster.", "Declare it in the cluster whose outputs it counts.", ent.span)
             return
-        for other, counted in self.out.activities.items():
-            if self.r.entities[other].cluster == ent.cluster:
-                self.err("E206", f"Cluster {ent.cluster} has two activity nodes ({other} and {ent.name}).", "Keep one.", ent.name_span)
-                return
+        other = self.activity_of.setdefault(ent.cluster, ent.name)
+        if other != ent.name:
+            self.err("E206", f"Cluster {ent.cluster} has two activity nodes ({other} and {ent.name}).", "Keep one.", ent.name_span)
+            return
         if o["counts"] is _FAILED:
             return
         if o["counts"] is None:
-            counted = tuple(sorted(n.output for n in self.out.nodes.values()
-                                   if n.entity.cluster == ent.cluster and self.r.entities[n.output].kind in ("high_power_led", "sma_wire")))
+            counted = tuple(sorted(self.big_outputs().get(ent.cluster, ())))
         else:
             chans = []
             for ref in o["counts"]:
@@ -402,6 +404,15 @@ class Checker:
         if not (0 <= lo and hi <= 1):
             self.err("E307", f"'clamp' of {ent.name} must lie within 0..1.", "Probabilities are 0..1.", ent.props["clamp"].span)
         self.out.activities[ent.name] = counted
+
+    def big_outputs(self) -> dict[str | None, list[str]]:
+        """The high-power LEDs and SMA wires the nodes of each cluster drive (built once)."""
+        if self._big_outputs is None:
+            self._big_outputs = {}
+            for n in self.out.nodes.values():
+                if self.r.entities[n.output].kind in ("high_power_led", "sma_wire"):
+                    self._big_outputs.setdefault(n.entity.cluster, []).append(n.output)
+        return self._big_outputs
 
     def link_checks(self) -> None:
         """Every link set is checked; only the chosen one goes into the graph."""
@@ -487,6 +498,12 @@ class _Failed:
 
 
 _FAILED = _Failed()
+
+
+@functools.lru_cache(maxsize=None)
+def _by_name(schema: tuple[Opt, ...]) -> dict[str, Opt]:
+    """A schema's options by name (built once per schema)."""
+    return {o.name: o for o in schema}
 
 
 def _span_of(ent: Entity, key: str) -> Span:

@@ -7,9 +7,9 @@ not cascade. Nothing that is read from a file escapes as a traceback.
 
 from __future__ import annotations
 
-import gc
 from dataclasses import dataclass, field
 
+from sculptor.gcpause import paused_gc
 from sculptor.graph import Graph, Span
 from sculptor.lang.check import check
 from sculptor.lang.diagnostics import Diagnostic, error
@@ -19,24 +19,30 @@ from sculptor.lang.resolve import resolve
 
 @dataclass
 class CompileResult:
+    """The graph (None when there are errors, or when only checked), the
+    diagnostics, the source texts read, and the size of the sculpture."""
+
     graph: Graph | None
     diagnostics: list[Diagnostic]
     sources: dict[str, str] = field(default_factory=dict)
+    nodes: int = 0
+    links: int = 0
 
     @property
     def ok(self) -> bool:
         return not any(d.is_error for d in self.diagnostics)
 
 
-def _stages(path: str, sources: dict[str, str], links: str | None, profile: str | None) -> tuple[Graph | None, list[Diagnostic]]:
+def _stages(path: str, sources: dict[str, str], links: str | None, profile: str | None,
+            lowered: bool) -> tuple[Graph | None, list[Diagnostic], tuple[int, int]]:
     resolved, diags = resolve(path, sources)
     if any(d.is_error for d in diags):
-        return None, diags
+        return None, diags, (0, 0)
     checked, more = check(resolved, links=links, profile=profile)
     diags += more
     if any(d.is_error for d in diags):
-        return None, diags
-    return lower(checked), diags
+        return None, diags, (0, 0)
+    return (lower(checked) if lowered else None), diags, (len(checked.nodes), len(checked.links))
 
 
 def _order(diags: list[Diagnostic]) -> list[Diagnostic]:
@@ -58,29 +64,28 @@ def compile_file(path: str, links: str | None = None, profile: str | None = None
         The link set and parameter profile to choose (default: the header's
         `default_links` / `default_profile`, else the first link set and no profile).
     """
-    return _run(str(path), {}, links, profile)
+    return _run(str(path), {}, links, profile, lowered=True)
+
+
+def check_file(path: str, links: str | None = None, profile: str | None = None) -> CompileResult:
+    """Every diagnostic of the file at `path`, as :func:`compile_file` reports them,
+    without building the graph (`sculptor validate`); the result's graph is None."""
+    return _run(str(path), {}, links, profile, lowered=False)
 
 
 def compile_source(text: str, path: str = "<string>", links: str | None = None, profile: str | None = None) -> CompileResult:
     """Compile .sculpt text as if it were the file `path`."""
-    return _run(path, {path: text}, links, profile)
+    return _run(path, {path: text}, links, profile, lowered=True)
 
 
-def _run(path: str, sources: dict[str, str], links: str | None, profile: str | None) -> CompileResult:
-    # The passes allocate many small, short-lived, acyclic objects; the cyclic
-    # garbage collector's repeated full scans of them cost ~40 % of a large
-    # compile, so it is paused for the duration (and restored afterwards).
-    was_enabled = gc.isenabled()
-    gc.disable()
+def _run(path: str, sources: dict[str, str], links: str | None, profile: str | None, lowered: bool) -> CompileResult:
     try:
-        graph, diags = _stages(path, sources, links, profile)
+        with paused_gc():
+            graph, diags, size = _stages(path, sources, links, profile, lowered)
     except RecursionError:
-        graph, diags = None, [error("E004", "The sculpture is nested too deeply to compile.",
+        graph, size, diags = None, (0, 0), [error("E004", "The sculpture is nested too deeply to compile.",
                                     "Flatten the nesting of templates, repeats and brackets.", Span(path, 1, 1, 1, 2))]
     except Exception as exc:  # noqa: BLE001 - a compiler bug must still not reach the user as a traceback
-        graph, diags = None, [error("E999", f"Internal compiler error ({type(exc).__name__}: {exc}).",
+        graph, size, diags = None, (0, 0), [error("E999", f"Internal compiler error ({type(exc).__name__}: {exc}).",
                                     "This is a bug in sculptor; please report it with the file that caused it.", None)]
-    finally:
-        if was_enabled:
-            gc.enable()
-    return CompileResult(graph, _order(diags), sources)
+    return CompileResult(graph, _order(diags), sources, *size)

@@ -58,12 +58,15 @@ def lower(c: Checked) -> g.Graph:
         e, o = ents[name], opts[name]
         activities.append(g.ClusterActivity(name, e.cluster, counted, o["active_above"], o["peak"], float(o["mean"]),
                                             float(o["sigma"]), o["clamp"], e.span))
+    members: dict[str | None, tuple[list[str], list[str], list[str]]] = {}
+    for kind, items in enumerate((boards, nodes, activities)):
+        for x in items:
+            members.setdefault(x.cluster, ([], [], []))[kind].append(x.name)
     clusters = []
     for e in ents.values():
         if e.kind == "cluster":
-            act = [a.name for a in activities if a.cluster == e.name]
-            clusters.append(g.Cluster(e.name, tuple(sorted(b.name for b in boards if b.cluster == e.name)),
-                                      tuple(n.name for n in nodes if n.cluster == e.name), act[0] if act else None, e.span))
+            in_boards, in_nodes, act = members.get(e.name, ([], [], []))
+            clusters.append(g.Cluster(e.name, tuple(sorted(in_boards)), tuple(in_nodes), act[0] if act else None, e.span))
 
     def by_name(items):
         return tuple(sorted(items, key=lambda x: x.name))

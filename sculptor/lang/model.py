@@ -10,7 +10,7 @@ from sculptor.graph import Span
 from sculptor.lang.values import CallVal, RefVal, Value
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RProp:
     key: str
     value: Value
@@ -18,7 +18,7 @@ class RProp:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RCond:
     ref: RefVal
     op: str
@@ -26,20 +26,20 @@ class RCond:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RClause:
     word: str
     value: Value | None
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RAction:
     clauses: tuple[RClause, ...]
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RRule:
     when: tuple[RCond, ...]
     until: tuple[RCond, ...]
@@ -48,7 +48,7 @@ class RRule:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RRandom:
     call: CallVal
     action: RAction | None
@@ -83,7 +83,7 @@ class Entity:
     sections: dict[str, RSection] = field(default_factory=dict)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RLink:
     source: RefVal
     destination: RefVal
@@ -91,7 +91,7 @@ class RLink:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RGenerator:
     link_set: str
     call: CallVal

@@ -8,6 +8,7 @@ declarations; bindings are kept in a side table, the tree is never changed.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 from sculptor.graph import AXES
@@ -24,10 +25,11 @@ class Target:
     axis: str | None = None
 
 
-def _scopes(scope: str):
+@functools.lru_cache(maxsize=4096)
+def _scopes(scope: str) -> tuple[str, ...]:
+    """`scope` and the scopes around it, innermost first ("a.b", "a", "")."""
     parts = scope.split(".") if scope else []
-    for i in range(len(parts), -1, -1):
-        yield ".".join(parts[:i])
+    return tuple(".".join(parts[:i]) for i in range(len(parts), -1, -1))
 
 
 class NameTable:

@@ -54,10 +54,18 @@ def _expr_of(text: str) -> ast.Expr | None:
 
 def _parse_expr(text: str, span: Span) -> ast.Expr:
     """Parse the expression inside a `{...}` interpolation."""
-    expr = _expr_of(text)
+    expr = _interpolation(text, span)
     if expr is None:
         raise EvalError(f"'{{{text}}}' is not an expression.", "Write a name or arithmetic inside '{ }'.", span)
-    return _respan(expr, span)
+    return expr
+
+
+@functools.lru_cache(maxsize=65536)
+def _interpolation(text: str, span: Span) -> ast.Expr | None:
+    """The expression `text` with its spans on the string at `span`, built once per
+    place: a template's strings are interpolated once per instance."""
+    expr = _expr_of(text)
+    return None if expr is None else _respan(expr, span)
 
 
 def _respan(e, span: Span):
@@ -248,17 +256,18 @@ class Resolver:
         if d.hint is not None and d.kind != "node":
             self.err("E210", f"Only nodes take a kind after ':'; '{d.kind} {name}' does not.", "Remove ': " + d.hint + "'.", d.span)
         sections = NODE_SECTIONS if d.kind == "node" else ()
+        owner = f"{d.kind} {qname}"
         for prev, item in zip((None,) + d.body, d.body):
             try:
-                if self.unit_typo(prev, item):
-                    continue
                 if isinstance(item, ast.Prop):
-                    self.add_prop(ent.props, item, ev, f"{d.kind} {qname}")
+                    self.add_prop(ent.props, item, ev, owner)
+                elif self.unit_typo(prev, item):
+                    continue
                 elif isinstance(item, ast.Section) and item.name in sections:
                     if item.name in ent.sections:
                         self.err("E206", f"Node {qname} has two '{item.name}' blocks.", "Merge them into one.", item.span)
                     else:
-                        ent.sections[item.name] = self.section(item, ev.child(scope=ctx.scope))
+                        ent.sections[item.name] = self.section(item, ev if ev.scope == ctx.scope else ev.child(scope=ctx.scope))
                 elif isinstance(item, ast.Section):
                     hint = (f"A node takes 'cbla {{ }}' and 'prescribed {{ }}' blocks." + did_you_mean(item.name, NODE_SECTIONS)
                             if d.kind == "node" else f"A {d.kind} takes only options (name = value).")
@@ -345,7 +354,7 @@ class Resolver:
         if env is None:
             return
         scope = _join(ctx.scope, self.name_of(u.alias, ev)) if u.alias is not None else ctx.scope
-        inner = Evaluator({}, scope, _parse_expr).child(env)
+        inner = Evaluator({}, scope, _parse_expr, ev.memo).child(env)
         self.expand(t.body, inner, _Ctx(scope, ctx.cluster, False, ctx.templates + (u.template,)))
 
     def bind_args(self, t: ast.Template, u: ast.Use, ev: Evaluator) -> dict[str, Binding] | None:
@@ -371,7 +380,7 @@ class Resolver:
                 ok = False
             else:
                 env[a.name] = Binding(ev.eval(a.value), ev.scope)
-        defaults = Evaluator({}, ev.scope, _parse_expr).child(env)
+        defaults = Evaluator({}, ev.scope, _parse_expr, ev.memo).child(env)
         for p in t.params:
             if p.name not in env:
                 if p.default is None:

@@ -25,6 +25,11 @@ _RATE = Opt("rate", "number", lo=0, lo_open=True)
 _RANDOM_OPTS = ("every", "probability", "neighbours", "neighbour_probability")
 
 
+#: the clause words each kind of action takes
+_ALLOWED = {"set": {"set", "hold"}, "off_alone": {"off_alone", "hold"}, "ramp": {"ramp", "rate", "hold"},
+            "pulse": {"pulse", "on", "off", "hold"}, "hold": {"hold"}}
+
+
 def action(a: RAction) -> Action:
     """One action block: set / off / ramp ... rate / pulse ... on ... off / hold."""
     words: dict[str, object] = {}
@@ -49,8 +54,7 @@ def action(a: RAction) -> Action:
     kind = kinds[0] if kinds else "hold"
     if kind == "hold" and hold is None:
         raise OptionError("E104", "The action block is empty.", "Write e.g. '{ set 100 % }' or '{ off }'.", a.span)
-    allowed = {"set": {"set", "hold"}, "off_alone": {"off_alone", "hold"}, "ramp": {"ramp", "rate", "hold"},
-               "pulse": {"pulse", "on", "off", "hold"}, "hold": {"hold"}}[kind]
+    allowed = _ALLOWED[kind]
     for w, c in words.items():
         if w not in allowed:
             raise OptionError("E311", f"'{c.word}' does not go with '{kind.replace('_alone', '')}'.",
