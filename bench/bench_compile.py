@@ -14,14 +14,16 @@ cached grammar tables, every pass, writing the output), as a user meets it:
    dominates.
 
 Run:  python bench/bench_compile.py [--runs 15] [--big-runs 5] [--clusters 667] [--skip-flat]
-Prints the median and the spread (min, max, interquartile range) of each,
-the size of the compiled graph and the load average around the runs.
+Prints the median and the spread (min, max, interquartile range) of the wall
+time and of the CPU time of each, the size of the compiled graph and the
+load average around the runs.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -126,20 +128,25 @@ def _env() -> dict[str, str]:
     return {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
 
-def timed_process(args: list[str], runs: int, ok: tuple[int, ...] = (0,)) -> list[float]:
-    """Wall seconds of `runs` whole `sculptor ARGS` processes (after one warm-up run)."""
+def timed_process(args: list[str], runs: int, ok: tuple[int, ...] = (0,)) -> tuple[list[float], list[float]]:
+    """Wall seconds and CPU seconds (user + system) of `runs` whole `sculptor ARGS`
+    processes, after one warm-up run. On a shared machine the CPU time is the
+    steadier figure: other work stretches the wall time, not the CPU time."""
     cmd = _command() + args
     # The warm-up builds the grammar cache and the bytecode caches, as any
     # second run on a user's machine has them.
     first = subprocess.run(cmd, capture_output=True, text=True, check=False, env=_env())
     if first.returncode not in ok:
         raise SystemExit(f"{' '.join(args)} exited {first.returncode}:\n{first.stderr[-2000:]}")
-    times = []
+    wall, cpu = [], []
     for _ in range(runs):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run(cmd, capture_output=True, check=False, env=_env())
-        times.append(time.perf_counter() - t0)
-    return times
+        wall.append(time.perf_counter() - t0)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return wall, cpu
 
 
 def spread(samples: list[float]) -> str:
@@ -148,17 +155,21 @@ def spread(samples: list[float]) -> str:
             f"IQR {q[2] - q[0]:.3f}  (n={len(samples)})")
 
 
+def report(label: str, args: list[str], runs: int, ok: tuple[int, ...] = (0,)) -> None:
+    wall, cpu = timed_process(args, runs, ok)
+    print(f"{label}\n    wall {spread(wall)}\n    cpu  {spread(cpu)}   [{_load()}]", flush=True)
+
+
 def _load() -> str:
     return "load {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
 
 
 def bench_file(label: str, path: Path, runs: int) -> None:
     graph = path.with_suffix(".json")
-    print(f"{label} validate:    {spread(timed_process(['validate', str(path)], runs))}   [{_load()}]", flush=True)
-    print(f"{label} compile -o:  {spread(timed_process(['compile', str(path), '-o', str(graph)], runs))}   "
-          f"[{_load()}]  graph {graph.stat().st_size / 1e6:.1f} MB", flush=True)
-    print(f"{label} fmt --check: {spread(timed_process(['fmt', '--check', str(path)], runs, ok=(0, 1)))}   "
-          f"[{_load()}]", flush=True)
+    report(f"{label} validate", ["validate", str(path)], runs)
+    report(f"{label} compile -o", ["compile", str(path), "-o", str(graph)], runs)
+    print(f"    graph {graph.stat().st_size / 1e6:.1f} MB", flush=True)
+    report(f"{label} fmt --check", ["fmt", "--check", str(path)], runs, ok=(0, 1))
 
 
 def main() -> None:
@@ -169,8 +180,7 @@ def main() -> None:
     ap.add_argument("--skip-flat", action="store_true", help="leave out the flat file")
     args = ap.parse_args()
     print(f"python {sys.version.split()[0]}, {os.cpu_count()} cores, {_load()}")
-    print(f"validate examples/testbed.sculpt: {spread(timed_process(['validate', str(TESTBED)], args.runs))}   "
-          f"[{_load()}]", flush=True)
+    report("validate examples/testbed.sculpt", ["validate", str(TESTBED)], args.runs)
     with tempfile.TemporaryDirectory() as tmp:
         templated = Path(tmp) / "testbed-large.sculpt"
         templated.write_text(testbed_sculpture(args.clusters), encoding="utf-8")

@@ -64,6 +64,7 @@ class Checker:
         self.used: set[str] = set()
         self.out = Checked(resolved)
         self.activity_of: dict[str, str] = {}  # cluster -> its activity node
+        self.actions = rules.Actions()
         self._big_outputs: dict[str | None, list[str]] | None = None
 
     def err(self, code: str, message: str, hint: str, span: Span | None) -> None:
@@ -80,7 +81,7 @@ class Checker:
             self.err("E207", f"'{ref.dotted}' is not declared{(' in ' + ref.scope) if ref.scope else ''}.",
                      (f"Declare it, or check the spelling." + self.names.suggestion(ref, kinds)).strip(), ref.span)
             return None
-        if t.entity.kind in DEVICE_KINDS:
+        if t.entity.kind in _DEVICE_KINDS:
             self.used.add(t.entity.name)
         if t.entity.kind not in kinds:
             self.err("E301", f"'{ref.dotted}' is {_article(t.entity.kind)}, but {what} must be {_kinds_words(kinds)}.",
@@ -300,7 +301,7 @@ class Checker:
         pres = None
         if "prescribed" in ent.sections:
             problems: list[OptionError] = []
-            pres = rules.prescribed(ent.sections["prescribed"], self.input_channel, self.node_name, problems)
+            pres = rules.prescribed(ent.sections["prescribed"], self.input_channel, self.node_name, problems, self.actions)
             for exc in problems:
                 self.oerr(exc)
         start = o["start"] or ("cbla" if sec is not None or "prescribed" not in ent.sections else "prescribed")
@@ -488,6 +489,9 @@ class Checker:
         count = coerce(Opt("count", "int", lo=1), call.args[0])
         seed = coerce(Opt("seed", "int", lo=0), call.kwargs["seed"]) if "seed" in call.kwargs else 0
         return count, seed
+
+
+_DEVICE_KINDS = frozenset(DEVICE_KINDS)
 
 
 class _Failed:

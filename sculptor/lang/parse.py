@@ -15,10 +15,11 @@ from lark import Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from sculptor import units
+from sculptor.gcpause import paused_gc
 from sculptor.graph import Span
 from sculptor.lang import ast
 from sculptor.lang.diagnostics import Diagnostic, error
-from sculptor.lang.grammar import parser
+from sculptor.lang.grammar import keywords, parser
 
 MAX_NESTING = 100
 MAX_SYNTAX_ERRORS = 10
@@ -379,7 +380,9 @@ def _spaced_unit(text: str, pos: int, path: str) -> Diagnostic | None:
     start = text.rfind("=", 0, pos) + 1
     found = None
     for m in _SPACED.finditer(text, start, min(len(text), pos + 1)):
-        if units.lookup(m.group(2)) is None and m.start(2) < max(pos, 1) and (found is None or m.start() > found.start()):
+        word = m.group(2)
+        if units.lookup(word) is None and word not in keywords() and m.start(2) < max(pos, 1) and (
+                found is None or m.start() > found.start()):
             found = m
     if found is None:
         return None
@@ -537,9 +540,10 @@ def parse_source(text: str, path: str = "<string>") -> ast.File:
                                 "Flatten the nesting; use templates or include to structure a large sculpture.",
                                 Span(path, 1, 1, 1, 2))])
     try:
-        tree = parser().parse(text)
-        to_ast = _ToAst(path)
-        items = to_ast.convert(tree)
+        with paused_gc():  # a large file is a million acyclic objects: no collector scans
+            tree = parser().parse(text)
+            to_ast = _ToAst(path)
+            items = to_ast.convert(tree)
     except UnexpectedInput as exc:
         raise ParseError(_syntax_errors(exc, text, path)) from None
     except (RecursionError, lark.exceptions.LarkError) as exc:

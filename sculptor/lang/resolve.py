@@ -105,6 +105,7 @@ class Resolver:
         self.sources = sources
         self.diags: list[Diagnostic] = []
         self.templates: dict[str, ast.Template] = {}
+        self.actions: dict[int, tuple[ast.ActionBlock, RAction]] = {}  # constant action blocks, by identity
         self.out = Resolved(sculpture="")
 
     def err(self, code: str, message: str, hint: str, span: Span | None) -> None:
@@ -338,7 +339,15 @@ class Resolver:
         return tuple(out)
 
     def action(self, a: ast.ActionBlock, ev: Evaluator) -> RAction:
-        return RAction(tuple(RClause(c.word, ev.eval(c.value) if c.value is not None else None, c.span) for c in a.clauses), a.span)
+        """The action block's clauses evaluated; a block of constants (`{ set 100 %, hold 3 s }`)
+        is built once and shared by every instance of its template, so the checker converts it once."""
+        hit = self.actions.get(id(a))
+        if hit is not None and hit[0] is a:
+            return hit[1]
+        out = RAction(tuple(RClause(c.word, ev.eval(c.value) if c.value is not None else None, c.span) for c in a.clauses), a.span)
+        if all(c.value is None or ev.constant(c.value) for c in a.clauses):
+            self.actions[id(a)] = (a, out)
+        return out
 
     def use(self, u: ast.Use, ev: Evaluator, ctx: _Ctx) -> None:
         t = self.templates.get(u.template)

@@ -92,7 +92,7 @@ def _compares(conds: tuple[RCond, ...], bind: BindInput) -> tuple[Compare, ...] 
     return tuple(out) if ok else None
 
 
-def _random(r: RRandom, bind_node: BindNode) -> RandomActivation:
+def _random(r: RRandom, bind_node: BindNode, act: Callable[[RAction], Action]) -> RandomActivation:
     call = r.call
     if call.args:
         raise OptionError("E311", "random() in a prescribed block takes named options.",
@@ -117,11 +117,29 @@ def _random(r: RRandom, bind_node: BindNode) -> RandomActivation:
         if name is not None:
             neighbours.append(f"node:{name}")
     np_ = coerce(Opt("neighbour_probability", "level", lo=0, hi=1), kw["neighbour_probability"]) if "neighbour_probability" in kw else 0.05
-    return RandomActivation(every, probability, action(r.action), tuple(neighbours), np_)
+    return RandomActivation(every, probability, act(r.action), tuple(neighbours), np_)
 
 
-def prescribed(sec: RSection, bind: BindInput, bind_node: BindNode, errors: list[OptionError]) -> Prescribed | None:
-    """The node's Prescribed rules; problems are appended to `errors` (None when any)."""
+class Actions:
+    """:func:`action` of each action block, once per block: the resolver shares one
+    block of constants among all instances of a template."""
+
+    def __init__(self) -> None:
+        self.done: dict[int, tuple[RAction, Action]] = {}
+
+    def __call__(self, a: RAction) -> Action:
+        hit = self.done.get(id(a))
+        if hit is not None and hit[0] is a:
+            return hit[1]
+        out = action(a)
+        self.done[id(a)] = (a, out)
+        return out
+
+
+def prescribed(sec: RSection, bind: BindInput, bind_node: BindNode, errors: list[OptionError],
+               act: Callable[[RAction], Action] = action) -> Prescribed | None:
+    """The node's Prescribed rules; problems are appended to `errors` (None when any).
+    `act` converts an action block (:class:`Actions` to convert each block once)."""
     before = len(errors)
     for key, p in sec.props.items():
         errors.append(OptionError("E209", f"'{key}' is not an option of a prescribed block.",
@@ -130,15 +148,15 @@ def prescribed(sec: RSection, bind: BindInput, bind_node: BindNode, errors: list
     for r in sec.rules:
         try:
             on, off, unless = _compares(r.when, bind), _compares(r.until, bind), _compares(r.unless, bind)
-            act = action(r.action)
+            rule_action = act(r.action)
             if None not in (on, off, unless):
-                rules.append(Rule(Trigger(on, off), act, unless))
+                rules.append(Rule(Trigger(on, off), rule_action, unless))
         except OptionError as exc:
             errors.append(exc)
     otherwise = Action("set", 0.0)
     if sec.otherwise is not None:
         try:
-            otherwise = action(sec.otherwise)
+            otherwise = act(sec.otherwise)
         except OptionError as exc:
             errors.append(exc)
     rnd = None
@@ -146,7 +164,7 @@ def prescribed(sec: RSection, bind: BindInput, bind_node: BindNode, errors: list
         errors.append(OptionError("E206", "A prescribed block has more than one random(...).", "Keep one.", extra.span))
     if sec.randoms:
         try:
-            rnd = _random(sec.randoms[0], bind_node)
+            rnd = _random(sec.randoms[0], bind_node, act)
         except OptionError as exc:
             errors.append(exc)
     if len(errors) > before:

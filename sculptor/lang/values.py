@@ -188,6 +188,11 @@ class Evaluator:
         raise EvalError(f"'{{{source}}}' is not a number, name or string.",
                         "Interpolate only numbers, names and strings into a string.", span)
 
+    def constant(self, e: ast.Expr) -> bool:
+        """Whether `e`, evaluated before, has the same value wherever it is written."""
+        entry = self.memo.get(id(e))
+        return entry is not None and entry[0] is e and entry[1] is not _VARIES
+
     def eval(self, e: ast.Expr) -> Value:
         """The value of expression `e` here."""
         entry = self.memo.get(id(e))

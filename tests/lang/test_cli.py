@@ -80,3 +80,18 @@ def test_graph_refuses_an_output_it_cannot_draw(run, tmp_path):
 def test_the_top_level_help_keeps_each_first_sentence_whole(run):
     text = run("--help").stdout
     assert "analyze   Activation metrics of a logged run (thesis equations 5.1-5.8)." in text
+
+
+@pytest.mark.parametrize("command", [["validate"], ["compile", "-o", "{tmp}/g.json"], ["fmt", "--check"]])
+def test_the_language_commands_load_no_plotting_learning_or_serial_library(command, tmp_path):
+    """A whole `sculptor validate` process pays for none of matplotlib, scikit-learn, scipy, pyserial or numpy."""
+    import subprocess
+    import sys
+
+    args = [a.replace("{tmp}", str(tmp_path)) for a in command] + [str(ROOT / "examples" / "testbed.sculpt")]
+    probe = ("import sys\nfrom sculptor.cli import main\ntry:\n    main(%r)\nexcept SystemExit as exc:\n    code = exc.code\n"
+             "print(sorted(m for m in ('matplotlib', 'sklearn', 'scipy', 'serial', 'numpy') if m in sys.modules))\n"
+             "sys.exit(code)\n") % (args,)
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[-1] == "[]"

@@ -162,3 +162,9 @@ def test_a_misspelt_unit_at_the_end_of_the_file_is_e107():
 def test_a_unit_word_after_a_number_is_still_a_name_when_it_is_no_unit():
     r = compile_source("board b { }\nled l { pin = 3  range = 0..1 }\nnode n { output = l  period = 2  cbla { } }\n", "n.sculpt")
     assert [d.code for d in r.diagnostics] == ["E310"]  # no inputs; but 'range' and 'cbla' were read as names
+
+
+def test_a_keyword_after_a_number_is_not_taken_for_a_unit():
+    src = UNIT_HEAD + "node n : light {\n  output = drv\n  prescribed { when als > 5 and als < { set 1 } }\n}\n"
+    (d,) = compile_source(src, "k.sculpt").diagnostics
+    assert (d.code, d.span.line, d.span.col, d.message) == ("E101", 7, 39, "Unexpected '{'.")
