@@ -13,7 +13,7 @@ cached grammar tables, every pass, writing the output), as a user meets it:
    clusters): `validate`, `compile -o` and `fmt --check`, where parsing
    dominates.
 
-Run:  python bench/bench_compile.py [--runs 15] [--big-runs 5] [--clusters 667] [--skip-flat]
+Run:  python bench/bench_compile.py [--runs 15] [--big-runs 5] [--clusters 667] [--skip-flat] [--skip-templated]
 Prints the median and the spread (min, max, interquartile range) of the wall
 time and of the CPU time of each, the size of the compiled graph and the
 load average around the runs.
@@ -178,13 +178,15 @@ def main() -> None:
     ap.add_argument("--big-runs", type=int, default=5, help="process runs of each command on the large files")
     ap.add_argument("--clusters", type=int, default=667, help="test-bed clusters (15 nodes each) in the large files")
     ap.add_argument("--skip-flat", action="store_true", help="leave out the flat file")
+    ap.add_argument("--skip-templated", action="store_true", help="leave out the test bed and the templated file")
     args = ap.parse_args()
     print(f"python {sys.version.split()[0]}, {os.cpu_count()} cores, {_load()}")
-    report("validate examples/testbed.sculpt", ["validate", str(TESTBED)], args.runs)
     with tempfile.TemporaryDirectory() as tmp:
-        templated = Path(tmp) / "testbed-large.sculpt"
-        templated.write_text(testbed_sculpture(args.clusters), encoding="utf-8")
-        bench_file(f"test bed x {args.clusters} clusters (templated)", templated, args.big_runs)
+        if not args.skip_templated:
+            report("validate examples/testbed.sculpt", ["validate", str(TESTBED)], args.runs)
+            templated = Path(tmp) / "testbed-large.sculpt"
+            templated.write_text(testbed_sculpture(args.clusters), encoding="utf-8")
+            bench_file(f"test bed x {args.clusters} clusters (templated)", templated, args.big_runs)
         if not args.skip_flat:
             flat = Path(tmp) / "testbed-flat.sculpt"
             flat.write_text(flat_testbed_sculpture(args.clusters), encoding="utf-8")
