@@ -1,6 +1,8 @@
 """The resolved sculpture: every include, template and loop expanded into a
 flat, ordered table of declarations with qualified names. Values are
-evaluated but names are not yet bound (see :mod:`sculptor.lang.names`)."""
+evaluated but names are not yet bound (see :mod:`sculptor.lang.names`).
+Like the values, the records are slotted dataclasses that are never changed
+once made (not frozen ones, which are slow to build by the hundred thousand)."""
 
 from __future__ import annotations
 
