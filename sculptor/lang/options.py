@@ -60,7 +60,7 @@ def _fmt(v: Value) -> str:
 
 def _unit_error(opt: Opt, v: Quantity, expects: str) -> OptionError:
     return OptionError("E308", f"'{opt.name}' expects {expects}, not '{v.unit}'.",
-                       f"Write '{opt.name}' {'with' if 'time' in expects else 'without'} a fitting unit, e.g. {opt.name} = {_example(opt)}.", v.span)
+                       f"Write '{opt.name}' as {expects}, e.g. {opt.name} = {_example(opt)}.", v.span)
 
 
 def _example(opt: Opt) -> str:

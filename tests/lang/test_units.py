@@ -168,3 +168,12 @@ def test_a_keyword_after_a_number_is_not_taken_for_a_unit():
     src = UNIT_HEAD + "node n : light {\n  output = drv\n  prescribed { when als > 5 and als < { set 1 } }\n}\n"
     (d,) = compile_source(src, "k.sculpt").diagnostics
     assert (d.code, d.span.line, d.span.col, d.message) == ("E101", 7, 39, "Unexpected '{'.")
+
+
+@pytest.mark.parametrize("clause,hint", [
+    ("max_on_time = 2 %", "Write 'max_on_time' as a time (ms, s, min, h), e.g. max_on_time = 2 s."),
+    ("max_level = 2 s", "Write 'max_level' as a level (0..1 or a percentage), e.g. max_level = 50 %."),
+])
+def test_a_unit_of_the_wrong_dimension_is_offered_one_of_the_right_dimension(clause, hint):
+    (d,) = compile_with(wire=clause).diagnostics
+    assert (d.code, d.hint) == ("E308", hint)
