@@ -211,7 +211,10 @@ class _ToAst:
 
 # --------------------------------------------------------------- comments
 
-_COMMENT = re.compile(r'"(?:[^"\\\n]|\\.)*"|(#[^\n]*)')
+_STRING = r'"(?:[^"\\\n]|\\.)*"'
+_COMMENT = re.compile(_STRING + r"|(#[^\n]*)")  # a comment (group 1), or a string that may hold '#'
+_STRING_OR_COMMENT = re.compile(_STRING + r"|#[^\n]*")
+_BRACKET = re.compile(_STRING + r"|#[^\n]*|[\[\]{}()]")  # brackets outside strings and comments
 
 
 def _comments(text: str, path: str) -> tuple[ast.Comment, ...]:
@@ -317,7 +320,7 @@ def _unclosed(text: str, upto: int) -> tuple[int, int, str] | None:
     """The innermost bracket still open at offset `upto`: (line, col, char)."""
     stack: list[tuple[int, str]] = []
     pairs = {")": "(", "]": "[", "}": "{"}
-    for m in re.finditer(r'"(?:[^"\\\n]|\\.)*"|#[^\n]*|[\[\]{}()]', text[:upto]):
+    for m in _BRACKET.finditer(text[:upto]):
         ch = m.group(0)
         if ch in "([{":
             stack.append((m.start(), ch))
@@ -345,9 +348,6 @@ def _looks_like_arrow(text: str, pos: int) -> bool:
 # end of its line, a closing bracket, a comma or another word. The parser only
 # fails on what comes next, so the typo is named here.
 _SPACED = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?)[ \t]+([A-Za-z_]\w*)(?=[ \t]*(?:#[^\n]*)?(?:\n|[}\]),]|$|[A-Za-z_]))")
-
-
-_STRING_OR_COMMENT = re.compile(r'"(?:[^"\\\n]|\\.)*"|#[^\n]*')
 
 
 def unit_typo(number: str, word: str, span: Span) -> Diagnostic:
@@ -465,7 +465,7 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
 def _too_deep(text: str) -> int:
     """Deepest bracket nesting (strings and comments ignored)."""
     depth = deepest = 0
-    for m in re.finditer(r'"(?:[^"\\\n]|\\.)*"|#[^\n]*|[\[\]{}()]', text):
+    for m in _BRACKET.finditer(text):
         ch = m.group(0)
         if ch in "([{":
             depth += 1
@@ -490,7 +490,7 @@ def _blank_line(text: str, line: int) -> str | None:
 
 def _too_deep_line_balance(line: str) -> int:
     depth = 0
-    for m in re.finditer(r'"(?:[^"\\\n]|\\.)*"|#[^\n]*|[\[\]{}()]', line):
+    for m in _BRACKET.finditer(line):
         ch = m.group(0)
         depth += 1 if ch in "([{" else -1 if ch in ")]}" else 0
     return depth
