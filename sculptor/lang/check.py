@@ -10,6 +10,7 @@ The result, :class:`Checked`, holds validated plain values ready to lower.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -62,6 +63,9 @@ class Checker:
         self.diags: list[Diagnostic] = []
         self.used: set[str] = set()
         self.out = Checked(resolved)
+        self.activity_of: dict[str, str] = {}  # cluster -> its activity node
+        self.actions = rules.Actions()
+        self._big_outputs: dict[str | None, list[str]] | None = None
 
     def err(self, code: str, message: str, hint: str, span: Span | None) -> None:
         self.diags.append(error(code, message, hint, span))
@@ -77,7 +81,7 @@ class Checker:
             self.err("E207", f"'{ref.dotted}' is not declared{(' in ' + ref.scope) if ref.scope else ''}.",
                      (f"Declare it, or check the spelling." + self.names.suggestion(ref, kinds)).strip(), ref.span)
             return None
-        if t.entity.kind in DEVICE_KINDS:
+        if t.entity.kind in _DEVICE_KINDS:
             self.used.add(t.entity.name)
         if t.entity.kind not in kinds:
             self.err("E301", f"'{ref.dotted}' is {_article(t.entity.kind)}, but {what} must be {_kinds_words(kinds)}.",
@@ -104,7 +108,7 @@ class Checker:
 
     # ---------------------------------------------------------- options
     def options(self, ent: Entity, schema: tuple[Opt, ...]) -> dict[str, Any]:
-        known = {o.name: o for o in schema}
+        known = _by_name(schema)
         values: dict[str, Any] = {}
         for key, p in ent.props.items():
             if key not in known:
@@ -161,7 +165,8 @@ class Checker:
             return self.out  # an unused device is often only a misspelt reference: say nothing yet
         if not any(e.kind == "node" for e in ents):
             self.diags.append(warning("W303", "The sculpture declares no behaviour nodes.",
-                                      "Add a 'node NAME : kind { output = ... }' so something happens.", _first_span(ents)))
+                                      "Add a 'node NAME : kind { output = ... }' so something happens.",
+                                      ents[0].span if ents else Span(self.r.path, 1, 1, 1, 1)))
         for ent in ents:
             if ent.kind in DEVICE_KINDS and ent.name not in self.used:
                 self.diags.append(warning("W301", f"The device '{ent.name}' is declared but nothing reads or drives it.",
@@ -296,7 +301,7 @@ class Checker:
         pres = None
         if "prescribed" in ent.sections:
             problems: list[OptionError] = []
-            pres = rules.prescribed(ent.sections["prescribed"], self.input_channel, self.node_name, problems)
+            pres = rules.prescribed(ent.sections["prescribed"], self.input_channel, self.node_name, problems, self.actions)
             for exc in problems:
                 self.oerr(exc)
         start = o["start"] or ("cbla" if sec is not None or "prescribed" not in ent.sections else "prescribed")
@@ -372,15 +377,14 @@ class Checker:
         if ent.cluster is None:
             self.err("E210", f"Activity node {ent.name} is not inside a cluster.", "Declare it in the cluster whose outputs it counts.", ent.span)
             return
-        for other, counted in self.out.activities.items():
-            if self.r.entities[other].cluster == ent.cluster:
-                self.err("E206", f"Cluster {ent.cluster} has two activity nodes ({other} and {ent.name}).", "Keep one.", ent.name_span)
-                return
+        other = self.activity_of.setdefault(ent.cluster, ent.name)
+        if other != ent.name:
+            self.err("E206", f"Cluster {ent.cluster} has two activity nodes ({other} and {ent.name}).", "Keep one.", ent.name_span)
+            return
         if o["counts"] is _FAILED:
             return
         if o["counts"] is None:
-            counted = tuple(sorted(n.output for n in self.out.nodes.values()
-                                   if n.entity.cluster == ent.cluster and self.r.entities[n.output].kind in ("high_power_led", "sma_wire")))
+            counted = tuple(sorted(self.big_outputs().get(ent.cluster, ())))
         else:
             chans = []
             for ref in o["counts"]:
@@ -401,6 +405,15 @@ class Checker:
         if not (0 <= lo and hi <= 1):
             self.err("E307", f"'clamp' of {ent.name} must lie within 0..1.", "Probabilities are 0..1.", ent.props["clamp"].span)
         self.out.activities[ent.name] = counted
+
+    def big_outputs(self) -> dict[str | None, list[str]]:
+        """The high-power LEDs and SMA wires the nodes of each cluster drive (built once)."""
+        if self._big_outputs is None:
+            self._big_outputs = {}
+            for n in self.out.nodes.values():
+                if self.r.entities[n.output].kind in ("high_power_led", "sma_wire"):
+                    self._big_outputs.setdefault(n.entity.cluster, []).append(n.output)
+        return self._big_outputs
 
     def link_checks(self) -> None:
         """Every link set is checked; only the chosen one goes into the graph."""
@@ -478,6 +491,9 @@ class Checker:
         return count, seed
 
 
+_DEVICE_KINDS = frozenset(DEVICE_KINDS)
+
+
 class _Failed:
     """Marks an option whose value was wrong (already reported)."""
 
@@ -488,6 +504,12 @@ class _Failed:
 _FAILED = _Failed()
 
 
+@functools.lru_cache(maxsize=None)
+def _by_name(schema: tuple[Opt, ...]) -> dict[str, Opt]:
+    """A schema's options by name (built once per schema)."""
+    return {o.name: o for o in schema}
+
+
 def _span_of(ent: Entity, key: str) -> Span:
     """Where option `key` of `ent` was written, else the declaration's name."""
     p = ent.props.get(key)
@@ -496,10 +518,6 @@ def _span_of(ent: Entity, key: str) -> Span:
 
 def _nospan() -> Span:
     return Span("", 1, 1, 1, 1)
-
-
-def _first_span(ents: list[Entity]) -> Span | None:
-    return ents[0].span if ents else None
 
 
 def _article(word: str) -> str:

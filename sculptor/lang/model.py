@@ -1,6 +1,8 @@
 """The resolved sculpture: every include, template and loop expanded into a
 flat, ordered table of declarations with qualified names. Values are
-evaluated but names are not yet bound (see :mod:`sculptor.lang.names`)."""
+evaluated but names are not yet bound (see :mod:`sculptor.lang.names`).
+Like the values, the records are slotted dataclasses that are never changed
+once made (not frozen ones, which are slow to build by the hundred thousand)."""
 
 from __future__ import annotations
 
@@ -10,7 +12,7 @@ from sculptor.graph import Span
 from sculptor.lang.values import CallVal, RefVal, Value
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RProp:
     key: str
     value: Value
@@ -18,7 +20,7 @@ class RProp:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RCond:
     ref: RefVal
     op: str
@@ -26,20 +28,20 @@ class RCond:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RClause:
     word: str
     value: Value | None
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RAction:
     clauses: tuple[RClause, ...]
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RRule:
     when: tuple[RCond, ...]
     until: tuple[RCond, ...]
@@ -48,7 +50,7 @@ class RRule:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RRandom:
     call: CallVal
     action: RAction | None
@@ -83,7 +85,7 @@ class Entity:
     sections: dict[str, RSection] = field(default_factory=dict)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RLink:
     source: RefVal
     destination: RefVal
@@ -91,7 +93,7 @@ class RLink:
     span: Span
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class RGenerator:
     link_set: str
     call: CallVal
@@ -101,6 +103,7 @@ class RGenerator:
 @dataclass
 class Resolved:
     sculpture: str
+    path: str = ""  # the main file
     header: dict[str, RProp] = field(default_factory=dict)
     entities: dict[str, Entity] = field(default_factory=dict)
     links: list[RLink] = field(default_factory=list)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from sculptor.graph import DEVICE_KINDS, DRIVER_KINDS, Span
 from sculptor.lang import ast
-from sculptor.lang.diagnostics import Diagnostic, did_you_mean, error
+from sculptor.lang.diagnostics import Diagnostic, did_you_mean, error, warning
 from sculptor.lang.model import (
     Entity,
     RAction,
@@ -29,7 +29,8 @@ from sculptor.lang.model import (
     Resolved,
     RSection,
 )
-from sculptor.lang.parse import ParseError, parse_source
+from sculptor.lang.grammar import keywords
+from sculptor.lang.parse import ParseError, parse_source, unit_typo_before
 from sculptor.lang.sources import read_source
 from sculptor.lang.values import Binding, EvalError, Evaluator, ListVal, Quantity, RangeVal, RefVal
 
@@ -53,10 +54,18 @@ def _expr_of(text: str) -> ast.Expr | None:
 
 def _parse_expr(text: str, span: Span) -> ast.Expr:
     """Parse the expression inside a `{...}` interpolation."""
-    expr = _expr_of(text)
+    expr = _interpolation(text, span)
     if expr is None:
         raise EvalError(f"'{{{text}}}' is not an expression.", "Write a name or arithmetic inside '{ }'.", span)
-    return _respan(expr, span)
+    return expr
+
+
+@functools.lru_cache(maxsize=65536)
+def _interpolation(text: str, span: Span) -> ast.Expr | None:
+    """The expression `text` with its spans on the string at `span`, built once per
+    place: a template's strings are interpolated once per instance."""
+    expr = _expr_of(text)
+    return None if expr is None else _respan(expr, span)
 
 
 def _respan(e, span: Span):
@@ -96,6 +105,7 @@ class Resolver:
         self.sources = sources
         self.diags: list[Diagnostic] = []
         self.templates: dict[str, ast.Template] = {}
+        self.actions: dict[int, tuple[ast.ActionBlock, RAction]] = {}  # constant action blocks, by identity
         self.out = Resolved(sculpture="")
 
     def err(self, code: str, message: str, hint: str, span: Span | None) -> None:
@@ -154,6 +164,7 @@ class Resolver:
 
     # ------------------------------------------------------------ expansion
     def run(self, path: str) -> Resolved:
+        self.out.path = path
         main = self.load(path, None, ())
         if main is None:
             return self.out
@@ -170,11 +181,24 @@ class Resolver:
         return self.out
 
     def expand(self, items, ev: Evaluator, ctx: _Ctx) -> None:
+        prev = None
         for item in items:
             try:
-                self.item(item, ev, ctx)
+                if not self.unit_typo(prev, item):
+                    self.item(item, ev, ctx)
             except EvalError as exc:
                 self.err("E212", exc.message, exc.hint, exc.span)
+            prev = item
+
+    def unit_typo(self, prev: ast.Item | None, item: ast.Item) -> bool:
+        """Report `period = 5 seconds` followed by `cbla { }` (which parses as a
+        declaration of kind 'seconds') as the misspelt unit it is (E107)."""
+        if not isinstance(item, ast.Decl) or item.kind in DECL_KINDS:
+            return False
+        typo = unit_typo_before(prev, item)
+        if typo is not None:
+            self.diags.append(typo)
+        return typo is not None
 
     def item(self, item: ast.Item, ev: Evaluator, ctx: _Ctx) -> None:
         if isinstance(item, ast.Decl):
@@ -209,6 +233,9 @@ class Resolver:
         text = ev.interpolate(name.text, name.span) if name.quoted else name.text
         if not text or not all(p.isidentifier() for p in text.split(".")) or "." in text:
             raise EvalError(f"'{text}' is not a valid name.", "Names are letters, digits and '_', starting with a letter.", name.span)
+        if text in keywords():
+            raise EvalError(f"'{text}' is a keyword of the language, so it cannot name a declaration.",
+                            f"Choose another name, e.g. '{text}_1'.", name.span)
         return text
 
     def decl(self, d: ast.Decl, ev: Evaluator, ctx: _Ctx) -> None:
@@ -230,15 +257,18 @@ class Resolver:
         if d.hint is not None and d.kind != "node":
             self.err("E210", f"Only nodes take a kind after ':'; '{d.kind} {name}' does not.", "Remove ': " + d.hint + "'.", d.span)
         sections = NODE_SECTIONS if d.kind == "node" else ()
-        for item in d.body:
+        owner = f"{d.kind} {qname}"
+        for prev, item in zip((None,) + d.body, d.body):
             try:
                 if isinstance(item, ast.Prop):
-                    self.add_prop(ent.props, item, ev, f"{d.kind} {qname}")
+                    self.add_prop(ent.props, item, ev, owner)
+                elif self.unit_typo(prev, item):
+                    continue
                 elif isinstance(item, ast.Section) and item.name in sections:
                     if item.name in ent.sections:
                         self.err("E206", f"Node {qname} has two '{item.name}' blocks.", "Merge them into one.", item.span)
                     else:
-                        ent.sections[item.name] = self.section(item, ev.child(scope=ctx.scope))
+                        ent.sections[item.name] = self.section(item, ev if ev.scope == ctx.scope else ev.child(scope=ctx.scope))
                 elif isinstance(item, ast.Section):
                     hint = (f"A node takes 'cbla {{ }}' and 'prescribed {{ }}' blocks." + did_you_mean(item.name, NODE_SECTIONS)
                             if d.kind == "node" else f"A {d.kind} takes only options (name = value).")
@@ -309,7 +339,15 @@ class Resolver:
         return tuple(out)
 
     def action(self, a: ast.ActionBlock, ev: Evaluator) -> RAction:
-        return RAction(tuple(RClause(c.word, ev.eval(c.value) if c.value is not None else None, c.span) for c in a.clauses), a.span)
+        """The action block's clauses evaluated; a block of constants (`{ set 100 %, hold 3 s }`)
+        is built once and shared by every instance of its template, so the checker converts it once."""
+        hit = self.actions.get(id(a))
+        if hit is not None and hit[0] is a:
+            return hit[1]
+        out = RAction(tuple(RClause(c.word, ev.eval(c.value) if c.value is not None else None, c.span) for c in a.clauses), a.span)
+        if all(c.value is None or ev.constant(c.value) for c in a.clauses):
+            self.actions[id(a)] = (a, out)
+        return out
 
     def use(self, u: ast.Use, ev: Evaluator, ctx: _Ctx) -> None:
         t = self.templates.get(u.template)
@@ -325,7 +363,7 @@ class Resolver:
         if env is None:
             return
         scope = _join(ctx.scope, self.name_of(u.alias, ev)) if u.alias is not None else ctx.scope
-        inner = Evaluator({}, scope, _parse_expr).child(env)
+        inner = Evaluator({}, scope, _parse_expr, ev.memo).child(env)
         self.expand(t.body, inner, _Ctx(scope, ctx.cluster, False, ctx.templates + (u.template,)))
 
     def bind_args(self, t: ast.Template, u: ast.Use, ev: Evaluator) -> dict[str, Binding] | None:
@@ -351,7 +389,7 @@ class Resolver:
                 ok = False
             else:
                 env[a.name] = Binding(ev.eval(a.value), ev.scope)
-        defaults = Evaluator({}, ev.scope, _parse_expr).child(env)
+        defaults = Evaluator({}, ev.scope, _parse_expr, ev.memo).child(env)
         for p in t.params:
             if p.name not in env:
                 if p.default is None:
@@ -371,6 +409,9 @@ class Resolver:
             if hi - lo + 1 > MAX_REPEAT:
                 raise EvalError(f"The repeat runs {int(hi - lo + 1)} times, more than {MAX_REPEAT}.", "Use a smaller range.", r.over.span)
             values = [Quantity(float(v), None, r.over.span) for v in range(int(lo), int(hi) + 1)]
+            if not values:
+                self.diags.append(warning("W304", f"The range {lo:g}..{hi:g} is empty, so this repeat makes nothing.",
+                                          f"A range runs upwards from low to high: write {hi:g}..{lo:g}.", r.over.span))
         elif isinstance(over, ListVal):
             values = list(over.items)
         else:
