@@ -46,8 +46,8 @@ def _fail(exc: Exception) -> None:
 @click.option("--from", "start", type=DURATION, help="Window start, run time (e.g. 450s).")
 @click.option("--to", "end", type=DURATION, help="Window end, run time (e.g. 480s).")
 @click.option("--trigger", type=DURATION, help="Trigger time: the window is --trigger .. --trigger + --window.")
-@click.option("--window", type=DURATION, default="30s", show_default=True, help="Window length after --trigger.")
-@click.option("--bin", "width", type=DURATION, default="1s", show_default=True, help="Bin width (the time step).")
+@click.option("--window", type=DURATION, default="30 s", show_default=True, help="Window length after --trigger.")
+@click.option("--bin", "width", type=DURATION, default="1 s", show_default=True, help="Bin width (the time step).")
 @click.option("--nodes", "select", help="Only nodes whose name matches this glob (e.g. '*.light*').")
 @click.option("--sample", "sample_times", type=DURATION, multiple=True, help="Sample time for eq. 5.5-5.8 (repeatable).")
 @click.option("--ratings", type=click.Path(dir_okay=False), help="CSV time,rating[,x,y[,z]]: samples with ratings (Pearson r).")
@@ -55,7 +55,7 @@ def _fail(exc: Exception) -> None:
               help="Visitor position for the proximal metrics (eq. 5.7, 5.8): x,y on the floor or x,y,z.")
 @click.option("--format", "fmt", type=click.Choice(["table", "json", "csv"]), default="table", show_default=True)
 def analyze(file, session, start, end, trigger, window, width, select, sample_times, ratings, visitor, fmt):
-    """Activation metrics of a logged run (thesis eq. 5.1-5.8).
+    """Activation metrics of a logged run (thesis equations 5.1-5.8).
 
     The table and JSON give the window's average total activation and per-cluster
     activation (plus sample metrics and correlations when asked); CSV gives the
