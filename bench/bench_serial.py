@@ -43,11 +43,22 @@ def build(directory: Path) -> Path:
     return directory / "host" / "sculptor-fw"
 
 
+def free_ports(board) -> str:
+    """The ports a test-bed cluster board's layout frees (its LEDs and motors), as `sculptor layout write` would."""
+    from sculptor.backends.teensy.layout import board_layouts
+    from sculptor.backends.teensy.tools import layout_for
+
+    graph = compile_file(str(ROOT / "examples" / "testbed.sculpt")).graph
+    mask = layout_for(board_layouts(graph)[graph.boards[board].name]).free_mask
+    return ",".join(str(port) for port in range(24) if mask >> port & 1)
+
+
 def start_boards(binary: Path, n: int) -> tuple[list[subprocess.Popen], list[str]]:
+    """``n`` boards laid out as the test bed's clusters, their wires cold (no hold after this start)."""
     procs, ptys = [], []
     for i in range(n):
-        proc = subprocess.Popen([str(binary), "--id", f"bench{i}", "--quiet"], stdin=subprocess.PIPE,
-                                stdout=subprocess.PIPE, text=True)
+        proc = subprocess.Popen([str(binary), "--id", f"bench{i}", "--quiet", "--cold-wires", "--free-ports",
+                                 free_ports(i)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
         procs.append(proc)
         ptys.append(proc.stdout.readline().split("pty=", 1)[1].strip())
         # keep draining its event lines (loop stalls ...): a full pipe would block the firmware

@@ -13,6 +13,7 @@ per board and the p50 / p99 round-trip time over all exchanges.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import subprocess
 import sys
@@ -33,15 +34,20 @@ CONFIG = p.Configure(ports=tuple(p.PortConfig(port, kind) for port, kind in OUTP
 
 
 def start_board(binary: Path, name: str) -> tuple[subprocess.Popen, serial.Serial]:
-    proc = subprocess.Popen([str(binary), "--id", name, "--quiet"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    # its LEDs and motors free of SMA limits, as `sculptor layout write` would give it; wires cold
+    proc = subprocess.Popen([str(binary), "--id", name, "--quiet", "--cold-wires", "--free-ports", "0-7,14-16"],
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     pty = proc.stdout.readline().split("pty=", 1)[1].strip()
     # Keep reading its event lines (stalls...): a full pipe would block the firmware.
     threading.Thread(target=proc.stdout.read, daemon=True).start()
     return proc, serial.Serial(pty, timeout=0.5, exclusive=True)
 
 
+SESSION = 0x5C0FFEE5
+
+
 def exchange(port: serial.Serial, decoder: p.Decoder, message: p.Message, seq: int) -> p.Message:
-    port.write(p.encode(message, seq))
+    port.write(p.encode(message, seq, SESSION))
     while True:
         chunk = port.read(port.in_waiting or 1)
         if not chunk:
@@ -53,7 +59,8 @@ def exchange(port: serial.Serial, decoder: p.Decoder, message: p.Message, seq: i
 
 def run_board(port: serial.Serial, n: int, rtts: list[float], rates: list[float]) -> None:
     decoder = p.Decoder()
-    exchange(port, decoder, CONFIG, 0)
+    identity = exchange(port, decoder, p.IdentifyRequest(), 0)
+    exchange(port, decoder, dataclasses.replace(CONFIG, challenge=identity.challenge), 0)
     levels = [0] * len(OUTPUTS)
     start = time.perf_counter()
     for i in range(1, n + 1):

@@ -108,9 +108,7 @@ void Board::handle(const Frame& f) {
     case kLayoutReq:
       if (!empty) break;
       if (current) last_rx_ = hal_.millis();
-      return reply(kLayout, f,
-                   LayoutMsg{static_cast<uint8_t>(layout_stored_), layout_.free_mask, layout_.max_on_ms,
-                             layout_.min_cool_ms, layout_.duty_permille, layout_.window_ms});
+      return reply(kLayout, f, LayoutMsg{static_cast<uint8_t>(layout_stored_), layout_});
     case kLayoutSet:
       return on_layout_set(f);
     default:  // a board -> host type: not a request the board serves
@@ -287,7 +285,7 @@ void Board::on_layout_set(const Frame& f) {
   if (!parse(r, m) || m.op > 1) return bad_payload(f);
   // The limits of a running show never change under it.
   if (state_ == kStateRunning) return send_error(kErrSessionRunning, 0, f.seq, f.session);
-  Layout next{m.free_mask, m.max_on_ms, m.min_cool_ms, m.duty_permille, m.window_ms};
+  Layout next = m.layout;
   if (m.op == 1) {
     const Layout built = hal_.default_layout();
     next = layout_valid(built) ? built : kSafeLayout;
@@ -300,9 +298,7 @@ void Board::on_layout_set(const Frame& f) {
   }
   use_layout(next, hal_.millis());
   hal_.note("layout", layout_.free_mask);
-  reply(kLayout, f,
-        LayoutMsg{static_cast<uint8_t>(layout_stored_), layout_.free_mask, layout_.max_on_ms, layout_.min_cool_ms,
-                  layout_.duty_permille, layout_.window_ms});
+  reply(kLayout, f, LayoutMsg{static_cast<uint8_t>(layout_stored_), layout_});
 }
 
 void Board::use_layout(const Layout& next, uint32_t now) {

@@ -16,6 +16,22 @@ void put_words(Writer& w, const Words& m) {
   for (uint8_t i = 0; i < m.n; ++i) w.u16(m.w[i]);
 }
 
+void read_layout(Reader& r, Layout& l) {
+  l.free_mask = r.u32();
+  l.max_on_ms = r.u16();
+  l.min_cool_ms = r.u16();
+  l.duty_permille = r.u16();
+  l.window_ms = r.u16();
+}
+
+void write_layout(Writer& w, const Layout& l) {
+  w.u32(l.free_mask);
+  w.u16(l.max_on_ms);
+  w.u16(l.min_cool_ms);
+  w.u16(l.duty_permille);
+  w.u16(l.window_ms);
+}
+
 }  // namespace
 
 bool parse(Reader& r, Identify& m) {
@@ -109,21 +125,13 @@ bool parse(Reader& r, CountersReset& m) {
 
 bool parse(Reader& r, LayoutMsg& m) {
   m.source = r.u8();
-  m.free_mask = r.u32();
-  m.max_on_ms = r.u16();
-  m.min_cool_ms = r.u16();
-  m.duty_permille = r.u16();
-  m.window_ms = r.u16();
+  read_layout(r, m.layout);
   return r.done();
 }
 
 bool parse(Reader& r, LayoutSet& m) {
   m.op = r.u8();
-  m.free_mask = r.u32();
-  m.max_on_ms = r.u16();
-  m.min_cool_ms = r.u16();
-  m.duty_permille = r.u16();
-  m.window_ms = r.u16();
+  read_layout(r, m.layout);
   return r.done();
 }
 
@@ -207,20 +215,12 @@ void put(Writer& w, const CountersReset& m) { w.u8(m.port); }
 
 void put(Writer& w, const LayoutMsg& m) {
   w.u8(m.source);
-  w.u32(m.free_mask);
-  w.u16(m.max_on_ms);
-  w.u16(m.min_cool_ms);
-  w.u16(m.duty_permille);
-  w.u16(m.window_ms);
+  write_layout(w, m.layout);
 }
 
 void put(Writer& w, const LayoutSet& m) {
   w.u8(m.op);
-  w.u32(m.free_mask);
-  w.u16(m.max_on_ms);
-  w.u16(m.min_cool_ms);
-  w.u16(m.duty_permille);
-  w.u16(m.window_ms);
+  write_layout(w, m.layout);
 }
 
 void put(Writer& w, const ErrorMsg& m) {

@@ -4,6 +4,7 @@
 #pragma once
 #include <stdint.h>
 
+#include "layout.h"
 #include "protocol.h"
 #include "wire.h"
 
@@ -82,17 +83,15 @@ struct CountersReset {
   uint8_t port;  // 0xFF: every output port
 };
 
-// Which output ports are free of SMA limits, and the ceilings of the others.
+// Which output ports are free of SMA limits, and the ceilings of the others (layout.h).
 struct LayoutMsg {
   uint8_t source;  // 0 the firmware's build default, 1 stored on the board
-  uint32_t free_mask;
-  uint16_t max_on_ms, min_cool_ms, duty_permille, window_ms;
+  Layout layout;
 };
 
 struct LayoutSet {
   uint8_t op;  // 0 store this layout, 1 erase the stored one (back to the build default)
-  uint32_t free_mask;
-  uint16_t max_on_ms, min_cool_ms, duty_permille, window_ms;
+  Layout layout;
 };
 
 struct ErrorMsg {

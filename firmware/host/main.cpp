@@ -20,7 +20,7 @@ constexpr uint32_t kStallMs = 20;
 int usage(const char* why) {
   fprintf(stderr,
           "sculptor-fw: %s\n"
-          "usage: sculptor-fw [--id NAME] [--quiet] [--free-ports P,P...] [--ceilings ON,COOL,DUTY,WINDOW] [--cold-wires]\n"
+          "usage: sculptor-fw [--id NAME] [--quiet] [--free-ports P,P-Q...] [--ceilings ON,COOL,DUTY,WINDOW] [--cold-wires]\n"
           "                   [--store FILE] [--clock MS] [--fd N] [--reset-cause power-on|pin|watchdog|software]\n",
           why);
   return 2;
@@ -44,9 +44,13 @@ int main(int argc, char** argv) {
       opt.id = argv[++i];
     } else if (strcmp(a, "--free-ports") == 0 && has_value) {  // as -DSCULPTOR_FREE_PORTS on a Teensy
       for (char* tok = strtok(argv[++i], ","); tok != nullptr; tok = strtok(nullptr, ",")) {
-        const long port = strtol(tok, nullptr, 10);
-        if (port < 0 || port >= sculptor::kOutputPorts) return usage("--free-ports: output ports 0-23");
-        opt.layout.free_mask |= 1u << port;
+        char* end = nullptr;
+        const long first = strtol(tok, &end, 10);
+        const long last = *end == '-' ? strtol(end + 1, &end, 10) : first;
+        if (*end != '\0' || first < 0 || last < first || last >= sculptor::kOutputPorts) {
+          return usage("--free-ports: output ports 0-23, e.g. 0-7,12");
+        }
+        for (long port = first; port <= last; ++port) opt.layout.free_mask |= 1u << port;
       }
     } else if (strcmp(a, "--layout-mask") == 0 && has_value) {  // used by the simulated watchdog reset
       opt.layout.free_mask = static_cast<uint32_t>(strtoul(argv[++i], nullptr, 10));

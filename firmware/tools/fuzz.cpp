@@ -71,8 +71,9 @@ Bytes random_payload(uint8_t type) {
     for (uint8_t i = 0; i < m.values.n; ++i) m.values.w[i] = static_cast<uint16_t>(rnd(10) ? rnd(4096) : rnd(65536));
     put(w, m);
   } else if (type == kLayoutSet) {
-    put(w, LayoutSet{static_cast<uint8_t>(rnd(3)), rnd(), static_cast<uint16_t>(rnd(6000)),
-                     static_cast<uint16_t>(rnd(70000)), static_cast<uint16_t>(rnd(400)), static_cast<uint16_t>(rnd(65536))});
+    put(w, LayoutSet{static_cast<uint8_t>(rnd(3)),
+                     {rnd(), static_cast<uint16_t>(rnd(6000)), static_cast<uint16_t>(rnd(70000)),
+                      static_cast<uint16_t>(rnd(400)), static_cast<uint16_t>(rnd(65536))}});
   } else if (rnd(4) == 0) {
     const uint32_t n = rnd(40);
     for (uint32_t i = 0; i < n; ++i) w.u8(static_cast<uint8_t>(rnd()));

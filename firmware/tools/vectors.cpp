@@ -63,6 +63,11 @@ std::string join(const std::vector<uint64_t>& v) {
 
 std::string words(const Words& w) { return join(std::vector<uint64_t>(w.w, w.w + w.n)); }
 
+void layout_fields(Text& t, const Layout& l) {
+  t.f("free_mask", l.free_mask).f("max_on_ms", l.max_on_ms).f("min_cool_ms", l.min_cool_ms);
+  t.f("duty_permille", l.duty_permille).f("window_ms", l.window_ms);
+}
+
 // Decodes a frame's payload, prints it as protocol.describe() does and re-serialises it.
 bool describe(const Frame& fr, std::string* text, Bytes* payload) {
   static const char* const kNames[] = {"identify_req",   "identify",   "configure",  "configure_ack", "write",
@@ -160,16 +165,14 @@ bool describe(const Frame& fr, std::string* text, Bytes* payload) {
     case kLayout: {
       LayoutMsg m;
       ok = parse(r, m);
-      t.f("source", m.source).f("free_mask", m.free_mask).f("max_on_ms", m.max_on_ms).f("min_cool_ms", m.min_cool_ms);
-      t.f("duty_permille", m.duty_permille).f("window_ms", m.window_ms);
+      layout_fields(t.f("source", m.source), m.layout);
       put(w, m);
       break;
     }
     case kLayoutSet: {
       LayoutSet m;
       ok = parse(r, m);
-      t.f("op", m.op).f("free_mask", m.free_mask).f("max_on_ms", m.max_on_ms).f("min_cool_ms", m.min_cool_ms);
-      t.f("duty_permille", m.duty_permille).f("window_ms", m.window_ms);
+      layout_fields(t.f("op", m.op), m.layout);
       put(w, m);
       break;
     }

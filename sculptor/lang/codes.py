@@ -62,6 +62,8 @@ CODES: dict[str, Code] = {c.code: c for c in (
     Code("E310", "missing", "something required is missing (an option, a board, a node's inputs, a pulse's times, a ramp's rate, a cbla block for `start = cbla`)"),
     Code("E311", "malformed value", "a malformed value (a string where a name is expected, sigmoid with both k and (c, d), ...)"),
     Code("E312", "self-link", "a link from a node to itself"),
+    Code("E313", "looser than the board", "an SMA wire's limits looser than its board's ceilings (a longer `max_on_time` than "
+                                          "`sma_max_on`, or less cool-down per on-time than `sma_cooldown` per `sma_max_on`)"),
     Code("W301", "unused device", "a device that nothing reads or drives (reported only when there are no errors)"),
     Code("W302", "link twice", "a link given twice"),
     Code("W303", "no nodes", "a sculpture without behaviour nodes"),

@@ -77,9 +77,16 @@ class SmaLimiterBank:
         self._span = int(self.span[0]) if n else 1
         self._cooling = bool(np.any(self.cool_left))  # some port owes a cool-down
         self._limiting = False  # some port was limited at its last step
+        self._scratch(n)
 
     def __len__(self) -> int:
         return len(self.driven)
+
+    def _scratch(self, n: int) -> None:
+        """Scratch arrays, so a step allocates only the values it returns."""
+        self._row, self._rise = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        self._sum, self._fits = np.zeros((2, n), dtype=np.int64), np.zeros((2, n), dtype=bool)
+        self._ok = np.zeros(n, dtype=bool)
 
     def _split(self) -> None:
         """From now on ports may be stepped apart: each keeps its own clock, age and running slot."""
@@ -137,7 +144,7 @@ class SmaLimiterBank:
             self.window -= self.slot[:, self._current]
             self.slot[:, self._current] = 0
         if dt:
-            heat = self.driven * dt
+            heat = np.multiply(self.driven, dt, out=self._row)
             column = self.slot[:, self._current]
             np.add(column, heat, out=column)
             np.add(self.heat, heat, out=self.heat)
@@ -150,17 +157,21 @@ class SmaLimiterBank:
     def _decide(self, req: np.ndarray, gap: np.ndarray | int) -> np.ndarray:
         """The values allowed until the next step; the charge of the current millisecond at its highest
         value; the cool-down owed by every on-period that ends."""
-        raised = np.maximum(req - self.peak, 0)
-        ok = _all_rows(self.heat + (raised + req * gap) <= self.budgets)
+        raised = np.subtract(req, self.peak, out=self._rise)
+        np.maximum(raised, 0, out=raised)
+        step = np.multiply(req, gap, out=self._row)
+        np.add(step, raised, out=step)
+        fits = np.less_equal(np.add(self.heat, step, out=self._sum), self.budgets, out=self._fits)
+        ok = np.logical_and(fits[0], fits[1], out=self._ok)
         if self._cooling:
             ok &= self.cool_left == 0
         allowed = req * ok
-        up = np.maximum(allowed - self.peak, 0)
+        up = np.multiply(raised, ok, out=raised)  # allowed is req or 0: the raise, where allowed
         if _any(up):
             self.heat += up  # the on-period and the window
             self.slot[self._all, self.last_slot()] += up
             np.maximum(self.peak, allowed, out=self.peak)
-        ends = np.logical_and(self.driven, np.logical_not(allowed))
+        ends = np.logical_and(self.driven, allowed == 0)
         if _any(ends):  # the on-period ends within this millisecond: its rest counts from the next one
             per = self.max_on_ms[ends] * FULL
             owed = np.minimum(-(-self.episode[ends] * self.min_cool_ms[ends] // per) + 1, U32)
@@ -199,12 +210,8 @@ class SmaLimiterBank:
         np.maximum(self.cool_left - dt, 0, out=self.cool_left)
 
 
-_any = np.count_nonzero  # far cheaper than ndarray.any on a few dozen elements
+_any = np._core.multiarray.count_nonzero  # ndarray.any's and count_nonzero's Python wrappers cost more on a few dozen
 
-
-def _all_rows(block: np.ndarray) -> np.ndarray:
-    """Both rows of a (2, n) block true."""
-    return block[0] & block[1]
 
 
 class _Part(SmaLimiterBank):
@@ -222,6 +229,7 @@ class _Part(SmaLimiterBank):
         self.episode, self.window = self.heat
         self._all = np.arange(len(rows))
         self._together = False
+        self._scratch(len(rows))
 
     def store(self) -> None:
         for name in self._FIELDS:

@@ -194,11 +194,10 @@ def test_a_configure_must_answer_the_latest_identify(build_dir):
         board.request(p.IdentifyRequest())
         stale = p.Configure(old.challenge, 5000, 0, (p.PortConfig(3, p.KIND_LED),))
         assert board.request(stale) == p.Error(p.ERR_BAD_CHALLENGE, 0, board.seq)
-        assert isinstance(board.connect(config(p.PortConfig(3, p.KIND_LED))), p.ConfigureAck)
-        used = board.link().seq
-        again = board.request(p.Configure(board.request(p.IdentifyRequest()).challenge, 5000, 0, ()))
-        assert isinstance(again, p.ConfigureAck) and used  # a challenge answers once:
-        assert board.request(p.Configure(old.challenge)) == p.Error(p.ERR_BAD_CHALLENGE, 0, board.seq)
+        fresh = board.request(p.IdentifyRequest()).challenge
+        assert isinstance(board.request(p.Configure(fresh, 5000, 0, (p.PortConfig(3, p.KIND_LED),))), p.ConfigureAck)
+        # a challenge answers once: the same CONFIGURE again (a duplicate on the line) starts nothing
+        assert board.request(p.Configure(fresh, 5000, 0, ())) == p.Error(p.ERR_BAD_CHALLENGE, 0, board.seq)
 
 
 def test_a_failed_write_is_retried_reported_and_switches_the_outputs_off(build_dir):

@@ -86,9 +86,11 @@ def _scenario_seconds(text: str) -> float:
 
 @pytest.mark.parametrize("spelling,factor", TIME_SPELLINGS)
 def test_a_time_unit_means_the_same_in_the_language_the_cli_and_scenario_files(spelling, factor):
-    r = compile_with(wire=f"cooldown = 3 {spelling}  min_period = 3 {spelling}", node=f"period = 3 {spelling}")
+    # (a 1 ms on-time, so that even 5 ms of cool-down is within the board's ceiling of 4 x the on-time)
+    r = compile_with(wire=f"max_on_time = 1 ms  cooldown = 5 {spelling}  min_period = 5 {spelling}",
+                     node=f"period = 5 {spelling}")
     assert r.ok, [d.message for d in r.diagnostics]
-    assert r.graph.device("w").sma.cooldown == r.graph.node("n").period == pytest.approx(3 * factor)
+    assert r.graph.device("w").sma.cooldown == r.graph.node("n").period == pytest.approx(5 * factor)
     assert _cli_seconds(f"3{spelling}") == pytest.approx(3 * factor)
     assert _scenario_seconds(f"3{spelling}") == pytest.approx(3 * factor)
 

@@ -157,7 +157,9 @@ def test_an_led_on_a_port_the_layout_does_not_free_is_limited_like_a_wire(firmwa
         assert result.exit_code == 0, result.output
         assert "the board limited it" in result.output and "layout write" in result.output
         on = [span for span in on_periods(board.outputs(8), 10**9) if span[1] > span[0]]
-        assert on and all(b - a + 1 <= 300 for a, b in on)
+        # the host build's loop sleeps up to 1 ms between passes (a Teensy's does not), so a period may
+        # touch a millisecond more in real time; on the fake clock the figure is exact (test_limits.py)
+        assert on and all(b - a + 1 <= 300 + 2 for a, b in on)
 
 
 def test_a_board_fresh_from_a_reset_holds_its_limited_ports(firmware):
@@ -222,3 +224,22 @@ node l : half_fin {{ output = cl  inputs = [ir] }}
 node r : half_fin {{ output = cr  inputs = [ir] }}
 node m : reflex {{ output = md  inputs = [ir] }}
 """
+
+
+def test_a_run_warns_of_an_led_the_board_layout_limits_and_records_it(firmware, tmp_path):
+    from sculptor.record import LogReader
+
+    from .hostfw import HostFirmware
+
+    with HostFirmware(firmware, board_id="b0") as board:  # the default build: every output limited
+        sculpt = tmp_path / "light.sculpt"
+        sculpt.write_text(LIGHT.format(port=board.pty))
+        log = tmp_path / "run.sqlite"
+        result = invoke("run", sculpt, "--duration", "0.5s", "--no-live", "--log", log)
+    assert result.exit_code == 0, result.output
+    assert "warning: board teensy's layout limits led (port 0) like SMA wires" in result.output
+    assert "sculptor layout write" in result.output
+    reader = LogReader(log)
+    events = reader.query("SELECT data FROM events WHERE kind = 'board'")
+    reader.close()
+    assert any(json.loads(d).get("condition") == "layout" for d, in events)

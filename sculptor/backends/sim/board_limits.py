@@ -46,6 +46,7 @@ class BoardLimits:
         self._rows = {b: np.array([i for i, w in enumerate(boards) if w == b], dtype=np.intp) for b in dict.fromkeys(boards)}
         self._limited = dict.fromkeys(self._rows, False)
         self._any_limited = False
+        self._scaled = np.zeros(len(wires))
 
     def apply(self, board: str | None, t: float, events: list[Event]) -> None:
         """Step the limiters of ``board``'s wires (None: every board's) at run time ``t``.
@@ -59,7 +60,7 @@ class BoardLimits:
             return
         bank = self.bank
         levels = self.levels[: len(self._all)] if rows is None else self.levels[rows]
-        requested = np.rint(levels * FULL).astype(np.int64)  # the levels are 0..1 already (the backend clamps)
+        requested = np.rint(np.multiply(levels, FULL, out=self._scaled[: len(levels)])).astype(np.int64)  # 0..1 already
         driven = bank.driven if rows is None else bank.driven[rows]
         if not (_any(requested) or _any(driven)):  # wires off and asked to stay off need no step
             return
@@ -78,4 +79,4 @@ class BoardLimits:
         self._any_limited = any(self._limited.values())
 
 
-_any = np.count_nonzero  # far cheaper than ndarray.any on a few dozen elements
+_any = np._core.multiarray.count_nonzero  # ndarray.any's and count_nonzero's Python wrappers cost more on a few dozen

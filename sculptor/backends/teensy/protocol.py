@@ -397,11 +397,22 @@ class LayoutRequest(Message):
     NAME: ClassVar[str] = "layout_req"
 
 
-_LAYOUT = "IHHHH"
+_LAYOUT = "BIHHHH"  # a leading byte (source or op), then free_mask and the four ceilings
+
+
+class _LayoutFrame(Message):
+    """LAYOUT and LAYOUT_SET: one byte, then the layout's fields, in declaration order."""
+
+    def payload(self) -> bytes:
+        return struct.pack("<" + _LAYOUT, *(getattr(self, f.name) for f in fields(self)))
+
+    @classmethod
+    def parse(cls, r: _Reader) -> Message:
+        return cls(*r.take(_LAYOUT))
 
 
 @dataclass(frozen=True)
-class Layout(Message):
+class Layout(_LayoutFrame):
     """The board's own layout (docs/firmware.md, "SMA limits").
 
     Bit p of ``free_mask``: output port p carries no SMA wire and is not
@@ -418,14 +429,6 @@ class Layout(Message):
     duty_permille: int
     window_ms: int
 
-    def payload(self) -> bytes:
-        return struct.pack("<B" + _LAYOUT, self.source, self.free_mask, self.max_on_ms, self.min_cool_ms,
-                           self.duty_permille, self.window_ms)
-
-    @classmethod
-    def parse(cls, r: _Reader) -> Layout:
-        return cls(*r.take("B" + _LAYOUT))
-
     @property
     def ceilings(self) -> Ceilings:
         return Ceilings(self.max_on_ms, self.min_cool_ms, self.duty_permille, self.window_ms)
@@ -435,7 +438,7 @@ class Layout(Message):
 
 
 @dataclass(frozen=True)
-class LayoutSet(Message):
+class LayoutSet(_LayoutFrame):
     """Store a layout on the board (``op`` 0), or erase the stored one (1: back to the build default).
 
     Refused while a session runs (ERROR ``session_running``) and outside the
@@ -450,14 +453,6 @@ class LayoutSet(Message):
     min_cool_ms: int = 0
     duty_permille: int = 0
     window_ms: int = 0
-
-    def payload(self) -> bytes:
-        return struct.pack("<B" + _LAYOUT, self.op, self.free_mask, self.max_on_ms, self.min_cool_ms,
-                           self.duty_permille, self.window_ms)
-
-    @classmethod
-    def parse(cls, r: _Reader) -> LayoutSet:
-        return cls(*r.take("B" + _LAYOUT))
 
 
 @dataclass(frozen=True)

@@ -73,27 +73,35 @@ def _board(target: BoardTarget, ceilings: Ceilings = DEFAULT_CEILINGS) -> Board:
     return Board(target.name, None, "teensy3", target.serial, target.port, p.PROTOCOL_VERSION, None, ceilings)
 
 
-def inspect(target: str, name: str | None = None, serial: str | None = None, timeout: float = 0.1) -> BoardInfo:
-    """Identify the board at ``target`` and read its maintenance counters."""
+def _identified(name: str, target: str, timeout: float) -> tuple[FrameLink, p.Identify]:
+    """An open link that has identified the board (no session: nothing is driven); closed again on failure."""
+    port = open_port(name, target, timeout=0.01)
     try:
-        port = open_port(name or target, target, timeout=0.01)
-    except HardwareError as exc:
-        return BoardInfo(target, serial, None, None, exc.message)
-    try:
-        frames = FrameLink(name or target, port, timeout)
+        frames = FrameLink(name, port, timeout)
         port.reset_input_buffer()
-        identity = identify(frames)
-        if identity.protocol_version != p.PROTOCOL_VERSION:
-            return BoardInfo(target, serial, identity, None, f"protocol version {identity.protocol_version}: reflash")
-        counters = frames.request(p.CountersRequest(), p.Counters)
-        layout = frames.request(p.LayoutRequest(), p.Layout)
-        return BoardInfo(target, serial, identity, counters, layout=layout)
+        return frames, identify(frames)
+    except BaseException:
+        port.close()
+        raise
+
+
+def inspect(target: str, name: str | None = None, serial: str | None = None, timeout: float = 0.1) -> BoardInfo:
+    """Identify the board at ``target`` and read its maintenance counters and layout."""
+    try:
+        frames, identity = _identified(name or target, target, timeout)
     except HardwareError as exc:
         return BoardInfo(target, serial, None, None, exc.message)
     except LinkError as exc:
         return BoardInfo(target, serial, None, None, f"no sculptor firmware answered ({exc})")
+    try:
+        if identity.protocol_version != p.PROTOCOL_VERSION:
+            return BoardInfo(target, serial, identity, None, f"protocol version {identity.protocol_version}: reflash")
+        counters = frames.request(p.CountersRequest(), p.Counters)
+        return BoardInfo(target, serial, identity, counters, layout=frames.request(p.LayoutRequest(), p.Layout))
+    except LinkError as exc:
+        return BoardInfo(target, serial, identity, None, f"stopped answering ({exc})")
     finally:
-        port.close()
+        frames.close()
 
 
 def list_boards(extra: Sequence[str] = (), ports: Sequence[PortInfo] | None = None) -> list[BoardInfo]:
@@ -226,26 +234,24 @@ def sample(
     return link.wiring.inputs, rows
 
 
-def _maintenance(target: BoardTarget, options: LinkOptions) -> tuple[FrameLink, p.Identify]:
+def _maintenance(target: BoardTarget, options: LinkOptions) -> FrameLink:
     """An identified, version-checked link for maintenance requests (no session: nothing is driven)."""
-    port = open_port(target.name, resolve(target), timeout=0.01)
+    where = resolve(target)
     try:
-        frames = FrameLink(target.name, port, max(options.reply_timeout, 0.1))
-        port.reset_input_buffer()
-        identity = identify(frames)
-        check_version(target.name, port.port or target.name, identity)
-        return frames, identity
+        frames, identity = _identified(target.name, where, max(options.reply_timeout, 0.1))
     except LinkError as exc:
-        port.close()
         raise HardwareError(f"board {target.name} does not answer: {exc}", FIND_HINT) from None
+    try:
+        check_version(target.name, where, identity)
     except BaseException:
-        port.close()
+        frames.close()
         raise
+    return frames
 
 
 def read_layout(target: BoardTarget, options: LinkOptions = LinkOptions()) -> p.Layout:
     """The board's layout: its free ports and its SMA ceilings, and whether it is stored or the build's."""
-    frames, _ = _maintenance(target, options)
+    frames = _maintenance(target, options)
     try:
         return frames.request(p.LayoutRequest(), p.Layout)
     except LinkError as exc:
@@ -265,7 +271,7 @@ def write_layout(target: BoardTarget, layout: p.LayoutSet, options: LinkOptions 
     if layout.op == 0 and problems:
         raise HardwareError(f"layout for board {target.name}: {'; '.join(problems)}",
                             "give ceilings within the firmware's bounds (docs/firmware.md, \"SMA limits\")")
-    frames, _ = _maintenance(target, options)
+    frames = _maintenance(target, options)
     try:
         return frames.request(layout, p.Layout, 0.5)
     except BoardRefused as exc:
