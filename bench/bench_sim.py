@@ -19,7 +19,6 @@ import numpy as np
 
 from sculptor.backends.sim import SimBackend, parse_scenario
 from sculptor.backends.sim.generate import generated_testbed
-from sculptor.backends.sim.sculpture import OUTPUT_KINDS
 
 VISITOR = parse_scenario('[[visitor]]\npath = [{at = 0, near = "c1.f1.ir_f", distance = 1.0}, {at = 1e6, near = "c1.f1.ir_f", distance = 0.1}]\n')
 
@@ -31,7 +30,7 @@ def _backend(clusters: int, scenario=None) -> tuple[SimBackend, dict[str, dict[s
     rng = np.random.default_rng(0)
     outputs: dict[str, dict[str, float]] = {}
     for d in sculpture.devices:
-        if d.kind in OUTPUT_KINDS:
+        if d.is_output:
             outputs.setdefault(d.board, {})[d.channels[0]] = float(rng.uniform(0, 0.6))
     return backend, outputs
 

@@ -20,7 +20,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from sculptor import devices
 from sculptor.cbla.params import ALIASES, FORMS, KINDS, PARAMETERS, Form, Param
+from sculptor.devices.base import Property
+from sculptor.devices.drivers import DRIVERS
 from sculptor.contracts.ticks import FIELDS, FLAG, NAME, VECTOR
 from sculptor.lang.cbla_params import SYNTAX
 
@@ -117,8 +120,58 @@ def tick_columns() -> str:
     return "\n".join(rows) + "\n"
 
 
+def device_kinds() -> str:
+    """docs/language.md: every device kind of the registry (sculptor.devices)."""
+    rows = ["| kind | direction | channels | default range (units) | port | driver |", "|---|---|---|---|---|---|"]
+    for k in devices.KINDS.values():
+        channels = ", ".join(f"`{c}`" for c in k.channels("name"))
+        lo, hi = k.default_range
+        driver = f"`{k.driver}`" + ("" if k.direct else " (required)") if k.driver else "none"
+        rows.append(f"| `{k.name}` | {k.direction} | {channels} | {lo:g}..{hi:g} ({k.units}) | {k.port_class} | {driver} |")
+    return "\n".join(rows) + "\n"
+
+
+def _property_default(p: Property) -> str:
+    if p.shown_default:
+        return p.shown_default
+    if p.default is None:
+        return "none"
+    if p.type == "time":
+        return f"`{p.default:g} s`"
+    if p.type == "level":
+        return f"`{p.default * 100:g} %`"
+    return f"`{p.default:g}`"
+
+
+def _property_values(p: Property) -> str:
+    unit = {"time": " s", "level": " (or %)"}.get(p.type, "")
+    return f"{p.interval()}{unit}" if p.lo is not None or p.hi is not None else ""
+
+
+def _property_rows(properties: tuple[Property, ...]) -> list[str]:
+    return [f"| `{p.name}` | {_property_default(p)} | {_property_values(p)} | {p.meaning} |" for p in properties]
+
+
+def device_options(kind: str | None = None) -> str:
+    """docs/language.md: the options of every device, or a kind's own."""
+    properties = devices.kind(kind).properties if kind else devices.DEVICE_PROPERTIES
+    return "\n".join(["| option | default | values | meaning |", "|---|---|---|---|", *_property_rows(properties)]) + "\n"
+
+
+def driver_options() -> str:
+    """docs/language.md: every driver kind's options (sculptor.devices.drivers)."""
+    rows = ["| driver | option | default | values | meaning |", "|---|---|---|---|---|"]
+    for d in DRIVERS.values():
+        rows += [("| `" + d.name + "` " if i == 0 else "| ") + row for i, row in enumerate(_property_rows(d.options))]
+    return "\n".join(rows) + "\n"
+
+
 #: Every generated table by the name its markers give.
 TABLES: dict[str, Callable[[], str]] = {
+    "device-kinds": device_kinds,
+    "device-options": device_options,
+    **{f"device-options {k}": (lambda k=k: device_options(k)) for k, v in devices.KINDS.items() if v.properties},
+    "driver-options": driver_options,
     **{f"cbla-language {s}": (lambda s=s: cbla_language(s)) for s in dict.fromkeys(p.section for p in PARAMETERS)},
     "cbla-engine": cbla_engine,
     "cbla-defaults": cbla_defaults,

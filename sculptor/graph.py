@@ -31,23 +31,21 @@ prescribed thresholds)
   None), ``protocol`` (firmware protocol version, int), ``ceilings`` (the
   board's SMA ceilings, :class:`sculptor.safety.ceilings.Ceilings` in ms and
   permille; graphs without it get the default ceilings).
-- ``Device``: ``name`` (qualified, e.g. ``c1.f0.ir_f``), ``kind`` (one of
-  :data:`DEVICE_KINDS`), ``board``, ``pin`` (port/pin label as a string, or
+- ``Device``: ``name`` (qualified, e.g. ``c1.f0.ir_f``), ``kind`` (a kind of
+  :mod:`sculptor.devices`), ``board``, ``pin`` (port/pin label as a string, or
   None), ``address`` (I2C bus address or None), ``range`` (lo, hi) in
-  ``units``, ``units`` ("counts" | "g" | "level"), ``position`` (x, y, z
-  metres, or None), ``sma`` (:class:`SmaLimits` for ``sma_wire``, else
-  None), ``channels`` (the channel names it owns).
+  ``units``, ``units`` (the kind's: "counts" | "g" | "level"), ``position`` (x, y, z
+  metres, or None), ``sma`` (:class:`~sculptor.devices.sma_wire.SmaLimits` for
+  ``sma_wire``, else None), ``channels`` (the channel names it owns).
 - ``SmaLimits``: ``max_on_time`` (s at full power), ``cooldown`` (s),
   ``max_level`` (highest level that may be held continuously, 0..1),
   ``min_period`` (shortest safe period of a node driving it, s).
 - ``Channel``: ``name`` (``<device>`` or ``<device>.<axis>``), ``device``,
   ``direction`` ("input" | "output"), ``axis`` ("x" | "y" | "z" | None),
   ``range`` (lo, hi) raw units.
-- ``Driver``: ``name``, ``kind`` ("led_driver" | "sma_controller" |
-  "average"), ``channel`` (the channel it drives or, for ``average``, reads),
-  ``params`` (keyword arguments of the driver class, all present):
-  led_driver ``rate`` (thesis C.15); sma_controller ``k_heat``, ``k_cool``,
-  ``kp``, ``ki``, ``max_level`` (thesis C.1); average ``window``.
+- ``Driver``: ``name``, ``kind`` (a driver kind of
+  :mod:`sculptor.devices.drivers`), ``channel`` (the channel it drives or, for ``average``, reads),
+  ``params`` (every parameter of its driver kind, all present).
 - ``Node``: ``name`` (qualified), ``cluster`` (or None), ``kind``
   ("light" | "half_fin" | "reflex" | "generic"), ``period`` (s),
   ``samples`` (readings averaged per step), ``output`` (the actuator channel
@@ -78,6 +76,7 @@ import typing
 from dataclasses import dataclass
 from typing import Any, Callable, Literal
 
+from sculptor.devices.sma_wire import SmaLimits
 from sculptor.gcpause import paused_gc
 from sculptor.safety.ceilings import DEFAULT_CEILINGS, Ceilings
 
@@ -86,20 +85,7 @@ SCHEMA_VERSION = 2
 BOARD_PROTOCOL = 2
 """The board protocol version this sculptor speaks (docs/protocol.md); a board declares the one it expects."""
 
-DEVICE_KINDS = (
-    "led",
-    "high_power_led",
-    "sma_wire",
-    "vibration_motor",
-    "ir_proximity",
-    "accelerometer",
-    "ambient_light",
-)
-SENSOR_KINDS = ("ir_proximity", "accelerometer", "ambient_light")
-ACTUATOR_KINDS = ("led", "high_power_led", "sma_wire", "vibration_motor")
-DRIVER_KINDS = ("led_driver", "sma_controller", "average")
 NODE_KINDS = ("light", "half_fin", "reflex", "generic")
-AXES = ("x", "y", "z")
 
 
 @dataclass(frozen=True)
@@ -135,14 +121,6 @@ class Board:
     protocol: int
     span: Span | None = None
     ceilings: Ceilings = DEFAULT_CEILINGS
-
-
-@dataclass(frozen=True)
-class SmaLimits:
-    max_on_time: float
-    cooldown: float
-    max_level: float
-    min_period: float
 
 
 @dataclass(frozen=True)
@@ -460,12 +438,7 @@ def from_data(tp: Any, data: Any) -> Any:
 __all__ = [
     "SCHEMA_VERSION",
     "BOARD_PROTOCOL",
-    "DEVICE_KINDS",
-    "SENSOR_KINDS",
-    "ACTUATOR_KINDS",
-    "DRIVER_KINDS",
     "NODE_KINDS",
-    "AXES",
     "Span",
     "Board",
     "SmaLimits",

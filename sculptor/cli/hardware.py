@@ -19,12 +19,13 @@ from rich.live import Live
 from rich.table import Table
 from rich.text import Text
 
+from sculptor import devices as device_kinds
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.discovery import BoardTarget, resolve_cli
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, board_layouts
 from sculptor.backends.teensy.live import LiveState, run_on_boards
-from sculptor.backends.teensy.tools import OUTPUT_KIND_NAMES, BoardInfo, describe_layout, layout_for, list_boards
+from sculptor.backends.teensy.tools import BoardInfo, describe_layout, layout_for, list_boards
 from sculptor.backends.teensy.tools import poke as poke_board
 from sculptor.backends.teensy.tools import port_ranges, read_layout, write_layout
 from sculptor.backends.teensy.tools import sample as sample_board
@@ -153,7 +154,7 @@ def devices(udev_file: Path | None, ports: tuple[str, ...]) -> None:
 @click.argument("channel")
 @click.argument("value", type=click.FloatRange(0.0, 1.0))
 @click.option("--file", "-f", "file", type=FILE, help="The .sculpt file declaring BOARD and CHANNEL.")
-@click.option("--kind", type=click.Choice(OUTPUT_KIND_NAMES),
+@click.option("--kind", type=click.Choice(device_kinds.names("output")),
               help="Device kind on CHANNEL when no --file declares it (so the board applies its limits).")
 @click.option("--hold", type=DURATION, default="1 s", show_default=True, help="How long to drive it, e.g. 2s.")
 def poke(board: str, channel: str, value: float, file: Path | None, kind: str | None, hold: float) -> None:
@@ -173,7 +174,7 @@ def poke(board: str, channel: str, value: float, file: Path | None, kind: str | 
     if result.limited and result.hold_ms:
         err.print(f"note: port {result.port} was still cooling down or held after a reset for "
                   f"{result.hold_ms / 1000:.1f} s when the poke began", markup=False)
-    if result.limited and result.port_limited and result.kind != "sma_wire":
+    if result.limited and result.port_limited and device_kinds.kind(result.kind).board_kind != "sma":
         err.print(f"note: the board's layout limits port {result.port} like an SMA wire; if no wire is on it, "
                   "mark it free: sculptor layout write BOARD --free PORTS (or -f FILE.sculpt)", markup=False)
 

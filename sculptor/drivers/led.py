@@ -24,6 +24,9 @@ from typing import Any
 import numpy as np
 from numpy import copyto, fmax, fmin, less, multiply
 
+from sculptor.devices.base import Property
+from sculptor.graph import Device, Driver
+from sculptor.devices.drivers import LED_DRIVER
 from sculptor.drivers.params import ONE, ZERO, check_count, check_dt, param_vector
 from sculptor.drivers.state import BankState, SingleDriver
 
@@ -32,6 +35,12 @@ SEED_LEVEL = 1e-5
 
 STEP_PERIOD = 0.02
 """Seconds per (C.15) step at which ``rate`` is stated (the original Messenger cycle)."""
+
+RATE = LED_DRIVER.param("rate")
+"""k of (C.15): its bounds and default are the declaration's (sculptor.devices.drivers)."""
+
+_STEP_PERIOD = Property("step_period", "time", STEP_PERIOD, "seconds one (C.15) step of the rate stands for",
+                        lo=0, lo_open=True)
 
 _SEED = np.full((), SEED_LEVEL)  # 0-d, like params.ZERO: cheaper for a ufunc than a float
 _SEED.flags.writeable = False
@@ -55,10 +64,8 @@ class LedDriverBank(BankState):
 
     def __init__(self, rates: Sequence[float] | np.ndarray, step_period: float | np.ndarray = STEP_PERIOD):
         n = int(np.size(rates))
-        self.rates = param_vector("rate", rates, n, low=0.0, high=1.0, low_inclusive=False)
-        if (self.rates >= 1.0).any():
-            raise ValueError("driver parameter 'rate' must be below 1: a rate of 1 would switch an LED off in one step")
-        self.step_period = param_vector("step_period", step_period, n, low=0.0, low_inclusive=False)
+        self.rates = param_vector(RATE, rates, n)
+        self.step_period = param_vector(_STEP_PERIOD, step_period, n)
         self.levels_ = np.zeros(n)
         self._up_log = np.log1p(self.rates) / self.step_period
         self._down_log = np.log1p(-self.rates) / self.step_period
@@ -71,6 +78,11 @@ class LedDriverBank(BankState):
     def from_params(cls, params: Sequence[Mapping[str, Any]]) -> LedDriverBank:
         """A bank from the graph's ``Driver.params`` dicts (``rate`` each)."""
         return cls([p["rate"] for p in params])
+
+    @classmethod
+    def from_graph(cls, drivers: Sequence[Driver], devices: Sequence[Device]) -> LedDriverBank:
+        """A bank for the graph's ``drivers`` (the devices they drive need nothing of their own)."""
+        return cls.from_params([d.params for d in drivers])
 
     @property
     def levels(self) -> np.ndarray:

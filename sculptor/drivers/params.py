@@ -12,17 +12,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from sculptor.devices.base import Property
 
-def param_vector(
-    name: str,
-    value: float | Sequence[float] | np.ndarray,
-    n: int,
-    *,
-    low: float,
-    high: float = np.inf,
-    low_inclusive: bool = True,
-) -> np.ndarray:
-    """`value` broadcast to a float array of length `n`, checked against its range.
+
+def param_vector(prop: Property, value: float | Sequence[float] | np.ndarray, n: int) -> np.ndarray:
+    """`value` broadcast to a float array of length `n`, checked against the bounds of ``prop``.
+
+    ``prop`` is the parameter's row in sculptor.devices (its one home), so the
+    driver refuses exactly what `validate` refuses (issue 18, defect 4).
 
     Raises
     ------
@@ -32,15 +29,15 @@ def param_vector(
     try:
         arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"driver parameter '{name}' must be a number or {n} numbers, got {value!r}") from exc
-    bad_low = arr < low if low_inclusive else arr <= low
-    bad = ~np.isfinite(arr) | bad_low | (arr > high)
+        raise ValueError(f"driver parameter '{prop.name}' must be a number or {n} numbers, got {value!r}") from exc
+    bad = ~np.isfinite(arr)
+    if prop.lo is not None:
+        bad |= arr <= prop.lo if prop.lo_open else arr < prop.lo
+    if prop.hi is not None:
+        bad |= arr >= prop.hi if prop.hi_open else arr > prop.hi
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        bracket = "[" if low_inclusive else "("
-        raise ValueError(
-            f"driver parameter '{name}' is {arr[i]!r} (driver {i}); it must lie in {bracket}{low}, {high}]"
-        )
+        raise ValueError(f"driver parameter '{prop.name}' is {float(arr[i])!r} (driver {i}); it must lie in {prop.interval()}")
     return arr
 
 

@@ -5,9 +5,16 @@ temperature inside its own first-order thermal model and drives the wire with
 the same control signal (Figure C.1). Temperature is in model units: 0 is the
 relaxed (longest) wire, 1 the fully contracted one, and 1 is the limit.
 
-Model, per step of ``dt`` seconds (the linear-in-duty form of (C.12)):
+Model: the linear-in-duty form of (C.12), dT/dt = k_heat * u - k_cool * T,
+solved exactly over a step of ``dt`` seconds with the output held (zero-order
+hold):
 
-    T <- T + (k_heat * u - k_cool * T) * dt
+    T <- T * d + (k_heat / k_cool) * (1 - d) * u,    d = exp(-k_cool * dt)
+
+The original stepped it by Euler, T += (k_heat u - k_cool T) dt, which is
+unstable once k_cool * dt >= 1 (a slow I/O cycle, a fast-cooling wire); the
+exact step agrees with it to first order in dt and is stable for every
+k_cool and dt the language accepts (issue 18, defect 4; docs/drivers.md).
 
 The thesis writes ``k_heat * x**2`` for a voltage x (C.5); sculptor's output
 is a PWM duty fraction whose mean power is linear in the duty, which is also
@@ -20,7 +27,7 @@ Safety, three independent limits inside the controller:
 1. the output never exceeds ``max_level``, the declared highest level the
    wire may hold continuously;
 2. the output is capped so that the next modelled T never exceeds 1, whatever
-   the target sequence (exact for the Euler step above);
+   the target sequence (exact for the step above);
 3. an on-time limiter that does not trust the model: output above u_c (a
    boost, e.g. full power while heating) fills a budget of ``max_on_time``
    seconds that drains again at ``max_on_time / cooldown`` per second of no
@@ -41,6 +48,9 @@ from typing import Any
 import numpy as np
 from numpy import add, copyto, divide, equal, fmax, fmin, greater, multiply, subtract
 
+from sculptor.devices import sma_wire
+from sculptor.devices.drivers import SMA_CONTROLLER
+from sculptor.graph import Device, Driver
 from sculptor.drivers.params import ONE, ZERO, check_count, check_dt, param_vector
 from sculptor.drivers.state import BankState, SingleDriver
 
@@ -48,6 +58,10 @@ T_LIMIT = 1.0
 """Model temperature of the fully contracted wire; never exceeded."""
 
 ArrayLike = float | Sequence[float] | np.ndarray
+
+_P = {p.name: p for p in SMA_CONTROLLER.properties + sma_wire.PROPERTIES if p.name != "max_level"}
+_P["max_level"] = sma_wire.MAX_LEVEL
+"""Each parameter's bounds and default, from their one home: the controller's row and the wire's kind."""
 
 
 class SmaControllerBank(BankState):
@@ -77,21 +91,21 @@ class SmaControllerBank(BankState):
     def __init__(
         self,
         max_level: ArrayLike,
-        k_heat: ArrayLike = 1.0,
-        k_cool: ArrayLike = 0.22,
-        kp: ArrayLike = 12.0,
-        ki: ArrayLike = 0.0001,
-        max_on_time: ArrayLike = 2.0,
-        cooldown: ArrayLike = 10.0,
+        k_heat: ArrayLike = _P["k_heat"].default,
+        k_cool: ArrayLike = _P["k_cool"].default,
+        kp: ArrayLike = _P["kp"].default,
+        ki: ArrayLike = _P["ki"].default,
+        max_on_time: ArrayLike = _P["max_on_time"].default,
+        cooldown: ArrayLike = _P["cooldown"].default,
     ):
         n = int(np.size(max_level))
-        self.max_level = param_vector("max_level", max_level, n, low=0.0, high=1.0, low_inclusive=False)
-        self.k_heat = param_vector("k_heat", k_heat, n, low=0.0, low_inclusive=False)
-        self.k_cool = param_vector("k_cool", k_cool, n, low=0.0, low_inclusive=False)
-        self.kp = param_vector("kp", kp, n, low=0.0)
-        self.ki = param_vector("ki", ki, n, low=0.0)
-        self.max_on_time = param_vector("max_on_time", max_on_time, n, low=0.0, low_inclusive=False)
-        self.cooldown = param_vector("cooldown", cooldown, n, low=0.0)
+        self.max_level = param_vector(_P["max_level"], max_level, n)
+        self.k_heat = param_vector(_P["k_heat"], k_heat, n)
+        self.k_cool = param_vector(_P["k_cool"], k_cool, n)
+        self.kp = param_vector(_P["kp"], kp, n)
+        self.ki = param_vector(_P["ki"], ki, n)
+        self.max_on_time = param_vector(_P["max_on_time"], max_on_time, n)
+        self.cooldown = param_vector(_P["cooldown"], cooldown, n)
         self.continuous_level_ = self.k_cool * T_LIMIT / self.k_heat
         with np.errstate(divide="ignore"):
             self._drain_rate = np.where(self.cooldown > 0, self.max_on_time / self.cooldown, np.inf)
@@ -101,7 +115,7 @@ class SmaControllerBank(BankState):
         temps = np.zeros((2, n))  # decayed T, T
         goal = np.ones((2, n))  # 1, clean target
         scaled = np.zeros((3, n))  # ki * integral, guard, (kp + ki dt) * error
-        increments = np.zeros((2, n))  # dt * error, k_heat dt * level
+        increments = np.zeros((2, n))  # dt * error, heating gain * level
         self.integral_, self.levels_, self.temp_ = pi[0], pi[3], temps[1]
         self.boost_time_, self.cooldown_left_ = np.zeros(n), np.zeros(n)
         # Everything step touches, in one tuple: unpacking it is cheaper than ~20 attribute lookups.
@@ -129,6 +143,11 @@ class SmaControllerBank(BankState):
             kwargs["max_level"] = np.minimum(kwargs["max_level"], [lim.max_level for lim in limits])
         return cls(**kwargs)
 
+    @classmethod
+    def from_graph(cls, drivers: Sequence[Driver], devices: Sequence[Device]) -> SmaControllerBank:
+        """A bank for the graph's ``drivers``, each held to the limits of the wire it drives."""
+        return cls.from_params([d.params for d in drivers], [w.sma for w in devices])
+
     @property
     def levels(self) -> np.ndarray:
         """Current output levels (read-only view, updated in place by :meth:`step`)."""
@@ -140,15 +159,10 @@ class SmaControllerBank(BankState):
         return self.temp_.copy()
 
     def _prepare(self, dt: float) -> None:
-        """Per-dt constants: the Euler decay, the heating step and the budget drain (once per dt)."""
+        """Per-dt constants: the exact step's decay and heating gain, and the budget drain (once per dt)."""
         dt = check_dt(dt)
-        decay = 1.0 - self.k_cool * dt
-        if (decay <= 0.0).any():
-            longest = float(np.min(1.0 / self.k_cool))
-            raise ValueError(
-                f"driver time step dt={dt} s is too long for the SMA thermal model; step it at most every {longest:.3g} s"
-            )
-        heat = self.k_heat * dt
+        decay = np.exp(-self.k_cool * dt)
+        heat = self.k_heat * -np.expm1(-self.k_cool * dt) / self.k_cool  # k_heat (1 - d) / k_cool, exact for small k dt
         rates = np.stack([np.full(len(self), dt), heat])
         # Divisors, so the guard is (1 - decayed T) / heat to the last bit; a gain of 0 divides by inf.
         with np.errstate(divide="ignore", over="ignore"):
@@ -186,7 +200,7 @@ class SmaControllerBank(BankState):
         divide(integral_guard_error, divisors, scaled)
         add(ki_integral, kp_error, wanted)
         # Limits 1 and 2: the declared level and the model temperature; the guard
-        # (1 - decayed T) / (k_heat dt) keeps the next T at most T_LIMIT.
+        # (1 - decayed T) / (heating gain) keeps the next T at most T_LIMIT.
         fmax(wanted, ZERO, u)
         fmin(u, max_level, u)
         fmin(u, guard, u)
@@ -212,9 +226,9 @@ class SmaControllerBank(BankState):
                     copyto(u, ZERO, where=mask)
                     copyto(boost, ZERO, where=mask)
                     copyto(cooldown_left, self.cooldown, where=mask)
-        # Conditional integration (only unlimited steps), then the Euler step of the model.
+        # Conditional integration (only unlimited steps), then the exact step of the model.
         equal(u, wanted, mask)
-        multiply(error_level, rates, increments)  # [error, level] * [dt, k_heat dt]
+        multiply(error_level, rates, increments)  # [error, level] * [dt, heating gain]
         add(integral, de, de)
         copyto(integral, de, where=mask)
         add(decayed, heating, temp)
@@ -231,13 +245,13 @@ class SmaController(SingleDriver):
 
     def __init__(
         self,
-        max_level: float = 1.0,
-        k_heat: float = 1.0,
-        k_cool: float = 0.22,
-        kp: float = 12.0,
-        ki: float = 0.0001,
-        max_on_time: float = 2.0,
-        cooldown: float = 10.0,
+        max_level: float = _P["max_level"].default,
+        k_heat: float = _P["k_heat"].default,
+        k_cool: float = _P["k_cool"].default,
+        kp: float = _P["kp"].default,
+        ki: float = _P["ki"].default,
+        max_on_time: float = _P["max_on_time"].default,
+        cooldown: float = _P["cooldown"].default,
     ):
         self._bank = SmaControllerBank(max_level, k_heat, k_cool, kp, ki, max_on_time, cooldown)
 

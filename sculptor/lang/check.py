@@ -14,7 +14,12 @@ import functools
 from dataclasses import dataclass, field
 from typing import Any
 
-from sculptor.graph import ACTUATOR_KINDS, DEVICE_KINDS, NODE_KINDS, SENSOR_KINDS, Prescribed, Span
+from sculptor import devices
+from sculptor.contracts import iorate
+from sculptor.devices import board as board_ports
+from sculptor.devices.base import BoardLimits
+from sculptor.devices.drivers import DRIVERS, READERS, WRITERS
+from sculptor.graph import NODE_KINDS, Prescribed, Span
 from sculptor.lang import rules
 from sculptor.lang.cbla_params import NAMES as CBLA_NAMES
 from sculptor.lang.cbla_params import TIMING, Params, node_problems
@@ -23,9 +28,9 @@ from sculptor.lang.model import Entity, RProp, Resolved, RSection
 from sculptor.lang.names import NameTable, Target
 from sculptor.lang.options import Opt, OptionError, coerce
 from sculptor.lang.randomlinks import random_links
-from sculptor.lang.schemas import DEVICE_RANGES, SCHEMAS
+from sculptor.lang.schemas import SCHEMAS, schema
 from sculptor.lang.values import RefVal
-from sculptor.safety.ceilings import BOUNDS, LANGUAGE_OPTIONS, MIN_COOL_RATIO, Ceilings, ms
+from sculptor.safety.ceilings import LANGUAGE_OPTIONS, MIN_COOL_RATIO, Ceilings, ms, permille
 
 
 @dataclass
@@ -83,7 +88,7 @@ class Checker:
             self.err("E207", f"'{ref.dotted}' is not declared{(' in ' + ref.scope) if ref.scope else ''}.",
                      (f"Declare it, or check the spelling." + self.names.suggestion(ref, kinds)).strip(), ref.span)
             return None
-        if t.entity.kind in _DEVICE_KINDS:
+        if t.entity.kind in devices.KINDS:
             self.used.add(t.entity.name)
         if t.entity.kind not in kinds:
             self.err("E301", f"'{ref.dotted}' is {_article(t.entity.kind)}, but {what} must be {_kinds_words(kinds)}.",
@@ -92,15 +97,21 @@ class Checker:
         return t
 
     def input_channel(self, ref: RefVal, what: str = "an input") -> str | None:
-        t = self.bind(ref, SENSOR_KINDS + ("node", "average"), what)
+        t = self.bind(ref, devices.names("input") + ("node",) + READERS, what)
         if t is None:
             return None
         if t.entity.kind == "node":
             return f"node:{t.entity.name}"
-        if t.entity.kind == "average":
+        if t.entity.kind in READERS:
             return self.out.driver_channels.get(t.entity.name)
-        if t.entity.kind == "accelerometer" and t.axis is None:
-            self.err("E301", f"'{ref.dotted}' is an accelerometer with three axes.", f"Name one axis: {ref.dotted}.x, .y or .z.", ref.span)
+        return self.one_channel(t, ref, f"'{ref.dotted}' is {_article(t.entity.kind)} with {_axes_words(t)}.")
+
+    def one_channel(self, t: Target, ref: RefVal, message: str) -> str | None:
+        """The one channel ``ref`` names; a device of several axes needs its axis named (E301)."""
+        axes = devices.kind(t.entity.kind).axes
+        if axes and t.axis is None:
+            choices = [f"{ref.dotted}.{axes[0]}", *(f".{a}" for a in axes[1:])]
+            self.err("E301", message, f"Name one axis: {', '.join(choices[:-1])} or {choices[-1]}.", ref.span)
             return None
         return channel_of(t)
 
@@ -137,15 +148,15 @@ class Checker:
         header = Entity("header", "", "", None, None, _nospan(), _nospan(), dict(self.r.header))
         hopts = self.options(header, SCHEMAS["header"])
         for ent in ents:
-            self.out.opts[ent.name] = self.options(ent, SCHEMAS[ent.kind])
+            self.out.opts[ent.name] = self.options(ent, schema(ent.kind))
         self.choose(links, profile, hopts)
         self.boards(ents)
         for ent in ents:
-            if ent.kind in ("led_driver", "sma_controller", "average"):
+            if ent.kind in DRIVERS:
                 self.driver(ent)
         writers: dict[str, list[tuple[str, Span]]] = {}
         for ent in ents:
-            if ent.kind in ("led_driver", "sma_controller") and ent.name in self.out.driver_channels:
+            if ent.kind in WRITERS and ent.name in self.out.driver_channels:
                 writers.setdefault(self.out.driver_channels[ent.name], []).append((ent.name, ent.name_span))
         profile_sec = self.profiles()
         for ent in ents:
@@ -170,7 +181,7 @@ class Checker:
                                       "Add a 'node NAME : kind { output = ... }' so something happens.",
                                       ents[0].span if ents else Span(self.r.path, 1, 1, 1, 1)))
         for ent in ents:
-            if ent.kind in DEVICE_KINDS and ent.name not in self.used:
+            if ent.kind in devices.KINDS and ent.name not in self.used:
                 self.diags.append(warning("W301", f"The device '{ent.name}' is declared but nothing reads or drives it.",
                                           "Connect it to a node or driver, or remove it.", ent.name_span))
         return self.out
@@ -204,7 +215,7 @@ class Checker:
         if _FAILED in values:
             return None
         max_on, cool, duty, window = values
-        ceilings = Ceilings(ms(max_on), ms(cool), round(duty * 1000), ms(window))
+        ceilings = Ceilings(ms(max_on), ms(cool), permille(duty), ms(window))
         if ceilings.min_cool_ms < MIN_COOL_RATIO * ceilings.max_on_ms:
             prop = ent.props.get("sma_cooldown") or ent.props.get("sma_max_on")
             self.err("E307", f"Board {ent.name}'s sma_cooldown ({cool:g} s) must be at least {MIN_COOL_RATIO} times its "
@@ -213,26 +224,17 @@ class Checker:
             return None
         return ceilings
 
-    def sma_within_ceilings(self, ent: Entity, board: str) -> None:
-        """An SMA wire's declared limits may only tighten its board's ceilings (E313)."""
-        ceilings = self.out.ceilings.get(board)
+    def kind_checks(self, ent: Entity, board: str) -> None:
+        """The device kind's own checks (sculptor.devices), once its options are all good."""
+        kind = devices.kind(ent.kind)
         o = self.out.opts[ent.name]
-        if ceilings is None or _FAILED in (o["max_on_time"], o["cooldown"]):
+        if not kind.checks or any(o[p.name] is _FAILED for p in kind.properties):
             return
-        max_on_ms = ms(o["max_on_time"])
-        looser = ceilings.looser(max_on_ms, ms(o["cooldown"]))
-        if looser == "max_on_ms":
-            self.err("E313", f"SMA wire {ent.name} may stay on {o['max_on_time']:g} s, longer than board {board}'s "
-                             f"ceiling sma_max_on = {ceilings.max_on_ms / 1000:g} s; the board would cut it there.",
-                     f"Shorten max_on_time to at most {ceilings.max_on_ms / 1000:g} s, or raise the board's sma_max_on "
-                     f"(at most {BOUNDS['max_on_ms'][1] / 1000:g} s) if the wire is rated for it.",
-                     self.span_of(ent, "max_on_time"))
-        elif looser == "min_cool_ms":
-            need = ceilings.min_cool_ms * max_on_ms / ceilings.max_on_ms / 1000
-            self.err("E313", f"SMA wire {ent.name} cools {o['cooldown']:g} s after {o['max_on_time']:g} s on, less than "
-                             f"board {board}'s ceiling allows: sma_cooldown = {ceilings.min_cool_ms / 1000:g} s per "
-                             f"sma_max_on = {ceilings.max_on_ms / 1000:g} s, so at least {need:g} s.",
-                     f"Make cooldown at least {need:g} s.", self.span_of(ent, "cooldown"))
+        limits = BoardLimits(board, self.out.ceilings.get(board))
+        for check_kind in kind.checks:
+            for problem in check_kind(ent.name, o, limits):
+                self.err(problem.code, problem.message, problem.hint,
+                         self.span_of(ent, problem.option) if problem.option else ent.name_span)
 
     @staticmethod
     def span_of(ent: Entity, option: str) -> Span:
@@ -249,9 +251,9 @@ class Checker:
         for e in ents:
             if e.kind == "board":
                 by_cluster.setdefault(e.cluster, []).append(e.name)
-        pins: dict[tuple[str, str], str] = {}
+        ports: dict[tuple[str, int], tuple[str, str]] = {}  # (board, port) -> (device, its pin)
         for e in ents:
-            if e.kind not in DEVICE_KINDS:
+            if e.kind not in devices.KINDS:
                 continue
             o = self.out.opts[e.name]
             board = None
@@ -268,45 +270,54 @@ class Checker:
             if board is None:
                 continue
             self.out.boards[e.name] = board
-            pin = o.get("pin")
-            if isinstance(pin, str):
-                first = pins.setdefault((board, pin), e.name)
-                if first != e.name:
-                    self.err("E302", f"Pin {pin} of board {board} is used by both {first} and {e.name}.",
-                             "Give each device its own pin.", e.props["pin"].span)
+            if isinstance(o.get("pin"), str):
+                self.pin(e, board, ports)
             if o["range"] is None:
-                o["range"] = DEVICE_RANGES[e.kind][0]
-            if e.kind == "sma_wire":
-                self.sma_within_ceilings(e, board)
+                o["range"] = devices.kind(e.kind).default_range
+            self.kind_checks(e, board)
+
+    def pin(self, e: Entity, board: str, ports: dict[tuple[str, int], tuple[str, str]]) -> None:
+        """A device's pin must name a port of its board for its kind (E314), one device per port (E302)."""
+        pin, kind = self.out.opts[e.name]["pin"], devices.kind(e.kind)
+        port = board_ports.port_of(pin, kind.port_class)
+        if port is None:
+            model = self.out.opts[board]["model"]
+            self.err("E314", f"Pin {pin} of {kind.title} {e.name} names no {board_ports.PORT_CLASSES[kind.port_class][0]} "
+                             f"of board {board} ({model}).", board_ports.pin_hint(kind.port_class), e.props["pin"].span)
+            return
+        first, first_pin = ports.setdefault((board, port), (e.name, pin))
+        if first != e.name:
+            same = f"Pin {pin}" if pin == first_pin else f"Pin {pin} (port {port}, like {first}'s {first_pin})"
+            self.err("E302", f"{same} of board {board} is used by both {first} and {e.name}.",
+                     "Give each device its own pin.", e.props["pin"].span)
 
     def driver(self, ent: Entity) -> None:
+        """What a driver drives or reads (its kind's ``target``), and the options it takes from that device."""
+        d = DRIVERS[ent.kind]
         o = self.out.opts[ent.name]
-        if ent.kind == "average":
-            ref = o["reads"]
-            if isinstance(ref, RefVal):
-                t = self.bind(ref, SENSOR_KINDS, "what an average reads")
-                if t is not None:
-                    if t.entity.kind == "accelerometer" and t.axis is None:
-                        self.err("E301", "An average reads one axis of an accelerometer.", f"Write reads = {ref.dotted}.x.", ref.span)
-                    else:
-                        self.out.driver_channels[ent.name] = channel_of(t)
-            return
-        kinds = ("sma_wire",) if ent.kind == "sma_controller" else ("led", "high_power_led", "vibration_motor")
-        ref = o["drives"]
+        ref = o[d.target]
         if not isinstance(ref, RefVal):
             return
-        t = self.bind(ref, kinds, f"what a {ent.kind} drives")
+        if d.target == "reads":
+            t = self.bind(ref, devices.names("input"), f"what {_article(ent.kind)} reads")
+            channel = t and self.one_channel(t, ref, f"{_article(ent.kind).capitalize()} reads one axis of "
+                                                     f"{_article(t.entity.kind)}.")
+            if channel is not None:
+                self.out.driver_channels[ent.name] = channel
+            return
+        t = self.bind(ref, devices.driven_by(ent.kind), f"what {_article(ent.kind)} drives")
         if t is None:
             return
         self.out.driver_channels[ent.name] = t.entity.name
-        if ent.kind == "sma_controller":
-            wire = self.out.opts[t.entity.name]
-            if o["max_level"] is None:
-                o["max_level"] = wire["max_level"]
-            elif wire["max_level"] is not _FAILED and o["max_level"] is not _FAILED and o["max_level"] > wire["max_level"]:
-                self.err("E306", f"SMA controller {ent.name} may drive {t.entity.name} to {o['max_level']:g}, above the wire's continuous limit {wire['max_level']:g}.",
-                         f"Lower max_level to at most {wire['max_level']:g}, or raise the wire's max_level if it is rated for it.",
-                         ent.props["max_level"].span)
+        device = self.out.opts[t.entity.name]
+        for name, limit in d.capped_by_device:
+            if o[name] is None:
+                o[name] = device[name]
+            elif device[name] is not _FAILED and o[name] is not _FAILED and o[name] > device[name]:
+                self.err("E306", f"{d.title} {ent.name} may drive {t.entity.name} to {o[name]:g}, above {limit} "
+                                 f"{device[name]:g}.",
+                         f"Lower {name} to at most {device[name]:g}, or raise {t.entity.name}'s {name} if it is rated "
+                         "for it.", ent.props[name].span)
 
     def profiles(self) -> RSection | None:
         for name, sec in self.r.profiles.items():
@@ -338,6 +349,15 @@ class Checker:
         period, samples = TIMING[kind]
         o["period"] = period if o["period"] is None else o["period"]
         o["samples"] = samples if o["samples"] is None else o["samples"]
+        if _FAILED not in (o["period"], o["samples"]) and not iorate.fits(o["samples"], o["period"]):
+            shortest = (o["samples"] + 1) / iorate.MAX_IO_RATE
+            self.err("E304", f"Node {ent.name} takes {o['samples']} samples every {o['period']:g} s, but the boards "
+                             f"exchange at most {iorate.MAX_IO_RATE:g} times a second, so its period must be at least "
+                             f"{shortest:g} s (one exchange per sample, and one for its action).",
+                     f"Make the period at least {shortest:g} s, or take at most "
+                     f"{max(0, int(o['period'] * iorate.MAX_IO_RATE + 1e-9) - 1)} samples.",
+                     _span_of(ent, "period" if "period" in ent.props else "samples"))
+            o["period"] = _FAILED
         refs = () if o["inputs"] is _FAILED else o["inputs"]
         inputs = tuple(self.input_channel(r, f"an input of node {ent.name}") for r in refs)
         for ref, ch in zip(refs, inputs):
@@ -375,10 +395,10 @@ class Checker:
                      ent.props["output"].span)
             return None
         ref = refs[0]
-        t = self.bind(ref, ACTUATOR_KINDS + ("led_driver", "sma_controller"), f"the output of node {ent.name}")
+        t = self.bind(ref, devices.names("output") + WRITERS, f"the output of node {ent.name}")
         if t is None:
             return None
-        if t.entity.kind in ("led_driver", "sma_controller"):
+        if t.entity.kind in WRITERS:
             channel, driver = self.out.driver_channels.get(t.entity.name), t.entity.name
             if channel is None:
                 return None
@@ -386,17 +406,20 @@ class Checker:
         else:
             channel, driver = t.entity.name, None
             writers.setdefault(channel, []).append((ent.name, ref.span))
-            if t.entity.kind == "sma_wire":
-                self.err("E305", f"Node {ent.name} drives the SMA wire {channel} directly.",
-                         "Drive it through an sma_controller (thesis C.1), which keeps the wire within its limits.", ref.span)
+            kind = devices.kind(t.entity.kind)
+            if not kind.direct:
+                self.err("E305", f"Node {ent.name} drives the {kind.title} {channel} directly.",
+                         f"Drive it through {_article(kind.driver)}, which keeps it within its limits.", ref.span)
                 return None
-        wire = self.r.entities.get(channel)
-        if wire is not None and wire.kind == "sma_wire" and period is not _FAILED:
-            safe = self.out.opts[wire.name]["min_period"]
-            if safe is not _FAILED and period < safe:
+        kind = devices.kind(self.r.entities[channel].kind)
+        if kind.min_node_period is not None and period is not _FAILED:
+            safe = kind.min_node_period(self.out.opts[channel])
+            if safe is not None and safe is not _FAILED and period < safe:
                 span = ent.props["period"].span if "period" in ent.props else ent.name_span
-                self.err("E304", f"Node {ent.name} has a period of {period:g} s, shorter than the {safe:g} s its SMA wire {channel} needs.",
-                         f"Make the period at least {safe:g} s (or lower the wire's min_period if it is rated for it).", span)
+                self.err("E304", f"Node {ent.name} has a period of {period:g} s, shorter than the {safe:g} s its "
+                                 f"{kind.title} {channel} needs.",
+                         f"Make the period at least {safe:g} s (or lower the {kind.title}'s min_period if it is rated "
+                         "for it).", span)
         return channel, driver
 
     def cbla(self, ent: Entity, kind: str, sec: RSection | None, profile: RSection | None) -> dict[str, Any] | None:
@@ -438,13 +461,13 @@ class Checker:
         else:
             chans = []
             for ref in o["counts"]:
-                t = self.bind(ref, ACTUATOR_KINDS + ("node", "led_driver", "sma_controller"), "what an activity node counts")
+                t = self.bind(ref, devices.names("output") + ("node",) + WRITERS, "what an activity node counts")
                 if t is None:
                     continue
                 if t.entity.kind == "node":
                     n = self.out.nodes.get(t.entity.name)
                     chans.append(n.output if n else None)
-                elif t.entity.kind in ("led_driver", "sma_controller"):
+                elif t.entity.kind in WRITERS:
                     chans.append(self.out.driver_channels.get(t.entity.name))
                 else:
                     chans.append(t.entity.name)
@@ -457,11 +480,11 @@ class Checker:
         self.out.activities[ent.name] = counted
 
     def big_outputs(self) -> dict[str | None, list[str]]:
-        """The high-power LEDs and SMA wires the nodes of each cluster drive (built once)."""
+        """The big outputs (high-power LEDs, SMA wires: a kind's ``big``) the nodes of each cluster drive (built once)."""
         if self._big_outputs is None:
             self._big_outputs = {}
             for n in self.out.nodes.values():
-                if self.r.entities[n.output].kind in ("high_power_led", "sma_wire"):
+                if devices.kind(self.r.entities[n.output].kind).big:
                     self._big_outputs.setdefault(n.entity.cluster, []).append(n.output)
         return self._big_outputs
 
@@ -541,9 +564,6 @@ class Checker:
         return count, seed
 
 
-_DEVICE_KINDS = frozenset(DEVICE_KINDS)
-
-
 class _Failed:
     """Marks an option whose value was wrong (already reported)."""
 
@@ -574,28 +594,32 @@ def _article(word: str) -> str:
     return f"{'an' if word[0] in 'aeiou' else 'a'} {word}"
 
 
+def _axes_words(t: Target) -> str:
+    axes = devices.kind(t.entity.kind).axes
+    return f"{_NUMBER_WORDS.get(len(axes), len(axes))} axes"
+
+
+_NUMBER_WORDS = {2: "two", 3: "three", 4: "four"}
+
+
 def _kinds_words(kinds: tuple[str, ...]) -> str:
     """Plain words for a set of declaration kinds ("a sensor or a node")."""
     words, ks = [], set(kinds)
-    if set(SENSOR_KINDS) <= ks:
-        words.append("a sensor")
-        ks -= set(SENSOR_KINDS)
-    if set(ACTUATOR_KINDS) <= ks:
-        words.append("an actuator")
-        ks -= set(ACTUATOR_KINDS)
-    if {"led_driver", "sma_controller"} <= ks:
-        words.append("a driver (led_driver, sma_controller)")
-        ks -= {"led_driver", "sma_controller"}
-    words += [_article(k) for k in kinds if k in ks and k != "average"]
+    for group, word in ((devices.names("input"), "a sensor"), (devices.names("output"), "an actuator"),
+                        (WRITERS, f"a driver ({', '.join(WRITERS)})")):
+        if set(group) <= ks:
+            words.append(word)
+            ks -= set(group)
+    words += [_article(k) for k in kinds if k in ks and k not in READERS]
     return " or ".join(words)
 
 
 def _wrong_kind_hint(kind: str, what: str) -> str:
-    if kind in SENSOR_KINDS:
-        return "A sensor can only be read; name it in 'inputs' and write an actuator or driver instead."
-    if kind in ACTUATOR_KINDS:
+    if kind in devices.KINDS:
+        if devices.kind(kind).is_sensor:
+            return "A sensor can only be read; name it in 'inputs' and write an actuator or driver instead."
         return "An actuator is written, not read; to read what another node does, name that node instead."
-    if kind in ("led_driver", "sma_controller"):
+    if kind in WRITERS:
         return "A driver is written by a node; name the node to read its output."
     return f"Name something that fits {what}."
 

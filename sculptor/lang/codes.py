@@ -53,7 +53,8 @@ CODES: dict[str, Code] = {c.code: c for c in (
     Code("E301", "wrong kind of thing", "a sensor used as an output, an actuator read as an input, a whole accelerometer where an axis is needed, a node reading its own output"),
     Code("E302", "used twice", "two writers of one actuator; one pin used twice on a board"),
     Code("E303", "not one output", "a node without exactly one output"),
-    Code("E304", "period too short", "a node period shorter than its SMA wire's safe period"),
+    Code("E304", "period too short", "a node period shorter than its SMA wire's safe period, or too short for its "
+                                     "`samples` at the fastest I/O rate (100 exchanges a second)"),
     Code("E305", "SMA without controller", "an SMA wire driven without an `sma_controller`"),
     Code("E306", "above the wire's limit", "an SMA controller allowed above the wire's continuous limit"),
     Code("E307", "out of range", "a value out of range (0 < b < 1, eps_min <= eps_max, windows >= 1, zoom_candidates > 3, ...)"),
@@ -64,6 +65,8 @@ CODES: dict[str, Code] = {c.code: c for c in (
     Code("E312", "self-link", "a link from a node to itself"),
     Code("E313", "looser than the board", "an SMA wire's limits looser than its board's ceilings (a longer `max_on_time` than "
                                           "`sma_max_on`, or less cool-down per on-time than `sma_cooldown` per `sma_max_on`)"),
+    Code("E314", "no such pin", "a device's `pin` that names no port of its board for the device's kind (`\"pwm99\"`, "
+                                "`\"p9999\"`, an output on an analog input); docs/hardware.md lists the ports"),
     Code("W301", "unused device", "a device that nothing reads or drives (reported only when there are no errors)"),
     Code("W302", "link twice", "a link given twice"),
     Code("W303", "no nodes", "a sculpture without behaviour nodes"),

@@ -4,9 +4,10 @@ thesis' Random Mode generated here from its seed)."""
 
 from __future__ import annotations
 
+from sculptor import devices as kinds
 from sculptor import graph as g
+from sculptor.devices.drivers import DRIVERS
 from sculptor.lang.check import Checked
-from sculptor.lang.schemas import DEVICE_RANGES
 
 
 def lower(c: Checked) -> g.Graph:
@@ -18,24 +19,25 @@ def lower(c: Checked) -> g.Graph:
                       opts[e.name]["protocol"], e.span, c.ceilings[e.name]) for e in ents.values() if e.kind == "board"]
     devices, channels = [], []
     for e in ents.values():
-        if e.kind not in g.DEVICE_KINDS:
+        kind = kinds.KINDS.get(e.kind)
+        if kind is None:
             continue
         o = opts[e.name]
         lo, hi = o["range"]
-        names = tuple(f"{e.name}.{a}" for a in g.AXES) if e.kind == "accelerometer" else (e.name,)
-        direction = "input" if e.kind in g.SENSOR_KINDS else "output"
-        for ch in names:
-            channels.append(g.Channel(ch, e.name, direction, ch.rsplit(".", 1)[1] if ch != e.name else None, (lo, hi)))
-        sma = g.SmaLimits(o["max_on_time"], o["cooldown"], o["max_level"], o["min_period"]) if e.kind == "sma_wire" else None
-        devices.append(g.Device(e.name, e.kind, c.boards[e.name], o["pin"], o["address"], (lo, hi),
-                                DEVICE_RANGES[e.kind][1], o["position"], sma, names, e.span))
+        names = kind.channels(e.name)
+        for ch, axis in zip(names, kind.axes or (None,)):
+            channels.append(g.Channel(ch, e.name, kind.direction, axis, (lo, hi)))
+        own = kind.lowered(o) if kind.lowered else {}
+        devices.append(g.Device(e.name, e.kind, c.boards[e.name], o["pin"], o["address"], (lo, hi), kind.units,
+                                o["position"], own.get("sma"), names, e.span))
     drivers = []
     for e in ents.values():
-        if e.kind not in g.DRIVER_KINDS:
+        driver = DRIVERS.get(e.kind)
+        if driver is None:
             continue
         o = opts[e.name]
-        keys = {"led_driver": ("rate",), "sma_controller": ("k_heat", "k_cool", "kp", "ki", "max_level"), "average": ("window",)}[e.kind]
-        drivers.append(g.Driver(e.name, e.kind, c.driver_channels[e.name], {k: o[k] for k in keys}, e.span))
+        drivers.append(g.Driver(e.name, e.kind, c.driver_channels[e.name], {p.name: o[p.name] for p in driver.properties},
+                                e.span))
 
     node_names = sorted(c.nodes)
     links = [g.Link(s, d, c.link_set, sp) for s, d, sp in c.links]

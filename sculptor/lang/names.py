@@ -11,7 +11,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
-from sculptor.graph import AXES
+from sculptor import devices
 from sculptor.lang.diagnostics import did_you_mean
 from sculptor.lang.model import Entity
 from sculptor.lang.values import RefVal
@@ -52,7 +52,7 @@ class NameTable:
                 return Target(ent)
             head, _, axis = name.rpartition(".")
             ent = self.entities.get(head)
-            if ent is not None and ent.kind == "accelerometer" and axis in AXES:
+            if ent is not None and ent.kind in devices.KINDS and axis in devices.kind(ent.kind).axes:
                 return Target(ent, axis)
         return None
 

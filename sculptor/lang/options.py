@@ -23,12 +23,16 @@ class OptionError(Exception):
         self.code, self.message, self.hint, self.span = code, message, hint, span
 
 
+TYPES = ("period", "time", "level", "number", "int", "string", "pin", "range", "position", "ref", "refs", "choice", "any")
+"""The types an option may have (:func:`coerce` turns a written value into each)."""
+
+
 @dataclass(frozen=True)
 class Opt:
     """One option: its type, default, and the allowed interval."""
 
     name: str
-    type: str  # period | time | level | number | int | string | pin | range | position | ref | refs | choice | any
+    type: str  # one of TYPES
     default: Any = None
     lo: float | None = None
     hi: float | None = None

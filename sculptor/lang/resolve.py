@@ -13,7 +13,7 @@ import functools
 import os
 from dataclasses import dataclass
 
-from sculptor.graph import DEVICE_KINDS, DRIVER_KINDS, Span
+from sculptor.graph import Span
 from sculptor.lang import ast
 from sculptor.lang.diagnostics import Diagnostic, did_you_mean, error, warning
 from sculptor.lang.model import (
@@ -33,8 +33,8 @@ from sculptor.lang.grammar import keywords
 from sculptor.lang.parse import ParseError, parse_source, unit_typo_before
 from sculptor.lang.sources import read_source
 from sculptor.lang.values import Binding, EvalError, Evaluator, ListVal, Quantity, RangeVal, RefVal
+from sculptor.lang.schemas import declaration_kinds
 
-DECL_KINDS = ("board", "cluster", "node", "activity") + DEVICE_KINDS + DRIVER_KINDS
 NODE_SECTIONS = ("cbla", "prescribed")
 MAX_TEMPLATE_DEPTH = 32
 MAX_REPEAT = 100_000
@@ -193,7 +193,7 @@ class Resolver:
     def unit_typo(self, prev: ast.Item | None, item: ast.Item) -> bool:
         """Report `period = 5 seconds` followed by `cbla { }` (which parses as a
         declaration of kind 'seconds') as the misspelt unit it is (E107)."""
-        if not isinstance(item, ast.Decl) or item.kind in DECL_KINDS:
+        if not isinstance(item, ast.Decl) or item.kind in declaration_kinds():
             return False
         typo = unit_typo_before(prev, item)
         if typo is not None:
@@ -239,9 +239,10 @@ class Resolver:
         return text
 
     def decl(self, d: ast.Decl, ev: Evaluator, ctx: _Ctx) -> None:
-        if d.kind not in DECL_KINDS:
+        kinds = declaration_kinds()
+        if d.kind not in kinds:
             self.err("E208", f"'{d.kind}' is not a kind of declaration.",
-                     ("Use one of: " + ", ".join(DECL_KINDS) + "." + did_you_mean(d.kind, DECL_KINDS)).strip(), d.kind_span)
+                     ("Use one of: " + ", ".join(kinds) + "." + did_you_mean(d.kind, kinds)).strip(), d.kind_span)
             return
         name = self.name_of(d.name, ev)
         qname = _join(ctx.scope, name)
@@ -472,4 +473,4 @@ def resolve(path: str, sources: dict[str, str]) -> tuple[Resolved, list[Diagnost
     return out, r.diags
 
 
-__all__ = ["resolve", "Resolver", "DECL_KINDS"]
+__all__ = ["resolve", "Resolver"]

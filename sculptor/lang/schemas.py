@@ -1,39 +1,30 @@
 """The options each kind of declaration takes, with defaults and ranges.
 
-Defaults are the test bed's (docs/original-system-facts): 12-bit sensor
-ranges, the SMA's 2 s full-power on-time and 10 s cool-down, the thermal
-model and PI gains of the SMA controller (thesis C.1), the LED driver's
-ramp rate (thesis C.15), the cluster activity node's Gaussian. A board's SMA
-ceilings come from sculptor.safety.ceilings, their one home.
+A device's options come from its kind's module and a driver's from its row
+(sculptor.devices, their one home); a board's SMA ceilings from
+sculptor.safety.ceilings. The rest are here: boards, nodes, the cluster
+activity node (its Gaussian), the header.
 """
 
 from __future__ import annotations
 
+import functools
+
+from sculptor import devices
+from sculptor.devices.base import Property
+from sculptor.devices.drivers import DRIVERS
 from sculptor.graph import BOARD_PROTOCOL
 from sculptor.lang.options import REQUIRED, Opt
 from sculptor.safety.ceilings import BOUNDS, DEFAULT_CEILINGS, LANGUAGE_OPTIONS
 
 BOARD_MODELS = ("teensy3.1", "teensy3.2", "teensy3.5", "teensy3.6")
 
-_DEVICE = (
-    Opt("board", "ref"),
-    Opt("pin", "pin"),
-    Opt("address", "int", lo=0, hi=127),
-    Opt("range", "range"),
-    Opt("position", "position"),
-)
 
-#: default (lo, hi) and units of each device kind's raw readings or levels
-DEVICE_RANGES = {
-    "ir_proximity": ((0.0, 4095.0), "counts"),
-    "ambient_light": ((0.0, 4095.0), "counts"),
-    "accelerometer": ((-2.0, 2.0), "g"),
-    "led": ((0.0, 1.0), "level"),
-    "high_power_led": ((0.0, 1.0), "level"),
-    "vibration_motor": ((0.0, 1.0), "level"),
-    "sma_wire": ((0.0, 1.0), "level"),
-}
 
+def _opt(p: Property) -> Opt:
+    """A device's or driver's property as the language's option."""
+    return Opt(p.name, p.type, REQUIRED if p.default is devices.REQUIRED else p.default, p.lo, p.hi, p.lo_open,
+               p.hi_open, p.choices)
 
 
 def _ceiling(field: str) -> Opt:
@@ -53,29 +44,6 @@ SCHEMAS: dict[str, tuple[Opt, ...]] = {
         *(_ceiling(field) for field in LANGUAGE_OPTIONS),
     ),
     "cluster": (),
-    **{kind: _DEVICE for kind in ("led", "high_power_led", "vibration_motor", "ir_proximity", "accelerometer", "ambient_light")},
-    "sma_wire": _DEVICE + (
-        Opt("max_on_time", "time", 2.0, lo=0, lo_open=True),
-        Opt("cooldown", "time", 10.0, lo=0),
-        Opt("max_level", "level", 1.0, lo=0, hi=1, lo_open=True),
-        Opt("min_period", "time", 2.0, lo=0, lo_open=True),
-    ),
-    "led_driver": (
-        Opt("drives", "ref", REQUIRED),
-        Opt("rate", "number", 0.05, lo=0, hi=1, lo_open=True),
-    ),
-    "sma_controller": (
-        Opt("drives", "ref", REQUIRED),
-        Opt("k_heat", "number", 1.0, lo=0, lo_open=True),
-        Opt("k_cool", "number", 0.22, lo=0, lo_open=True),
-        Opt("kp", "number", 12.0, lo=0),
-        Opt("ki", "number", 0.0001, lo=0),
-        Opt("max_level", "level", None, lo=0, hi=1, lo_open=True),
-    ),
-    "average": (
-        Opt("reads", "ref", REQUIRED),
-        Opt("window", "int", 1, lo=1),
-    ),
     "node": (
         Opt("output", "any", REQUIRED),
         Opt("inputs", "refs", ()),
@@ -97,3 +65,22 @@ SCHEMAS: dict[str, tuple[Opt, ...]] = {
         Opt("default_profile", "ref"),
     ),
 }
+"""The options of the declarations that are neither devices nor drivers."""
+
+
+@functools.lru_cache(maxsize=None)
+def schema(kind: str) -> tuple[Opt, ...]:
+    """The options of a declaration kind: a device's and a driver's from their own modules (sculptor.devices)."""
+    if kind in devices.KINDS:
+        return tuple(map(_opt, devices.DEVICE_PROPERTIES + devices.kind(kind).properties))
+    if kind in DRIVERS:
+        return tuple(map(_opt, DRIVERS[kind].options))
+    return SCHEMAS[kind]
+
+
+def declaration_kinds() -> tuple[str, ...]:
+    """Every kind a declaration may have, the registered device kinds included."""
+    return _OTHER_KINDS + devices.names() + tuple(DRIVERS)
+
+
+_OTHER_KINDS = ("board", "cluster", "node", "activity")

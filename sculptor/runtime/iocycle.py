@@ -18,18 +18,12 @@ import numpy as np
 
 from sculptor.contracts.backend import Backend, BatchExchange
 from sculptor.contracts.events import Event
-from sculptor.drivers import AverageBank, LedDriverBank, SmaControllerBank
+from sculptor.contracts.iorate import IO_RATES, exchanges_needed
+from sculptor.devices.drivers import AVERAGE
+from sculptor.drivers import WRITER_BANKS, AverageBank
 from sculptor.graph import Graph
 from sculptor.runtime.plan import Plan
 from sculptor.runtime.safety import SmaGuard
-
-MAX_IO_RATE = 100.0
-"""Hz; the Teensy link measured 30-55 exchanges per board per second, the new protocol aims at 1,000."""
-
-
-IO_RATES = tuple(r for r in range(1, int(MAX_IO_RATE) + 1) if 10**9 % r == 0)
-"""Hz whose cycle is a whole number of nanoseconds, so cycles land exactly on whole seconds."""
-
 
 def io_period_for(graph: Graph) -> float:
     """The I/O period: every node gets its declared ``samples`` per period, all after its action applied.
@@ -44,7 +38,7 @@ def io_period_for(graph: Graph) -> float:
     at a node's tick (test bed: Light 15 + 1 samples per 1 s, so 16 Hz;
     docs/runtime.md "I/O cycle").
     """
-    need = max(((n.samples + 1) / n.period for n in graph.nodes), default=1.0)
+    need = max((exchanges_needed(n.samples, n.period) for n in graph.nodes), default=1.0)
     return 1.0 / next((r for r in IO_RATES if r >= need - 1e-9), IO_RATES[-1])
 
 
@@ -159,14 +153,12 @@ def _banks(plan: Plan) -> tuple[list[_Bank], set[int]]:
     slot = {name: i for i, name in enumerate(plan.levels)}
     device = {d.name: d for d in graph.devices}
     channel = {c.name: c for c in graph.channels}
-    led = [d for d in graph.drivers if d.kind == "led_driver"]
-    sma = [d for d in graph.drivers if d.kind == "sma_controller"]
     banks = []
-    if led:
-        banks.append(_Bank(LedDriverBank.from_params([d.params for d in led]), _slots(led, slot)))
-    if sma:
-        limits = [device[channel[d.channel].device].sma for d in sma]
-        banks.append(_Bank(SmaControllerBank.from_params([d.params for d in sma], limits), _slots(sma, slot)))
+    for kind, bank in WRITER_BANKS.items():
+        drivers = [d for d in graph.drivers if d.kind == kind]
+        if drivers:
+            targets = [device[channel[d.channel].device] for d in drivers]
+            banks.append(_Bank(bank.from_graph(drivers, targets), _slots(drivers, slot)))
     driven = {int(i) for b in banks for i in b.index}
     return banks, driven
 
@@ -176,7 +168,7 @@ def _averages(plan: Plan) -> list[tuple[AverageBank, np.ndarray]]:
     slot = {name: i for i, name in enumerate(plan.values)}
     by_window: dict[int, list[int]] = {}
     for d in plan.graph.drivers:
-        if d.kind == "average":
+        if d.kind == AVERAGE.name:
             by_window.setdefault(int(d.params["window"]), []).append(slot[d.channel])
     return [(AverageBank(len(ix), w), np.array(ix, dtype=np.intp)) for w, ix in by_window.items()]
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sculptor.devices import sma_wire
 from sculptor.graph import Graph, Node
 
 
@@ -131,7 +132,7 @@ def plan(graph: Graph) -> Plan:
             )
         )
 
-    smas = [(level_slot[c.name], device[c.device].sma) for c in outputs if device[c.device].kind == "sma_wire"]
+    smas = [(level_slot[c.name], device[c.device].sma) for c in outputs if device[c.device].kind == sma_wire.KIND.name]
     for i, limits in smas:
         if limits is None:
             raise PlanError(f"SMA wire {levels[i]!r} has no safety limits; declare its limits (max_level ...)")

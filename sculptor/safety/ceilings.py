@@ -157,5 +157,10 @@ def ms(seconds: float) -> int:
     return max(1, math.floor(seconds * 1000 + 0.5))
 
 
+def permille(fraction: float) -> int:
+    """A fraction as the whole permille a board is configured with (rounded half up, like :func:`ms`)."""
+    return math.floor(fraction * 1000 + 0.5)
+
+
 if __name__ == "__main__":
     sys.stdout.write(header())

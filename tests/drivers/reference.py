@@ -28,7 +28,8 @@ def led_step(bank, state, targets, dt):
 
 
 def sma_step(bank, state, targets, dt):
-    decay, heat = 1.0 - bank.k_cool * dt, bank.k_heat * dt
+    decay = np.exp(-bank.k_cool * dt)  # the exact (zero-order-hold) step of dT/dt = k_heat u - k_cool T
+    heat = bank.k_heat * -np.expm1(-bank.k_cool * dt) / bank.k_cool  # (1 - decay), to the last bit for small k dt
     with np.errstate(divide="ignore"):
         drain = np.where(bank.cooldown > 0, bank.max_on_time / bank.cooldown, np.inf) * dt
     temp, cooldown_left = state["temp_"], state["cooldown_left_"]

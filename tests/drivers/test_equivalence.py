@@ -5,7 +5,7 @@ long enough to settle, and slow wires that trip the on-time limiter); every
 step's levels and, at the end, every state array agree: exactly for the LED
 bank (same products, same comparisons), to float rounding for the SMA bank,
 which groups the PI terms differently. Its constants keep the loop gain
-kp * k_heat * dt below 2, where the Euler PI loop is stable and damps those
+kp * k_heat * dt below 2, where the discrete PI loop is stable and damps those
 differences (above it, a saturating loop amplifies any rounding difference,
 however the terms are grouped; the safety tests cover that regime).
 """

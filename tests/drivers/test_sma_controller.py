@@ -1,5 +1,7 @@
 """SMA controller: hand-computed steps of the C.1 model + PI, convergence and its three limits."""
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -7,6 +9,11 @@ from hypothesis import strategies as st
 
 from sculptor.drivers import SmaController, SmaControllerBank
 from sculptor.graph import SmaLimits
+
+D = math.exp(-0.22 * 0.05)
+"""The exact step's decay over 0.05 s at k_cool 0.22 ..."""
+H = (1 - D) / 0.22
+"""... and its heating gain at k_heat 1: T <- D T + H u."""
 
 
 def _at(temp: float, **params) -> SmaController:
@@ -17,11 +24,11 @@ def _at(temp: float, **params) -> SmaController:
 
 def test_hand_computed_saturated_steps_from_cold():
     c = SmaController(max_level=1.0)
-    # e = 1, kp*e = 12 -> clamped to max_level 1; T = 0 + (1*1 - 0.22*0) * 0.05
+    # e = 1, kp*e = 12 -> clamped to max_level 1; T = D * 0 + H * 1
     assert c.step(1.0, 0.05) == 1.0
-    assert c.temperature == pytest.approx(0.05, rel=1e-12)
+    assert c.temperature == pytest.approx(H, rel=1e-12)
     assert c.step(1.0, 0.05) == 1.0
-    assert c.temperature == pytest.approx(0.05 * (1 - 0.22 * 0.05) + 0.05, rel=1e-12)
+    assert c.temperature == pytest.approx(H * D + H, rel=1e-12)
     assert c.get_state()["integral_"] == 0.0  # conditional integration while saturated
 
 
@@ -30,14 +37,14 @@ def test_hand_computed_unsaturated_pi_step():
     # e = 0.01, integral = 0.0005, u = 12 * 0.01 + 0.0001 * 0.0005
     u = 12 * 0.01 + 0.0001 * 0.0005
     assert c.step(1.0, 0.05) == pytest.approx(u, rel=1e-12)
-    assert c.temperature == pytest.approx(0.99 + (u - 0.22 * 0.99) * 0.05, rel=1e-12)
+    assert c.temperature == pytest.approx(0.99 * D + H * u, rel=1e-12)
     assert c.get_state()["integral_"] == pytest.approx(0.0005, rel=1e-12)
 
 
 def test_temperature_guard_caps_the_output_at_the_limit():
     c = _at(0.999, kp=1000.0)
-    # kp*e = 1 would overheat; the guard allows (1 - T (1 - k_cool dt)) / (k_heat dt).
-    guard = (1 - 0.999 * (1 - 0.22 * 0.05)) / 0.05
+    # kp*e = 1 would overheat; the guard allows (1 - D T) / H.
+    guard = (1 - 0.999 * D) / H
     assert c.step(1.0, 0.05) == pytest.approx(guard, rel=1e-12)
     assert c.temperature == pytest.approx(1.0, rel=1e-12)
     assert c.temperature <= 1.0
@@ -105,13 +112,23 @@ def test_from_params_takes_the_stricter_max_level_and_the_wire_limits():
     assert list(bank.cooldown) == [8.0, 10.0]
 
 
-def test_bad_parameters_and_too_long_steps_are_clear_errors():
+def test_bad_parameters_are_clear_errors():
     with pytest.raises(ValueError, match="'max_level'"):
         SmaController(max_level=1.5)
     with pytest.raises(ValueError, match="'k_cool'"):
         SmaController(k_cool=0.0)
-    with pytest.raises(ValueError, match="too long"):
-        SmaController().step(1.0, 5.0)
+
+
+@pytest.mark.parametrize("k_cool,dt", [(0.22, 5.0), (50.0, 1.0), (1e6, 0.02)])
+def test_long_steps_and_fast_cooling_stay_stable_and_within_the_limit(k_cool, dt):
+    """The exact step holds for any k_cool * dt (Euler's T += (k_heat u - k_cool T) dt diverged at >= 1)."""
+    c = SmaController(k_heat=k_cool / 0.22, k_cool=k_cool, max_on_time=1e4, cooldown=5e4)  # the model, not the limiter
+    temps = []
+    for k in range(200):
+        c.step(float(k // 20 % 2), dt)
+        temps.append(c.temperature)
+    assert all(0.0 <= t <= 1.0 for t in temps)
+    assert max(temps) > 0.9 and min(temps[20:]) < 0.1  # it still heats and cools
 
 
 def test_bank_state_round_trip_continues_bit_for_bit():

@@ -133,10 +133,10 @@ node l : light { %(node)s }
 
 def test_odd_values_for_every_option_never_crash_the_compiler():
     from sculptor.lang.cbla_params import NAMES
-    from sculptor.lang.schemas import SCHEMAS
+    from sculptor.lang.schemas import SCHEMAS, schema
 
     kinds = ["board", "ambient_light", "sma_wire", "sma_controller", "high_power_led", "led_driver", "average", "activity"]
-    cases = [{k: f"{o.name} = {v}"} for k in kinds for o in SCHEMAS[k] for v in WRONG_VALUES]
+    cases = [{k: f"{o.name} = {v}"} for k in kinds for o in schema(k) for v in WRONG_VALUES]
     cases += [{"node": f"output = drv  {o.name} = {v}" if o.name != "output" else f"output = {v}"}
               for o in SCHEMAS["node"] for v in WRONG_VALUES]
     cases += [{"cbla": f"{name} = {v}"} for name in NAMES for v in WRONG_VALUES]

@@ -17,7 +17,7 @@ from sculptor.cli import main
 from sculptor.lang import codes, compile_source
 from sculptor.lang.grammar import keywords
 from sculptor.lang.cbla_params import ALIASES, SPECS, STRUCTURED
-from sculptor.lang.schemas import SCHEMAS
+from sculptor.lang.schemas import declaration_kinds, schema
 
 ROOT = Path(__file__).parents[2]
 DOCS = ROOT / "docs"
@@ -123,7 +123,7 @@ def test_every_cbla_parameter_is_documented(name: str):
     assert f"`{name}`" in REFERENCE
 
 
-@pytest.mark.parametrize("kind,option", sorted({(k, o.name) for k, opts in SCHEMAS.items() for o in opts}))
+@pytest.mark.parametrize("kind,option", sorted({(k, o.name) for k in declaration_kinds() for o in schema(k)}))
 def test_every_declaration_option_is_documented(kind: str, option: str):
     assert f"`{option}`" in REFERENCE, f"{kind}.{option}"
 

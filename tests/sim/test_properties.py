@@ -9,12 +9,12 @@ from hypothesis import strategies as st
 
 from sculptor.backends.sim.constants import ADC_MAX, FinConstants, SmaConstants
 from sculptor.backends.sim.generate import generated_testbed
-from sculptor.backends.sim.sculpture import OUTPUT_KINDS, SmaSpec
+from sculptor.backends.sim.sculpture import SmaSpec
 from sculptor.backends.sim.sma import continuous_level
 
 from .conftest import make_backend
 
-OUTPUTS = [d.channels[0] for d in generated_testbed(1).devices if d.kind in OUTPUT_KINDS]
+OUTPUTS = [d.channels[0] for d in generated_testbed(1).devices if d.is_output]
 WIRES = [c for c in OUTPUTS if ".sma_" in c]
 X_C = continuous_level(SmaSpec(), SmaConstants())
 

@@ -43,9 +43,9 @@ def sculpture_from_graph(graph: Any) -> SimSculpture:
     for d in graph.devices:
         unit = unit_of(d.name)
         position = _xyz(d.position) if d.position is not None else declared.get(unit, placed[unit])
-        sma = SmaSpec(d.sma.max_on_time, d.sma.cooldown) if d.kind == "sma_wire" and d.sma else None
+        sma = SmaSpec(d.sma.max_on_time, d.sma.cooldown) if d.sma else None
         channels = tuple(d.channels)
-        dev_axes = tuple(axes.get(c) or c.rpartition(".")[2] for c in channels) if d.kind == "accelerometer" else ()
+        dev_axes = tuple(axes[c] for c in channels if axes[c] is not None)
         devices.append(SimDevice(d.name, d.kind, d.board, unit, position, channels, dev_axes, sma=sma))
     return SimSculpture(tuple(devices), tuple(board_order), tuple((b.name, b.ceilings) for b in graph.boards))
 

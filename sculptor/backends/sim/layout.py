@@ -10,11 +10,12 @@ y < 0 side; IR sensors face -y.
 
 from __future__ import annotations
 
+from sculptor import devices
+
 BOARD_SPACING = 1.5
 UNIT_SPACING = 0.4
 FRONT = (0.0, 2.0)
 BACK = (0.3, 2.4)
-FRONT_KINDS = frozenset({"sma_wire", "vibration_motor", "ir_proximity", "accelerometer"})
 
 
 def default_positions(units: dict[str, list[str]], unit_kinds: dict[str, set[str]]) -> dict[str, tuple[float, float, float]]:
@@ -28,9 +29,10 @@ def default_positions(units: dict[str, list[str]], unit_kinds: dict[str, set[str
         Unit -> the device kinds it holds.
     """
     positions: dict[str, tuple[float, float, float]] = {}
+    in_front = {u: any(devices.kind(k).sim_front for k in ks) for u, ks in unit_kinds.items()}
     for k, (board, names) in enumerate(units.items()):
-        front = [u for u in names if unit_kinds[u] & FRONT_KINDS]
-        back = [u for u in names if not unit_kinds[u] & FRONT_KINDS]
+        front = [u for u in names if in_front[u]]
+        back = [u for u in names if not in_front[u]]
         for row, (y, z) in ((front, FRONT), (back, BACK)):
             for j, unit in enumerate(row):
                 x = k * BOARD_SPACING + (j - (len(row) - 1) / 2) * UNIT_SPACING

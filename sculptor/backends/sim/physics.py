@@ -21,6 +21,7 @@ import numpy as np
 from scipy.sparse import csr_array, diags_array
 from scipy.spatial import cKDTree
 
+from sculptor import devices
 from sculptor.backends.sim.board_limits import BoardLimits
 from sculptor.backends.sim.constants import ADC_MAX, Physics
 from sculptor.backends.sim.coupling import neighbour_coupling
@@ -32,7 +33,8 @@ from sculptor.backends.sim.sma import SmaWires
 from sculptor.backends.sim.world import World
 from sculptor.contracts.events import Event
 
-LED_KINDS = ("high_power_led", "led")
+ROLES = ("light", "motor", "wire", "light_sensor", "ir", "fin_sensor")
+"""What the physics models; a device kind names one as its ``sim_role`` (docs/simulation.md)."""
 _add, _multiply, _less, _rint = np.add, np.multiply, np.less, np.rint
 _clip = np._core.umath.clip  # the ufunc itself: np.clip's Python wrapper costs more than the clip
 DENSE_ENTRIES = 16_384
@@ -69,8 +71,8 @@ class SculpturePhysics:
 
     def __init__(self, sculpture: SimSculpture, world: World, physics: Physics, seed: int) -> None:
         group = _grouper(sculpture)
-        leds, motors, wires = group(*LED_KINDS), group("vibration_motor"), group("sma_wire")
-        als, ir, acc = group("ambient_light"), group("ir_proximity"), group("accelerometer")
+        leds, motors, wires = group("light"), group("motor"), group("wire")
+        als, ir, acc = group("light_sensor"), group("ir"), group("fin_sensor")
         mounting_seed, noise_seed = np.random.SeedSequence(seed).spawn(2)
         self.rng = np.random.default_rng(noise_seed)
         self.world = world
@@ -91,7 +93,7 @@ class SculpturePhysics:
         a, i, n = len(als), len(als) + len(ir), len(als) + len(ir) + 3 * len(acc)
         self._signal, self._sigma, self._z, self.readings = (np.zeros(n) for _ in range(4))
         sg, sd = self._signal, self._sigma
-        brightness = np.array([1.0 if d.kind == "high_power_led" else physics.light.led_brightness for d in leds])
+        brightness = np.array([_brightness(d, physics.light.led_brightness) for d in leds])
         lw = _coupling(als, leds, physics.light.neighbour_fraction, physics.light.neighbour_distance, physics.light.cutoff)
         self.light = LightSensors(_compact((lw @ diags_array(brightness)).tocsr()), physics.light, sg[:a], sd[:a])
         self.ir = IrSensors(np.array([d.position[:2] for d in ir], dtype=float).reshape(-1, 2),
@@ -130,8 +132,8 @@ class SculpturePhysics:
             for ch, axis in zip(d.channels, d.axes):
                 names[d.board].append(ch)
                 take[d.board].append(first_acc + 3 * k + AXES.index(axis))
-        for array, devices in ((self.led, leds), (self.motor, motors), (self.sma_level, wires)):
-            for k, d in enumerate(devices):
+        for array, members in ((self.led, leds), (self.motor, motors), (self.sma_level, wires)):
+            for k, d in enumerate(members):
                 slots[d.board].setters.update(dict.fromkeys(d.channels, (array, k)))
         for b in boards:
             slots[b].names, slots[b].take = tuple(names[b]), np.array(take[b], dtype=np.intp)
@@ -220,16 +222,22 @@ class SculpturePhysics:
 
 
 def _grouper(sculpture: SimSculpture) -> Callable[..., tuple[SimDevice, ...]]:
-    """``group(*kinds)``: the devices of those kinds, boards in order, so each board's are contiguous."""
+    """``group(role)``: the devices of that simulated role, boards in order, so each board's are contiguous."""
     board_order = {b: k for k, b in enumerate(sculpture.boards)}
-    kinds: dict[str, list[SimDevice]] = {}
+    roles: dict[str, list[SimDevice]] = {}
     for d in sorted(sculpture.devices, key=lambda d: board_order[d.board]):
-        kinds.setdefault(d.kind, []).append(d)
+        roles.setdefault(d.role, []).append(d)
 
-    def group(*wanted: str) -> tuple[SimDevice, ...]:
-        return tuple(d for k in wanted for d in kinds.get(k, ()))
+    def group(role: str) -> tuple[SimDevice, ...]:
+        return tuple(roles.get(role, ()))
 
     return group
+
+
+def _brightness(light: SimDevice, led_brightness: float) -> float:
+    """A light's brightness relative to a high-power LED: its kind's, else the physics' small-LED constant."""
+    own = devices.kind(light.kind).sim_brightness
+    return led_brightness if own is None else own
 
 
 def _coupling(receivers: tuple[SimDevice, ...], emitters: tuple[SimDevice, ...],
@@ -256,8 +264,8 @@ def _fronds(ir: tuple[SimDevice, ...], motors: tuple[SimDevice, ...], reach: flo
     return np.array([p[0] for p in pairs], dtype=np.intp), np.array([p[1] for p in pairs], dtype=np.intp)
 
 
-def _positions(devices: tuple[SimDevice, ...]) -> np.ndarray:
-    return np.array([d.position for d in devices], dtype=float).reshape(-1, 3)
+def _positions(group: tuple[SimDevice, ...]) -> np.ndarray:
+    return np.array([d.position for d in group], dtype=float).reshape(-1, 3)
 
 
 def _wire_sides(fins: tuple[SimDevice, ...], wires: tuple[SimDevice, ...]) -> tuple[np.ndarray, np.ndarray]:

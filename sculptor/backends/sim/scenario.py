@@ -16,6 +16,7 @@ import difflib
 from dataclasses import dataclass, field
 from typing import Any
 
+from sculptor import devices
 from sculptor.backends.sim.from_graph import unit_of
 from sculptor.contracts.switching import ALL, scope, scope_nodes
 
@@ -164,9 +165,9 @@ def line_of(lines: dict[str, int], where: str) -> int | None:
 
 def _name_problems(scenario: Scenario, graph: Any) -> list[Problem]:
     """Every problem with the names in ``scenario``, in file order."""
-    ir = [d.name for d in graph.devices if d.kind == "ir_proximity"]
+    ir = [d.name for d in graph.devices if devices.kind(d.kind).sim_role == "ir"]
     places = sorted(({d.name for d in graph.devices} | {unit_of(d.name) for d in graph.devices}) - {""})
-    accelerometers = {d.name: unit_of(d.name) for d in graph.devices if d.kind == "accelerometer"}
+    accelerometers = {d.name: unit_of(d.name) for d in graph.devices if devices.kind(d.kind).sim_role == "fin_sensor"}
     fins = sorted(set(accelerometers.values()) - {""})
     nodes = {n.name: n for n in graph.nodes}
     clusters = sorted(c.name for c in graph.clusters)

@@ -8,11 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from sculptor import devices
+from sculptor.devices import sma_wire
 from sculptor.safety.ceilings import DEFAULT_CEILINGS, Ceilings
 
-OUTPUT_KINDS = ("led", "high_power_led", "sma_wire", "vibration_motor")
-INPUT_KINDS = ("ambient_light", "ir_proximity", "accelerometer")
 AXES = ("x", "y", "z")
+"""The axes of a Fin's accelerometer, in the order the physics keeps them."""
 
 
 @dataclass(frozen=True)
@@ -27,8 +28,8 @@ class SmaSpec:
         Seconds to cool from the limit back to 5 % of it (fin at rest).
     """
 
-    max_on_time: float = 2.0
-    cooldown: float = 10.0
+    max_on_time: float = sma_wire.MAX_ON_TIME.default
+    cooldown: float = sma_wire.COOLDOWN.default
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,7 @@ class SimDevice:
     name : str
         Qualified device name, e.g. ``c1.f0.ir_f``.
     kind : str
-        One of :data:`OUTPUT_KINDS` or :data:`INPUT_KINDS`.
+        A device kind (sculptor.devices); its ``sim_role`` says what the physics does with it.
     board : str
         The board that drives or samples it.
     unit : str
@@ -67,6 +68,15 @@ class SimDevice:
     axes: tuple[str, ...] = ()
     facing: tuple[float, float] = (0.0, -1.0)
     sma: SmaSpec | None = None
+
+    @property
+    def role(self) -> str:
+        """What the physics does with it: its kind's ``sim_role`` (``light``, ``wire``, ``ir`` ...)."""
+        return devices.kind(self.kind).sim_role
+
+    @property
+    def is_output(self) -> bool:
+        return devices.kind(self.kind).direction == "output"
 
 
 @dataclass(frozen=True)

@@ -49,7 +49,7 @@ class World:
             radius = o.radius if o.radius is not None else object_radius
             centre = self._point(o.sensor, o.distance + radius, None, f"object[{i}].in_front_of", problems)
             self._objects.append((o.start, o.end, centre, radius))
-        fins = {d.unit for d in sculpture.devices if d.kind == "accelerometer"}
+        fins = {d.unit for d in sculpture.devices if d.role == "fin_sensor"}
         units = {d.name: d.unit for d in sculpture.devices}
         self._touches = []
         for i, t in enumerate(scenario.touches, 1):
@@ -103,7 +103,7 @@ def _places(sculpture: SimSculpture) -> dict[str, tuple[tuple[float, float], tup
     chosen = {}
     for d in sculpture.devices:
         current = chosen.get(d.unit)
-        if current is None or (d.kind == "ir_proximity" and current.kind != "ir_proximity"):
+        if current is None or (d.role == "ir" and current.role != "ir"):
             chosen[d.unit] = d
     places = {d.name: ((d.position[0], d.position[1]), _unit(d.facing)) for d in sculpture.devices}
     for unit, d in chosen.items():

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sculptor.graph import ACTUATOR_KINDS, Board, Device, Graph, SmaLimits
+from sculptor import devices as kinds
+from sculptor.graph import Board, Device, Graph, SmaLimits
 
 
 @dataclass(frozen=True)
@@ -34,9 +35,8 @@ class BoardLayout:
 
 
 def _slots(device: Device, graph_channels: dict[str, str | None]) -> list[Slot]:
-    sma = device.sma if device.kind == "sma_wire" else None
     return [
-        Slot(name, device.name, device.kind, device.pin, device.address, graph_channels.get(name), sma)
+        Slot(name, device.name, device.kind, device.pin, device.address, graph_channels.get(name), device.sma)
         for name in device.channels
     ]
 
@@ -47,7 +47,7 @@ def board_layouts(graph: Graph) -> dict[str, BoardLayout]:
     layouts = {}
     for board in graph.boards:
         devices = tuple(sorted((d for d in graph.devices if d.board == board.name), key=lambda d: d.name))
-        outputs = [s for d in devices if d.kind in ACTUATOR_KINDS for s in _slots(d, axes)]
-        inputs = [s for d in devices if d.kind not in ACTUATOR_KINDS for s in _slots(d, axes)]
+        outputs = [s for d in devices if not kinds.kind(d.kind).is_sensor for s in _slots(d, axes)]
+        inputs = [s for d in devices if kinds.kind(d.kind).is_sensor for s in _slots(d, axes)]
         layouts[board.name] = BoardLayout(board, tuple(outputs), tuple(inputs))
     return layouts

@@ -13,6 +13,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from sculptor import devices
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.backend import connect, level_to_wire
 from sculptor.backends.teensy.discovery import FIND_HINT, BoardTarget, PortInfo, resolve, teensy_ports
@@ -21,12 +22,10 @@ from sculptor.backends.teensy.layout import BoardLayout, Slot
 from sculptor.backends.teensy.link import BoardLink, BoardRefused, FrameLink, check_version, identify
 from sculptor.backends.teensy.port import open_port
 from sculptor.backends.teensy.session import LinkError, LinkOptions, LinkTimeout
-from sculptor.backends.teensy.wiring import Wiring, board_layout, plan, port_of
+from sculptor.backends.teensy.wiring import Wiring, board_layout, kind_code, plan, port_of
 from sculptor.graph import Board
 from sculptor.safety.ceilings import DEFAULT_CEILINGS, Ceilings
 
-OUTPUT_KIND_NAMES = ("led", "high_power_led", "sma_wire", "vibration_motor")
-INPUT_KIND_CODES = {p.KIND_IR: "ir_proximity", p.KIND_ALS: "ambient_light", p.KIND_ACC: "accelerometer"}
 
 
 @dataclass(frozen=True)
@@ -147,10 +146,10 @@ def poke(
     if not 0.0 <= level <= 1.0:
         raise HardwareError(f"level {level} for {channel} is outside 0..1", "give a level such as 0.5 (half power)")
     if layout is None:
-        if kind not in OUTPUT_KIND_NAMES:
+        if kind not in devices.names("output"):
             raise HardwareError(
                 f"poke {channel} on {target.name}: the device kind is needed outside a .sculpt file",
-                f"pass --kind with one of {', '.join(OUTPUT_KIND_NAMES)}",
+                f"pass --kind with one of {', '.join(devices.names('output'))}",
             )
         layout = _single_output(target, channel, kind)
     slots = {s.channel: s for s in layout.outputs}
@@ -191,12 +190,11 @@ def _all_inputs(target: BoardTarget) -> Callable[[p.Identify], Wiring]:
     def make(identity: p.Identify) -> Wiring:
         slots = []
         for port, info in enumerate(identity.ports):
-            kind = next((k for k in INPUT_KIND_CODES if info.supports(k)), None)
+            kind = next((k for k in devices.names("input") if info.supports(kind_code(k))), None)
             if kind is None:
                 continue
-            name = INPUT_KIND_CODES[kind]
-            axes = ("x", "y", "z") if kind == p.KIND_ACC else (None,)
-            slots += [Slot(f"port{port}" + (f".{a}" if a else ""), f"port{port}", name, f"port:{port}", None, a)
+            axes = devices.kind(kind).axes or (None,)
+            slots += [Slot(f"port{port}" + (f".{a}" if a else ""), f"port{port}", kind, f"port:{port}", None, a)
                       for a in axes]
         return plan(BoardLayout(_board(target), (), tuple(slots)))
 

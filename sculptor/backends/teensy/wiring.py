@@ -11,31 +11,19 @@ never driven.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
+from sculptor import devices
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, Slot
+from sculptor.devices import board as board_ports
+from sculptor.devices.board import PIN_HINT
 from sculptor.safety.ceilings import Ceilings
 
-KIND_CODES = {
-    "led": p.KIND_LED,
-    "high_power_led": p.KIND_LED,
-    "sma_wire": p.KIND_SMA,
-    "vibration_motor": p.KIND_MOTOR,
-    "ir_proximity": p.KIND_IR,
-    "ambient_light": p.KIND_ALS,
-    "accelerometer": p.KIND_ACC,
-}
-NATIVE_PWM_PINS = (3, 4, 5, 6, 9, 10, 25, 32)  # ports 0-7
-PCA9685_PORT0, ADC_PORT0, ACC_PORT0 = 8, 24, 36
-ANALOG_PIN0 = 14  # Teensy 3.x: A0..A9 are digital pins 14..23
-PIN_HINT = (
-    "use pwm0..pwm23 (or a native PWM pin 3, 4, 5, 6, 9, 10, 25, 32, or pca:0..15) for outputs, "
-    "A0..A11 (or pin 14..23) for IR and light sensors, mux0..mux5 for an accelerometer, "
-    "or port:N; see docs/hardware.md"
-)
+def kind_code(kind: str) -> int:
+    """The protocol's code for a device kind (its ``board_kind``, docs/protocol.md)."""
+    return p.KIND_NAMES.index(devices.kind(kind).board_kind)
 
 
 @dataclass(frozen=True)
@@ -51,39 +39,14 @@ class Wiring:
 
 
 def port_of(slot: Slot) -> int | None:
-    """The protocol port for a slot's pin label, or None when it names none.
-
-    Outputs: ``pwmN`` (the Control Module's N-th PWM output, ports 0-23),
-    ``pca:N`` (PCA9685 channel N) or a native Teensy PWM pin number. IR and
-    light sensors: ``AN`` or Teensy pin 14..23. Accelerometers: ``muxN`` or
-    N (multiplexer channel). Any kind: ``port:N``.
-    """
-    label = (slot.pin or "").strip().lower()
-    kind = KIND_CODES[slot.kind]
-
-    def numbered(pattern: str, count: int, first: int) -> int | None:
-        m = re.fullmatch(pattern, label)
-        return first + int(m.group(1)) if m and int(m.group(1)) < count else None
-
-    if m := re.fullmatch(r"port:(\d+)", label):
-        return int(m.group(1))
-    if kind in p.OUTPUT_KINDS:
-        if label.isdigit():
-            return NATIVE_PWM_PINS.index(int(label)) if int(label) in NATIVE_PWM_PINS else None
-        return numbered(r"pwm(\d+)", ADC_PORT0, 0) if label.startswith("pwm") else numbered(
-            r"pca(?:9685)?:?(\d+)", 16, PCA9685_PORT0)
-    if kind == p.KIND_ACC:
-        return numbered(r"(?:mux:?)?(\d+)", 6, ACC_PORT0)
-    if label.isdigit():
-        pin = int(label) - ANALOG_PIN0
-        return ADC_PORT0 + pin if 0 <= pin < 10 else None
-    return numbered(r"a(\d+)", 12, ADC_PORT0)
+    """The protocol port for a slot's pin label (sculptor.devices.board), or None when it names none."""
+    return board_ports.port_of(slot.pin, devices.kind(slot.kind).port_class)
 
 
 def _port_config(slot: Slot, port: int, ceilings: Ceilings) -> p.PortConfig:
     """A port's configuration: an SMA wire's declared on-time and cool-down (the compiler made sure they
     only tighten the board's ceilings; the board refuses them otherwise), its duty the board's own."""
-    kind = KIND_CODES[slot.kind]
+    kind = kind_code(slot.kind)
     if kind != p.KIND_SMA or slot.sma is None:
         return p.PortConfig(port, kind)
     limits = ceilings.for_wire(slot.sma.max_on_time, slot.sma.cooldown)
