@@ -122,7 +122,7 @@ def test_bad_parameters_are_clear_errors():
 @pytest.mark.parametrize("k_cool,dt", [(0.22, 5.0), (50.0, 1.0), (1e6, 0.02)])
 def test_long_steps_and_fast_cooling_stay_stable_and_within_the_limit(k_cool, dt):
     """The exact step holds for any k_cool * dt (Euler's T += (k_heat u - k_cool T) dt diverged at >= 1)."""
-    c = SmaController(k_heat=k_cool / 0.22, k_cool=k_cool, max_on_time=1e4, cooldown=5e4)  # the model, not the limiter
+    c = SmaController(k_heat=k_cool / 0.22, k_cool=k_cool, max_on_time=1e3, cooldown=3e3)  # the model, not the limiter
     temps = []
     for k in range(200):
         c.step(float(k // 20 % 2), dt)

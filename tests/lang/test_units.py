@@ -86,11 +86,13 @@ def _scenario_seconds(text: str) -> float:
 
 @pytest.mark.parametrize("spelling,factor", TIME_SPELLINGS)
 def test_a_time_unit_means_the_same_in_the_language_the_cli_and_scenario_files(spelling, factor):
-    # (a 1 ms on-time, so that even 5 ms of cool-down is within the board's ceiling of 4 x the on-time)
-    r = compile_with(wire=f"max_on_time = 1 ms  cooldown = 5 {spelling}  min_period = 5 {spelling}",
-                     node=f"period = 5 {spelling}")
+    # (a 1 ms on-time, so that even a short cool-down is within the board's ceiling of 4 x the on-time;
+    # a period long enough for the node's 20 samples, a cool-down of at most an hour)
+    amount = 250 if factor < 0.1 else 0.5 if factor >= 3600 else 5
+    r = compile_with(wire=f"max_on_time = 1 ms  cooldown = {amount} {spelling}  min_period = {amount} {spelling}",
+                     node=f"period = {amount} {spelling}")
     assert r.ok, [d.message for d in r.diagnostics]
-    assert r.graph.device("w").sma.cooldown == r.graph.node("n").period == pytest.approx(5 * factor)
+    assert r.graph.device("w").sma.cooldown == r.graph.node("n").period == pytest.approx(amount * factor)
     assert _cli_seconds(f"3{spelling}") == pytest.approx(3 * factor)
     assert _scenario_seconds(f"3{spelling}") == pytest.approx(3 * factor)
 
