@@ -7,6 +7,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from sculptor.errors import UserError
+
 #: Visitor columns a ratings file may have: none, the floor plane, or the floor plane and the height.
 _AXES = ((), ("x", "y"), ("x", "y", "z"))
 #: Field separators a ratings file may use: spreadsheets write commas, or semicolons where the comma is
@@ -14,7 +16,7 @@ _AXES = ((), ("x", "y"), ("x", "y", "z"))
 _DELIMITERS = (",", ";", "\t")
 
 
-class RatingsError(ValueError):
+class RatingsError(UserError, ValueError):
     """A ratings file the analysis cannot use; the message names the line and the fix."""
 
 

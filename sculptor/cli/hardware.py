@@ -1,16 +1,13 @@
 """`sculptor devices`, `poke`, `sample` and `run`: the commands that touch real boards.
 
 Thin: finding, checking and running boards are library calls in
-sculptor.backends.teensy; this module turns options into arguments, renders
-the results, and turns a :class:`HardwareError` into a message with a hint
-and exit code 1, never a traceback.
+sculptor.backends.teensy; this module turns options into arguments and
+renders the results. A board problem is a :class:`HardwareError`, which the
+group prints with its hint (exit 1), never a traceback.
 """
 
 from __future__ import annotations
 
-import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import click
@@ -21,7 +18,6 @@ from rich.text import Text
 
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.discovery import BoardTarget, resolve_cli
-from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, board_layouts
 from sculptor.backends.teensy.live import LiveState, run_on_boards
 from sculptor.backends.teensy.tools import OUTPUT_KIND_NAMES, BoardInfo, describe_layout, layout_for, list_boards
@@ -30,36 +26,21 @@ from sculptor.backends.teensy.tools import port_ranges, read_layout, write_layou
 from sculptor.backends.teensy.tools import sample as sample_board
 from sculptor.backends.teensy.udev import udev_rules
 from sculptor.cli import main
-from sculptor.cli.console import err, out, report
+from sculptor.cli.console import err, out
+from sculptor.cli.failures import compiled, refused_run
 from sculptor.cli.options import DURATION, links_option, profile_option, seed_option
 from sculptor.cli.recording import check_log_options, log_options, open_log
 from sculptor.cli.stopping import stopped_like_ctrl_c
+from sculptor.errors import UserError
 from sculptor.graph import Graph
 from sculptor.safety.ceilings import DEFAULT_CEILINGS
 
 FILE = click.Path(exists=True, dir_okay=False, path_type=Path)
 
 
-@contextmanager
-def _reported() -> Iterator[None]:
-    """Render a HardwareError as `error:` and `hint:` lines on stderr, exit 1."""
-    try:
-        yield
-    except HardwareError as exc:
-        err.print(f"error: {exc.message}", markup=False)
-        if exc.hint:
-            err.print(f"hint: {exc.hint}", markup=False)
-        sys.exit(1)
-
-
-def _compile(file: Path, links: str | None = None, profile: str | None = None) -> Graph:
-    from sculptor.lang import compile_file
-
-    result = compile_file(str(file), links=links, profile=profile)
-    report(result.diagnostics, result.sources)
-    if result.graph is None:
-        sys.exit(1)
-    return result.graph
+#: What to do about a port given to `devices --port` that does not answer.
+PORT_HINT = ("give the port of a board that runs sculptor's firmware (ls /dev/ttyACM* /dev/sculptor-*) or a "
+             "pyserial URL; a board in its bootloader shows up after flashing")
 
 
 def _targets(graph: Graph) -> list[BoardTarget]:
@@ -68,7 +49,7 @@ def _targets(graph: Graph) -> list[BoardTarget]:
 
 def _board(board: str, file: Path | None) -> tuple[BoardTarget, BoardLayout | None]:
     """BOARD as a declared board of FILE (with its layout), a port or a URL."""
-    graph = _compile(file) if file is not None else None
+    graph = compiled(file).graph if file is not None else None
     target = resolve_cli(board, _targets(graph) if graph else [])
     layout = board_layouts(graph).get(target.name) if graph else None
     return target, layout
@@ -114,14 +95,25 @@ def _layout_text(layout: p.Layout) -> str:
 def devices(udev_file: Path | None, ports: tuple[str, ...]) -> None:
     """List the boards found: port, serial number, firmware, port map, maintenance counters."""
     if udev_file is not None:
-        out.print(udev_rules(_targets(_compile(udev_file))), markup=False, end="")
+        out.print(udev_rules(_targets(compiled(udev_file).graph)), markup=False, end="")
         return
     found = list_boards(ports)
-    if not found:
-        err.print("error: no Teensy boards found (USB VID:PID 16C0:0483)", markup=False)
-        err.print("hint: check the USB cable; a board in its bootloader shows up after flashing; "
-                  "pass --port for a board on another kind of port", markup=False)
-        sys.exit(1)
+    usb, asked = found[:len(found) - len(ports)], found[len(found) - len(ports):]  # list_boards' order
+    silent = [info for info in asked if info.identity is None]
+    listed = usb + [info for info in asked if info.identity is not None]
+    if listed:
+        _list(listed)
+    if silent:
+        raise UserError("\n".join(info.problem if info.port in info.problem else f"{info.port}: {info.problem}"
+                                   for info in silent), PORT_HINT)
+    if not listed:
+        raise UserError("no Teensy boards found (USB VID:PID 16C0:0483)",
+                        "check the USB cable; a board in its bootloader shows up after flashing; "
+                        "pass --port for a board on another kind of port")
+
+
+def _list(found: list[BoardInfo]) -> None:
+    """The boards found as a table, then each one's port map, layout and counters."""
     table = Table()
     for column in ("port", "serial", "board id", "firmware", "protocol", "state"):
         table.add_column(column)
@@ -162,9 +154,8 @@ def poke(board: str, channel: str, value: float, file: Path | None, kind: str | 
     BOARD is a board declared in --file, a port or a pyserial URL. CHANNEL is
     a declared channel name, or without --file a pin label (pwm0, pca:3, port:5).
     """
-    with _reported():
-        target, layout = _board(board, file)
-        result = poke_board(target, channel, value, layout=layout, kind=kind, hold=hold)
+    target, layout = _board(board, file)
+    result = poke_board(target, channel, value, layout=layout, kind=kind, hold=hold)
     out.print(
         f"{result.board} {result.channel} (port {result.port}, {result.kind}) at {result.level:.3f} "
         f"(value {result.value}) for {result.seconds:g} s" + ("; the board limited it" if result.limited else ""),
@@ -189,9 +180,8 @@ def sample(board: str, file: Path | None, count: int, interval: float) -> None:
     IR and light sensors read 12-bit counts, accelerometer axes g. Without
     --file every input port of the board is read.
     """
-    with _reported():
-        target, layout = _board(board, file)
-        channels, rows = sample_board(target, layout=layout, count=count, interval=interval)
+    target, layout = _board(board, file)
+    channels, rows = sample_board(target, layout=layout, count=count, interval=interval)
     # click.echo, not rich: the tabs must reach a pipe or a spreadsheet unexpanded
     click.echo("\t".join(("t", *channels)))
     for t, values in rows:
@@ -211,9 +201,8 @@ def layout() -> None:
 @click.option("--file", "-f", "file", type=FILE, help="The .sculpt file declaring BOARD.")
 def layout_show(board: str, file: Path | None) -> None:
     """Print the layout stored on BOARD (a declared board, a port or a pyserial URL)."""
-    with _reported():
-        target, _ = _board(board, file)
-        found = read_layout(target)
+    target, _ = _board(board, file)
+    found = read_layout(target)
     out.print(f"{target.name} {_layout_text(found)}", markup=False)
 
 
@@ -245,22 +234,21 @@ def layout_write(boards: tuple[str, ...], file: Path | None, free: str | None, e
     """
     if sum(x is not None and x is not False for x in (file, free, erase or None)) != 1:
         raise click.UsageError("give exactly one of --file, --free and --default")
-    with _reported():
-        if file is not None:
-            graph = _compile(file)
-            layouts = board_layouts(graph)
-            targets = [resolve_cli(b, _targets(graph)) for b in boards] or _targets(graph)
-            wanted = [(t, layout_for(layouts[t.name])) for t in targets]
-        else:
-            if not boards:
-                raise click.UsageError("name the board (a port or pyserial URL) to write")
-            mask = 0 if erase else _port_list(free or "")
-            d = DEFAULT_CEILINGS
-            message = p.LayoutSet(1 if erase else 0, mask, d.max_on_ms, d.min_cool_ms, d.duty_permille, d.window_ms)
-            wanted = [(resolve_cli(b), message) for b in boards]
-        for target, message in wanted:
-            found = write_layout(target, message)
-            out.print(f"{target.name} {_layout_text(found)}", markup=False)
+    if file is not None:
+        graph = compiled(file).graph
+        layouts = board_layouts(graph)
+        targets = [resolve_cli(b, _targets(graph)) for b in boards] or _targets(graph)
+        wanted = [(t, layout_for(layouts[t.name])) for t in targets]
+    else:
+        if not boards:
+            raise click.UsageError("name the board (a port or pyserial URL) to write")
+        mask = 0 if erase else _port_list(free or "")
+        d = DEFAULT_CEILINGS
+        message = p.LayoutSet(1 if erase else 0, mask, d.max_on_ms, d.min_cool_ms, d.duty_permille, d.window_ms)
+        wanted = [(resolve_cli(b), message) for b in boards]
+    for target, message in wanted:
+        found = write_layout(target, message)
+        out.print(f"{target.name} {_layout_text(found)}", markup=False)
 
 
 # --- run ---------------------------------------------------------------------------
@@ -302,18 +290,12 @@ def run(file: Path, links, profile, seed: int, duration, engine, log: Path | Non
     from sculptor.backends.teensy.backend import TeensyBackend
 
     check_log_options(log, no_log, resume)
-    graph = _compile(file, links, profile)
+    graph = compiled(file, links, profile).graph
     recorder, learners = open_log(file, graph, seed=seed, backend="teensy", log=log, no_log=no_log, resume=resume)
-    with _reported():
-        try:
-            with stopped_like_ctrl_c() as stop:
-                summary = _run(graph, TeensyBackend(), duration, seed, engine, recorder, learners, live)
-        except ValueError as exc:  # the runtime refusing the graph (an I/O period it cannot keep ...)
-            err.print(f"error: {exc}", markup=False)
-            sys.exit(2)
+    with refused_run(file), stopped_like_ctrl_c() as stop:
+        summary = _run(graph, TeensyBackend(), duration, seed, engine, recorder, learners, live)
     _print_summary(summary, recorder)
-    if summary.interrupted:
-        sys.exit(stop.exit_code)
+    stop.end(summary.interrupted)
 
 
 def _run(graph, backend, duration, seed, engine, recorder, learners, live: bool):

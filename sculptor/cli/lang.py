@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import os
-import sys
 
 import click
 
 from sculptor.cli import main
 from sculptor.cli.console import data, err, out, report
+from sculptor.cli.failures import compile_failure, compiled, write_output
 from sculptor.cli.options import format_option, links_option, profile_option
-from sculptor.lang import check_file, compile_file, diagnostics_json
+from sculptor.errors import UserError
+from sculptor.lang import check_file, diagnostics_json
 
 _FILE = click.Path(exists=True, dir_okay=False)
 #: `sculptor graph`'s formats by the output's extension.
@@ -33,21 +34,21 @@ def _count(n: int, word: str) -> str:
 @profile_option
 @format_option("text", "json")
 def validate(files: tuple[str, ...], links: str | None, profile: str | None, fmt: str) -> None:
-    """Check .sculpt FILES and report every problem (exit 1 when any has errors)."""
-    failed = False
+    """Check .sculpt FILES and report every problem (exit 1 when any has errors, 2 for a --links or --profile
+    that a file lacks)."""
     collected = []
     for path in files:
         result = check_file(path, links=links, profile=profile)
-        failed |= not result.ok
+        collected.extend(result.diagnostics)
         if fmt == "json":
-            collected.extend(result.diagnostics)
             continue
         report(result.diagnostics, result.sources)
         if result.ok:
             out.print(f"{path}: ok ({_summary(result)})")
     if fmt == "json":
         data(diagnostics_json(collected))
-    sys.exit(1 if failed else 0)
+    if any(d.is_error for d in collected):
+        raise compile_failure(collected)
 
 
 @main.command("compile")
@@ -58,30 +59,13 @@ def validate(files: tuple[str, ...], links: str | None, profile: str | None, fmt
               help="Write the graph JSON here instead of to stdout.")
 def compile_(file: str, links: str | None, profile: str | None, output: str | None) -> None:
     """Compile FILE to its runtime graph (canonical JSON)."""
-    result = compile_file(file, links=links, profile=profile)
-    report(result.diagnostics, result.sources)
-    if not result.ok:
-        sys.exit(1)
+    result = compiled(file, links, profile)
     text = result.graph.to_json()
     if output is None:
         data(text)
         return
-    try:
-        with open(output, "w", encoding="utf-8") as fh:
-            fh.write(text)
-    except OSError as exc:
-        err.print(f"error: cannot write {output}: {exc.strerror or exc}")
-        sys.exit(1)
+    write_output(output, text.encode())
     err.print(f"{file}: wrote {output} ({_summary(result)})")
-
-
-def _write_or_exit(path: str, data: bytes) -> None:
-    try:
-        with open(path, "wb") as fh:
-            fh.write(data)
-    except OSError as exc:
-        err.print(f"error: cannot write {path}: {exc.strerror or exc}")
-        sys.exit(1)
 
 
 @main.command("graph")
@@ -94,33 +78,24 @@ def _write_or_exit(path: str, data: bytes) -> None:
               help="Write the drawing here (default: DOT text to stdout).")
 def graph_(file: str, links: str | None, profile: str | None, fmt: str | None, output: str | None) -> None:
     """Draw FILE's nodes grouped by cluster, with shared sensors and links."""
-    from sculptor.lang.dot import GraphvizError, render
+    from sculptor.lang.dot import render
 
     ext = os.path.splitext(output)[1].lower().lstrip(".") if output else ""
     named = _GRAPH_FORMATS.get(ext)
     if fmt is not None and named is not None and named != fmt:
-        err.print(f"error: {output} names a .{ext} file but --format is {fmt}; give the one you want")
-        sys.exit(2)
+        raise click.UsageError(f"{output} names a .{ext} file but --format is {fmt}; give the one you want")
     if fmt is None and ext and named is None:
         raise click.BadParameter(f"cannot draw a .{ext} file; name the output .dot, .gv, .txt, .svg or .png, "
                                  "or give --format", param_hint="'-o' / '--output'")
     fmt = fmt or named or "dot"
-    result = compile_file(file, links=links, profile=profile)
-    report(result.diagnostics, result.sources)
-    if not result.ok:
-        sys.exit(1)
     if output is None and fmt != "dot":
-        err.print(f"error: --format {fmt} is binary; give -o OUT.{fmt}")
-        sys.exit(2)
-    try:
-        drawing = render(result.graph, fmt)
-    except GraphvizError as exc:
-        err.print(f"error: {exc}")
-        sys.exit(1)
+        raise click.UsageError(f"--format {fmt} is binary; give -o OUT.{fmt}")
+    result = compiled(file, links, profile)
+    drawing = render(result.graph, fmt)
     if output is None:
         data(drawing.decode())
         return
-    _write_or_exit(output, drawing)
+    write_output(output, drawing)
     err.print(f"{file}: drew {output} ({_summary(result)})")
 
 
@@ -152,6 +127,7 @@ def fmt_(files: tuple[str, ...], check: bool) -> None:
             out.print(f"{path}: would reformat")
             failed = True
         else:
-            _write_or_exit(path, formatted.encode())
+            write_output(path, formatted.encode())
             out.print(f"{path}: reformatted")
-    sys.exit(1 if failed else 0)
+    if failed:
+        raise UserError()  # each file's problem is reported above

@@ -13,12 +13,12 @@ from rich.table import Table
 from sculptor.analysis.activation import Report, analyze as analyze_log
 from sculptor.analysis.errors import AnalysisError
 from sculptor.analysis.export import export_csv
-from sculptor.analysis.plots import KINDS, plot as plot_log
-from sculptor.analysis.ratings import RatingsError, Sample, read_ratings
+from sculptor.analysis.plots import KINDS, image_format, plot as plot_log
+from sculptor.analysis.ratings import Sample, read_ratings
 from sculptor.cli import main
 from sculptor.cli.console import err, out
 from sculptor.cli.options import DURATION
-from sculptor.record.errors import LogFileError
+from sculptor.errors import UserError
 
 class Point(click.ParamType):
     """A position ``x,y`` or ``x,y,z``."""
@@ -35,9 +35,13 @@ class Point(click.ParamType):
         return point
 
 
-def _fail(exc: Exception) -> None:
-    err.print(f"error: {exc}", markup=False)
-    raise click.exceptions.Exit(1)
+def _image(ctx: click.Context, param: click.Parameter, value: str) -> str:
+    """-o of ``plot``: an image format it can write, refused before the log is read (exit 2)."""
+    try:
+        image_format(value)
+    except AnalysisError as exc:
+        raise click.BadParameter(str(exc)) from None
+    return value
 
 
 @main.command()
@@ -68,12 +72,9 @@ def analyze(file, session, start, end, trigger, window, width, select, sample_ti
             raise click.BadParameter("the window after --trigger must be longer than zero, e.g. 30s",
                                      param_hint="'--window'")
         start, end = trigger, trigger + window
-    try:
-        samples = [Sample(t) for t in sample_times] + (read_ratings(ratings) if ratings else [])
-        report = analyze_log(file, session=session, start=start, end=end, width=width, select=select,
-                             samples=samples, visitor=visitor)
-    except (LogFileError, AnalysisError, RatingsError) as exc:
-        _fail(exc)
+    samples = [Sample(t) for t in sample_times] + (read_ratings(ratings) if ratings else [])
+    report = analyze_log(file, session=session, start=start, end=end, width=width, select=select,
+                         samples=samples, visitor=visitor)
     if fmt == "json":
         out.print(json.dumps(report.to_dict(), indent=2), markup=False)
     elif fmt == "csv":
@@ -118,7 +119,7 @@ def _fmt(v) -> str:
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--kind", type=click.Choice(list(KINDS)), required=True,
               help="exemplars (Fig. 5.1), action (5.2), error (5.3), action-value (5.4, 5.6), activation (5.7, 5.8).")
-@click.option("-o", "--output", "target", type=click.Path(dir_okay=False), required=True,
+@click.option("-o", "--output", "target", type=click.Path(dir_okay=False), required=True, callback=_image,
               help="Image to write: .png (also without an extension), .svg or .pdf.")
 @click.option("--session", type=int, help="Session id (default: the newest).")
 @click.option("--node", "nodes", multiple=True,
@@ -127,10 +128,8 @@ def plot(file, kind, target, session, nodes):
     """Draw one of the thesis' figures from a logged run as a PNG (or SVG, PDF)."""
     try:
         plot_log(file, kind, target, session=session, nodes=nodes)
-    except (LogFileError, AnalysisError) as exc:
-        _fail(exc)
     except OSError as exc:
-        _fail(f"{target}: cannot write the image ({exc.strerror})")
+        raise UserError(f"{target}: cannot write the image ({exc.strerror})") from None
     err.print(f"wrote {target}", markup=False)
 
 
@@ -143,10 +142,8 @@ def export(file, fmt, target, session):
     """Export the tick rows, one row per node tick."""
     try:
         count = export_csv(file, sys.stdout if target is None else target, session=session)
-    except LogFileError as exc:
-        _fail(exc)
     except BrokenPipeError:
         raise  # the reader of stdout has gone: the group stops quietly
     except OSError as exc:
-        _fail(f"{target}: cannot write ({exc.strerror})")
+        raise UserError(f"{target}: cannot write ({exc.strerror})") from None
     err.print(f"exported {count} tick rows", markup=False)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Any, Callable
 
@@ -10,7 +9,6 @@ import click
 
 from sculptor.cli.console import err
 from sculptor.graph import Graph
-from sculptor.record.errors import LogFileError
 
 _OPTIONS = (
     click.option("--log", "log", type=click.Path(dir_okay=False, path_type=Path),
@@ -42,17 +40,19 @@ def check_log_options(log: Path | None, no_log: bool, resume: Path | None) -> No
 
 def open_log(file: Path, graph: Graph, *, seed: int, backend: str, scenario: str | None = None,
              log: Path | None, no_log: bool, resume: Path | None) -> tuple[Any, dict | None]:
-    """The run's recorder and the engines --resume restored ((None, None) with --no-log); exit 2 on a bad log."""
+    """The run's recorder and the engines --resume restored ((None, None) with --no-log).
+
+    Raises
+    ------
+    LogFileError
+        For a log that cannot be used (exit 1), before anything is written to it.
+    """
     if no_log:
         return None, None
     from sculptor.runtime.recording import open_recording  # numpy and the recorder only for a recorded run
 
     _say_if_slow_to_check(resume or log)
-    try:
-        rec = open_recording(file, graph, seed=seed, backend=backend, scenario=scenario, log=log, resume=resume)
-    except LogFileError as exc:
-        err.print(f"error: {exc}", markup=False)
-        sys.exit(2)
+    rec = open_recording(file, graph, seed=seed, backend=backend, scenario=scenario, log=log, resume=resume)
     if rec.fresh:
         err.print(f"note: {resume} holds no engine snapshot of {', '.join(rec.fresh)}; "
                   "these nodes start with new engines", markup=False)

@@ -7,7 +7,6 @@ and prints the summary table on stdout.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import click
@@ -15,7 +14,8 @@ from rich.progress import BarColumn, Progress as Bar, TextColumn, TimeElapsedCol
 from rich.table import Table
 
 from sculptor.cli import main
-from sculptor.cli.console import err, out, report
+from sculptor.cli.console import err, out
+from sculptor.cli.failures import compiled, refused_run
 from sculptor.cli.options import links_option, profile_option, seed_option
 from sculptor.cli.options import DURATION
 from sculptor.cli.recording import check_log_options, log_options, open_log
@@ -24,28 +24,10 @@ from sculptor.contracts.switching import ENGINES
 from sculptor.runtime.simulate import Progress, RunSummary, SpeedError, parse_speed, simulate as run_simulation
 
 
-def find_scenario(name: str, sculpt: Path) -> Path:
-    """A scenario path, or a shipped scenario's name looked up beside the .sculpt file.
-
-    Raises
-    ------
-    click.BadParameter
-        Naming the places searched.
-    """
-    given = Path(name)
-    places = [given, sculpt.parent / "scenarios" / f"{name}.toml", sculpt.parent / f"{name}.toml"]
-    for place in places:
-        if place.is_file():
-            return place
-    shipped = sorted(p.stem for p in (sculpt.parent / "scenarios").glob("*.toml"))
-    hint = f"shipped scenarios: {', '.join(shipped)}" if shipped else "give the path of a scenario .toml file"
-    raise click.BadParameter(f"no scenario {name!r} (looked in {', '.join(map(str, places))}); {hint}",
-                             param_hint="'--scenario'")
-
-
 @main.command()
 @click.argument("file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
-@click.option("--scenario", "-s", "scenario_name", metavar="S", help="Scenario file or shipped scenario name.")
+@click.option("--scenario", "-s", "scenario_name", metavar="S",
+              help="Scenario file, or a scenario's name: beside FILE first, then the shipped ones.")
 @click.option("--duration", type=DURATION, help="Simulated time, e.g. 900s, 15m (default: the scenario's, else 900 s).")
 @click.option("--steps", type=click.IntRange(min=1), help="Run for N ticks of the slowest node instead.")
 @seed_option
@@ -56,8 +38,8 @@ def find_scenario(name: str, sculpt: Path) -> Path:
 @log_options
 def simulate(file, scenario_name, duration, steps, seed, links, profile, engine, speed, log, no_log, resume):
     """Run FILE on the simulated sculpture and print a summary."""
-    from sculptor.backends.sim import ScenarioError, SimBackend, load_scenario
-    from sculptor.lang import compile_file
+    from sculptor.backends.sim import SimBackend, load_scenario
+    from sculptor.backends.sim.shipped import find_scenario
 
     check_log_options(log, no_log, resume)
     if duration is not None and steps is not None:
@@ -68,33 +50,18 @@ def simulate(file, scenario_name, duration, steps, seed, links, profile, engine,
         parse_speed(speed)
     except SpeedError as exc:
         raise click.BadParameter(str(exc), param_hint="'--speed'") from None
-    result = compile_file(file, links=links, profile=profile)
-    report(result.diagnostics, result.sources)
-    if result.graph is None:
-        sys.exit(1)
-    graph = result.graph
+    scenario_file = find_scenario(scenario_name, file) if scenario_name is not None else None
+    graph = compiled(file, links, profile).graph
     scenario = None
-    if scenario_name is not None:
-        try:
-            scenario = load_scenario(find_scenario(scenario_name, file))
-            scenario.validate_against(graph)
-        except ScenarioError as exc:
-            err.print(f"error: {exc}", markup=False)
-            sys.exit(2)
+    if scenario_file is not None:
+        scenario = load_scenario(scenario_file)
+        scenario.validate_against(graph)
     recorder, learners = open_log(file, graph, seed=seed, backend="sim", scenario=scenario_name, log=log,
                                   no_log=no_log, resume=resume)
-    try:
-        with stopped_like_ctrl_c() as stop:
-            summary = _run(graph, SimBackend(scenario), scenario, duration, steps, seed, engine, speed, recorder, learners)
-    except ValueError as exc:  # a graph the runtime refuses, a bad duration ...
-        err.print(f"error: {exc}", markup=False)
-        sys.exit(2)
-    except RuntimeError as exc:  # the recorder failed (disk full ...), a backend broke its contract
-        err.print(f"error: the run stopped: {exc}", markup=False)
-        sys.exit(1)
+    with refused_run(file), stopped_like_ctrl_c() as stop:
+        summary = _run(graph, SimBackend(scenario), scenario, duration, steps, seed, engine, speed, recorder, learners)
     _print_summary(summary, recorder)
-    if summary.interrupted:
-        sys.exit(stop.exit_code)
+    stop.end(summary.interrupted)
 
 
 def _run(graph, backend, scenario, duration, steps, seed, engine, speed, recorder, learners) -> RunSummary:

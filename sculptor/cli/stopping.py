@@ -21,6 +21,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 
+import click
+
 
 #: The signals turned into Ctrl-C while a run is on.
 SIGNALS = (signal.SIGTERM, signal.SIGHUP)
@@ -35,6 +37,11 @@ class Stop:
     @property
     def exit_code(self) -> int:
         return 128 + self.signum
+
+    def end(self, interrupted: bool) -> None:
+        """After the summary: exit as the shell expects of a process the signal stopped, if it did."""
+        if interrupted:
+            raise click.exceptions.Exit(self.exit_code)
 
 
 @contextmanager

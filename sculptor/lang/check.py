@@ -180,8 +180,9 @@ class Checker:
         def pick(given, default, declared, what, option):
             if given is not None:
                 if given not in declared:
-                    self.err("E213", f"There is no {what} called '{given}'.",
-                             (f"Declared: {', '.join(declared) or 'none'}." + did_you_mean(given, declared)), None)
+                    self.diags.append(error("E213", f"There is no {what} called '{given}'.",
+                                            f"Declared: {', '.join(declared) or 'none'}." + did_you_mean(given, declared),
+                                            None, option="--" + option.removeprefix("default_")))
                     return None
                 return given
             if isinstance(default, RefVal):

@@ -16,13 +16,18 @@ Severity = Literal["error", "warning"]
 
 @dataclass(frozen=True)
 class Diagnostic:
-    """One problem found in a .sculpt file."""
+    """One problem found in a .sculpt file, or in a command-line option that names part of it.
+
+    ``option`` is set (and ``span`` is None) when the command line, not the
+    file, is wrong: ``--links nosuch``. The CLI exits 2 for it, 1 for the rest.
+    """
 
     code: str
     severity: Severity
     message: str
     hint: str
     span: Span | None
+    option: str | None = None
 
     @property
     def is_error(self) -> bool:
@@ -40,11 +45,12 @@ class Diagnostic:
             "col": s.col if s else None,
             "end_line": s.end_line if s else None,
             "end_col": s.end_col if s else None,
+            "option": self.option,
         }
 
 
-def error(code: str, message: str, hint: str, span: Span | None) -> Diagnostic:
-    return Diagnostic(code, "error", message, hint, span)
+def error(code: str, message: str, hint: str, span: Span | None, option: str | None = None) -> Diagnostic:
+    return Diagnostic(code, "error", message, hint, span, option)
 
 
 def warning(code: str, message: str, hint: str, span: Span | None) -> Diagnostic:
@@ -83,7 +89,7 @@ class _Lines:
 
 def _block(d: Diagnostic, lines: _Lines) -> str:
     s = d.span
-    where = f"{s.file}:{s.line}:{s.col}: " if s else ""
+    where = f"{s.file}:{s.line}:{s.col}: " if s else f"{d.option}: " if d.option else ""
     out = [f"{where}{d.severity}[{d.code}]: {d.message}"]
     line = lines.line(s) if s else None
     if line is not None:

@@ -13,12 +13,13 @@ import shutil
 import subprocess
 from collections import defaultdict
 
+from sculptor.errors import UserError
 from sculptor.graph import Graph
 
 FORMATS = ("dot", "svg", "png")
 
 
-class GraphvizError(Exception):
+class GraphvizError(UserError):
     """Graphviz is missing or failed; the message says what to do."""
 
 

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from sculptor.errors import UserError
 
-class LogFileError(Exception):
+
+class LogFileError(UserError):
     """A log file that is missing, foreign, corrupted or too new.
 
     Carries the file and a hint so the CLI can print one clear message
@@ -13,5 +15,7 @@ class LogFileError(Exception):
     def __init__(self, path: object, problem: str, hint: str) -> None:
         self.path = str(path)
         self.problem = problem
-        self.hint = hint
-        super().__init__(f"{self.path}: {problem}. {hint}")
+        super().__init__(f"{self.path}: {problem}", hint)
+
+    def __str__(self) -> str:
+        return f"{self.message}. {self.hint}"

@@ -44,7 +44,7 @@ def test_validate_json_lists_every_diagnostic(run):
     assert r.exit_code == 1
     data = json.loads(r.stdout)
     assert [(d["line"], d["col"], d["code"]) for d in data] == [(9, 34, "E307"), (10, 27, "E307"), (11, 22, "E307"), (12, 22, "E307")]
-    assert set(data[0]) == {"code", "severity", "message", "hint", "file", "line", "col", "end_line", "end_col"}
+    assert set(data[0]) == {"code", "severity", "message", "hint", "file", "line", "col", "end_line", "end_col", "option"}
 
 
 def test_validate_warnings_keep_exit_0(run):
@@ -62,10 +62,10 @@ def test_compile_to_file_and_stdout(run, tmp_path):
     assert r.exit_code == 0 and Graph.from_json(r.stdout).nodes[0].name == "light"
 
 
-def test_compile_unknown_profile_exit_1(run):
+def test_compile_unknown_profile_is_a_command_line_error(run):
     r = run("compile", "examples/testbed.sculpt", "--profile", "low")
-    assert r.exit_code == 1
-    assert "E213" in r.stderr and "There is no profile called 'low'." in r.stderr and r.stdout == ""
+    assert r.exit_code == 2
+    assert "--profile: error[E213]: There is no profile called 'low'." in r.stderr and r.stdout == ""
 
 
 def test_graph_refuses_an_output_it_cannot_draw(run, tmp_path):

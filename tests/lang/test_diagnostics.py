@@ -211,7 +211,7 @@ def test_validate_caps_the_text_and_json_keeps_every_diagnostic(tmp_path):
     data = runner.invoke(main, ["validate", "--format", "json", str(path)])
     items = json.loads(data.stdout)
     assert data.exit_code == 1 and sum(d["code"] == "E310" for d in items) == 300
-    assert set(items[0]) == {"code", "severity", "message", "hint", "file", "line", "col", "end_line", "end_col"}
+    assert set(items[0]) == {"code", "severity", "message", "hint", "file", "line", "col", "end_line", "end_col", "option"}
     assert (items[0]["line"], items[0]["col"], items[0]["end_col"]) == (3, 24, 32)
 
 

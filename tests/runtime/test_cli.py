@@ -68,7 +68,7 @@ def test_a_scenario_that_names_unknown_sensors_is_refused(tmp_path):
     sc = tmp_path / "sc.toml"
     sc.write_text('[scenario]\nname = "x"\n\n[[object]]\nin_front_of = "c9.nope"\nfrom = "1s"\nuntil = "2s"\n')
     r = _run(PRESCRIBED, "--scenario", str(sc), "--no-log")
-    assert r.exit_code == 2 and "c9.nope" in r.stderr and "Traceback" not in r.stderr
+    assert r.exit_code == 1 and "c9.nope" in r.stderr and "Traceback" not in r.stderr
 
 
 def test_ctrl_c_ends_a_run_cleanly(tmp_path):
@@ -117,7 +117,7 @@ def test_resume_with_a_different_sensor_vector_is_refused(tmp_path):
     other.write_text(text.replace("ambient_light als", "ir_proximity ir { pin = \"A5\" }\nambient_light als", 1)
                      .replace("inputs = [als]", "inputs = [als, ir]", 1))
     r = _run(str(other), "--steps", "5", "--resume", str(log))
-    assert r.exit_code == 2, (r.stdout, r.stderr)
+    assert r.exit_code == 1, (r.stdout, r.stderr)
     assert "learnt from 1 sensors but the node now reads 2" in r.stderr and "Traceback" not in r.stderr
 
 
@@ -138,7 +138,7 @@ def _sessions(log: Path) -> list[tuple]:
 
 def test_an_explicit_log_in_a_missing_folder_is_refused_not_created(tmp_path):
     r = _run(PRESCRIBED, "--steps", "2", "--log", str(tmp_path / "typo" / "dir" / "x.sqlite"))
-    assert r.exit_code == 2, r.stdout
+    assert r.exit_code == 1, r.stdout
     assert "x.sqlite: cannot be created: its folder does not exist" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "typo").exists()
 
@@ -151,7 +151,7 @@ def test_appending_to_a_large_log_says_it_is_checking_it_first(tmp_path):
         fh.truncate(300 * 2**20)
     r = _run(PRESCRIBED, "--steps", "2", "--log", str(big))
     assert f"checking {big} (0.3 GB) before appending to it" in r.stderr
-    assert r.exit_code == 2 and "Traceback" not in r.stderr
+    assert r.exit_code == 1 and "Traceback" not in r.stderr
     small = tmp_path / "day.sqlite"
     assert _run(PRESCRIBED, "--steps", "2", "--log", str(small)).exit_code == 0
     r = _run(PRESCRIBED, "--steps", "2", "--log", str(small))
@@ -199,9 +199,9 @@ def test_resuming_another_sculptures_log_is_refused_and_leaves_it_alone(tmp_path
     before = log.read_bytes()
     other = _renamed(tmp_path, LIGHT.read_text().replace("node light :", "node lamp :"))
     r = _run(str(other), "--steps", "5", "--resume", str(log))
-    assert r.exit_code == 2, r.stdout
-    assert ("holds engine snapshots of light but of no node of sculpture 'Single Light node (thesis 5.1)'. "
-            "Resume from a log of this sculpture") in r.stderr and "Traceback" not in r.stderr
+    assert r.exit_code == 1, r.stdout
+    assert "holds engine snapshots of light but of no node of sculpture 'Single Light node (thesis 5.1)'\n" in r.stderr
+    assert "hint: Resume from a log of this sculpture" in r.stderr and "Traceback" not in r.stderr
     assert log.read_bytes() == before and len(_sessions(log)) == 1
 
 
@@ -210,7 +210,7 @@ def test_run_refuses_another_sculptures_log_before_touching_boards(tmp_path):
     before = log.read_bytes()
     other = _renamed(tmp_path, LIGHT.read_text().replace("node light :", "node lamp :"), port="/dev/sculptor-none")
     r = CliRunner().invoke(main, ["run", str(other), "--duration", "1s", "--no-live", "--resume", str(log)])
-    assert r.exit_code == 2 and "but of no node of sculpture" in r.stderr, r.output
+    assert r.exit_code == 1 and "but of no node of sculpture" in r.stderr, r.output
     assert log.read_bytes() == before
 
 

@@ -62,7 +62,7 @@ def test_poke_drives_one_pin_then_everything_safe(board):
 
 def test_poke_without_a_kind_is_refused_with_the_fix(board):
     result = invoke("poke", board.pty, "pwm2", "0.5")
-    assert result.exit_code == 1 and "--kind" in result.output and "Traceback" not in result.output
+    assert result.exit_code == 2 and "--kind" in result.output and "Traceback" not in result.output
 
 
 def test_poke_of_a_declared_channel(board, tmp_path):

@@ -18,6 +18,7 @@ from typing import Any
 
 from sculptor.backends.sim.from_graph import unit_of
 from sculptor.contracts.switching import ALL, scope, scope_nodes
+from sculptor.errors import UserError
 
 
 @dataclass(frozen=True)
@@ -36,7 +37,7 @@ class Problem:
         return f"{text}. {self.hint}" if self.hint else text
 
 
-class ScenarioError(ValueError):
+class ScenarioError(UserError, ValueError):
     """A scenario that cannot be used; ``problems`` lists everything wrong."""
 
     def __init__(self, problems: list[Problem], file: str | None = None) -> None:

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from serial.tools import list_ports
 
 from sculptor.backends.teensy.errors import HardwareError
+from sculptor.errors import USAGE
 
 TEENSY_VID = 0x16C0
 TEENSY_PID = 0x0483
@@ -100,5 +101,5 @@ def resolve_cli(board: str, declared: Sequence[BoardTarget] = ()) -> BoardTarget
     names = ", ".join(t.name for t in declared) or "none (pass --file FILE.sculpt)"
     raise HardwareError(
         f"unknown board {board!r}: not a declared board, a port or a pyserial URL",
-        f"declared boards: {names}; {FIND_HINT}",
+        f"declared boards: {names}; {FIND_HINT}", exit_code=USAGE,
     )

@@ -17,6 +17,7 @@ from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.backend import connect, level_to_wire
 from sculptor.backends.teensy.discovery import FIND_HINT, BoardTarget, PortInfo, resolve, teensy_ports
 from sculptor.backends.teensy.errors import HardwareError
+from sculptor.errors import USAGE
 from sculptor.backends.teensy.layout import BoardLayout, Slot
 from sculptor.backends.teensy.link import BoardLink, BoardRefused, FrameLink, check_version, identify
 from sculptor.backends.teensy.port import open_port
@@ -150,14 +151,14 @@ def poke(
         if kind not in OUTPUT_KIND_NAMES:
             raise HardwareError(
                 f"poke {channel} on {target.name}: the device kind is needed outside a .sculpt file",
-                f"pass --kind with one of {', '.join(OUTPUT_KIND_NAMES)}",
+                f"pass --kind with one of {', '.join(OUTPUT_KIND_NAMES)}", exit_code=USAGE,
             )
         layout = _single_output(target, channel, kind)
     slots = {s.channel: s for s in layout.outputs}
     if channel not in slots:
         raise HardwareError(
             f"board {target.name} has no output channel {channel!r}",
-            f"its outputs: {', '.join(slots) or 'none'}",
+            f"its outputs: {', '.join(slots) or 'none'}", exit_code=USAGE,
         )
     wiring = plan(layout)
     index = wiring.outputs.index(channel)
