@@ -10,6 +10,8 @@ a backend); ``sculptor/graph.py`` is its own.
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -138,3 +140,30 @@ def test_the_checker_sees_lazy_imports_but_not_type_only_ones(tmp_path, source, 
     edges, _ = import_graph(root)
     found = find_cycle(edges)
     assert (" -> ".join(found) if found else None) == cycle
+
+
+# ------------------------------------------------- what checking a file needs
+
+#: What a machine without a board or a plotting need may lack: `validate` and its kin import none of them.
+HEAVY = ("numpy", "scipy", "sklearn", "matplotlib", "serial", "cobs")
+EXAMPLE = str(PACKAGE.parent / "examples" / "testbed.sculpt")
+
+
+def _without_heavy(*argv: str) -> subprocess.CompletedProcess:
+    """``sculptor ARGV`` in a process where every module of :data:`HEAVY` fails to import."""
+    code = (f"import sys\nfor name in {HEAVY!r}:\n    sys.modules[name] = None\n"
+            "from sculptor.cli import main\nmain(sys.argv[1:], prog_name='sculptor')\n")
+    return subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize("argv", [
+    ("validate", EXAMPLE), ("compile", EXAMPLE), ("fmt", "--check", EXAMPLE), ("graph", EXAMPLE), ("--version",),
+], ids=lambda argv: argv[0])
+def test_checking_a_file_needs_no_numpy_scikit_learn_matplotlib_or_pyserial(argv):
+    done = _without_heavy(*argv)
+    assert done.returncode == 0, done.stderr
+
+
+def test_the_modules_really_are_blocked_there():
+    done = _without_heavy("simulate", EXAMPLE, "--steps", "1", "--no-log")
+    assert done.returncode != 0 and "ModuleNotFoundError: import of numpy halted" in done.stderr

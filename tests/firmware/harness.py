@@ -25,6 +25,7 @@ import serial
 
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.link import new_session
+from tests.conftest import require
 
 FIRMWARE = Path(__file__).resolve().parents[2] / "firmware"
 BUILD = FIRMWARE / "build"
@@ -32,7 +33,8 @@ SANITIZER_REPORTS = ("runtime error", "AddressSanitizer", "LeakSanitizer", "Unde
 
 
 def build(*targets: str) -> Path:
-    """Run ``make`` for the given targets; returns the build directory."""
+    """Run ``make`` for the given targets; returns the build directory (skips the test without g++ and make)."""
+    require("make", "g++")
     BUILD.mkdir(parents=True, exist_ok=True)
     with open(BUILD / ".lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)

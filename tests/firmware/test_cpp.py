@@ -8,6 +8,7 @@ import time
 
 from sculptor.backends.teensy import protocol as p
 from tests.firmware.harness import BUILD, FIRMWARE, HostFirmware
+from tests.conftest import require
 from tests.firmware.vectors import VECTORS, rows
 
 
@@ -50,6 +51,7 @@ def test_sanitized_firmware_survives_garbage_on_its_pty(build_dir):
 
 
 def test_arm_cortex_m4_compile_check():
+    require("make", "arm-none-eabi-g++")
     done = subprocess.run(["make", "-s", "-C", str(FIRMWARE), f"BUILD={BUILD}", "arm-check"], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "teensy_hal.o" in done.stdout and "board.o" in done.stdout

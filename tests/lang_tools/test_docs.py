@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import re
 import shlex
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,6 +17,7 @@ from sculptor.lang import codes, compile_source
 from sculptor.lang.grammar import keywords
 from sculptor.lang.cbla_params import ALIASES, SPECS, STRUCTURED
 from sculptor.lang.schemas import SCHEMAS
+from tests.conftest import require
 
 ROOT = Path(__file__).parents[2]
 DOCS = ROOT / "docs"
@@ -83,8 +83,8 @@ def test_every_documented_example_compiles_or_says_what_the_doc_says(example: Ex
             text = text.replace(old, new)
         (tmp_path / example.name).write_text(text)
         for command, expected in _commands(session):
-            if "--format png" in command and shutil.which("dot") is None:
-                continue  # Graphviz draws PNGs; tests/lang_tools/test_dot.py covers its absence
+            if "--format png" in command:
+                require("dot")
             result = CliRunner().invoke(main, shlex.split(command)[1:])
             assert result.output == expected, command
 

@@ -10,6 +10,7 @@ from click.testing import CliRunner
 from sculptor.cli import main
 from sculptor.lang import compile_file
 from sculptor.lang.dot import to_dot
+from tests.conftest import require
 
 EXAMPLES = Path(__file__).parents[2] / "examples"
 
@@ -34,6 +35,7 @@ def test_a_shared_sensor_is_drawn_once_with_an_edge_to_each_reader():
 
 
 def test_svg_is_rendered_by_graphviz(tmp_path):
+    require("dot")
     out = tmp_path / "g.svg"
     result = CliRunner().invoke(main, ["graph", str(EXAMPLES / "multi_node.sculpt"), "--format", "svg", "-o", str(out)])
     assert result.exit_code == 0, result.output
@@ -43,6 +45,7 @@ def test_svg_is_rendered_by_graphviz(tmp_path):
 
 
 def test_png_is_a_real_png(tmp_path):
+    require("dot")
     out = tmp_path / "g.png"
     result = CliRunner().invoke(main, ["graph", str(EXAMPLES / "single_light.sculpt"), "--format", "png", "-o", str(out)])
     assert result.exit_code == 0, result.output
@@ -66,6 +69,7 @@ def test_dot_to_stdout_needs_nothing_installed(tmp_path, monkeypatch):
 
 def test_the_output_extension_chooses_the_format_when_none_is_given(tmp_path):
     """`-o g.png` alone used to get DOT text under a .png name."""
+    require("dot")
     for name, start in [("g.png", b"\x89PNG\r\n\x1a\n"), ("g.svg", b"<?xml"), ("g.gv", b"digraph"), ("g.txt", b"digraph")]:
         out = tmp_path / name
         result = CliRunner().invoke(main, ["graph", str(EXAMPLES / "single_light.sculpt"), "-o", str(out)])
