@@ -8,7 +8,8 @@ A generated table sits between two markers in a docs page::
 
 ``python -m sculptor.doctables [DOCS]`` rewrites every such block from
 :data:`TABLES` (DOCS defaults to the source tree's docs/); ``--check`` only
-lists the stale ones. tests/test_doctables.py fails while any is stale.
+lists the stale ones. tests/test_doctables.py fails while any is stale. It
+is the one mechanism: a new generated table is one entry in :data:`TABLES`.
 """
 
 from __future__ import annotations
@@ -20,8 +21,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from sculptor import units
 from sculptor.cbla.params import ALIASES, FORMS, KINDS, PARAMETERS, Form, Param
 from sculptor.contracts.ticks import FIELDS, FLAG, NAME, VECTOR
+from sculptor.lang import codes
 from sculptor.lang.cbla_params import SYNTAX
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
@@ -123,6 +126,8 @@ TABLES: dict[str, Callable[[], str]] = {
     "cbla-engine": cbla_engine,
     "cbla-defaults": cbla_defaults,
     "tick-columns": tick_columns,
+    "error-codes": codes.markdown_table,
+    "units": units.markdown_table,
 }
 
 

@@ -133,7 +133,7 @@ def parse_duration(text: str) -> float:
 
 
 def markdown_table() -> str:
-    """The unit table of docs/language.md (a test keeps the two equal)."""
+    """The unit table of docs/language.md (written there by sculptor/doctables.py)."""
     rows = ["| unit | dimension | equals | also written |", "|---|---|---|---|"]
     for u in UNITS:
         also = ", ".join(f"`{a}`" for a in u.aliases)

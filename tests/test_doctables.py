@@ -6,9 +6,10 @@ import re
 
 import pytest
 
-from sculptor import doctables
+from sculptor import doctables, units
 from sculptor.cbla.params import PARAMETERS
 from sculptor.contracts.ticks import FIELDS
+from sculptor.lang.codes import CODES
 
 PAGES = sorted(doctables.DOCS.glob("*.md"))
 
@@ -29,6 +30,11 @@ def test_every_parameter_and_every_tick_column_has_its_row():
     for p in PARAMETERS:
         assert f"| `{p.name}` |" in language and f"| `{p.name}` |" in doctables.cbla_engine(), p.name
     assert [f"`{f.name}`" for f in FIELDS] == re.findall(r"^\| (`\w+`) \|", doctables.tick_columns(), re.M)[1:]
+
+
+def test_the_language_reference_has_a_row_per_code_and_per_unit():
+    assert re.findall(r"^\| ([EW]\d{3}) \|", doctables.TABLES["error-codes"](), re.M) == list(CODES)
+    assert re.findall(r"^\| `([^`]+)` \|", doctables.TABLES["units"](), re.M) == [u.symbol for u in units.UNITS]
 
 
 def test_a_stale_table_is_found_and_rewritten(tmp_path):

@@ -1,8 +1,9 @@
 """Every diagnostic code of the language: its title and what it means.
 
 This is the one home of the list: the error-code table of docs/language.md
-is generated from it (:func:`markdown_table`; a test fails when the two
-differ), and a test checks that every code the compiler can emit is here.
+is generated from it (:func:`markdown_table`, registered in
+sculptor/doctables.py), and a test checks that every code the compiler can
+emit is here.
 The first digit is the pass that reports it: 0 reading the file, 1 syntax,
 2 names and structure (resolve), 3 whole-sculpture rules (check); W marks
 a warning, 9 a bug in sculptor.

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import re
 import shlex
 from dataclasses import dataclass, field
@@ -11,7 +10,6 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from sculptor import units
 from sculptor.cli import main
 from sculptor.lang import codes, compile_source
 from sculptor.lang.grammar import keywords
@@ -129,21 +127,8 @@ def test_every_declaration_option_is_documented(kind: str, option: str):
 
 
 # ---------------------------------------------------- generated from the code
-
-def _between(doc: str, name: str) -> str:
-    text = (DOCS / doc).read_text()
-    start, end = f"<!-- {name}: begin -->\n", f"<!-- {name}: end -->"
-    return text[text.index(start) + len(start):text.index(end)]
-
-
-@pytest.mark.parametrize("name,table", [("codes", codes.markdown_table), ("units", units.markdown_table)])
-def test_the_generated_tables_of_the_reference_are_current(name, table):
-    """Regenerate with SCULPTOR_REGEN_DOCS=1 python -m pytest tests/lang_tools/test_docs.py."""
-    if os.environ.get("SCULPTOR_REGEN_DOCS") == "1":
-        path = DOCS / "language.md"
-        path.write_text(path.read_text().replace(_between("language.md", name), table()))
-    assert _between("language.md", name) == table()
-
+# The error-code and unit tables are written by sculptor/doctables.py and
+# checked with every other generated table by tests/test_doctables.py.
 
 def test_every_code_the_compiler_emits_is_in_the_registry():
     source = "\n".join(p.read_text() for p in (ROOT / "sculptor").rglob("*.py"))
