@@ -60,10 +60,15 @@ def refused_run(file: str | Path) -> Iterator[None]:
         raise UserError(f"the run stopped: {exc}") from exc
 
 
+def cannot_write(path: str | Path, exc: OSError) -> UserError:
+    """An output file that cannot be written: a folder or permission problem is the user's (exit 1)."""
+    return UserError(f"cannot write {path}: {exc.strerror or exc}",
+                     "check that its folder exists and that you may write there")
+
+
 def write_output(path: str | Path, data: bytes) -> None:
-    """Write a command's output file; a folder or permission problem is the user's (exit 1)."""
+    """Write a command's output file (:func:`cannot_write` if that fails)."""
     try:
         Path(path).write_bytes(data)
     except OSError as exc:
-        raise UserError(f"cannot write {path}: {exc.strerror or exc}",
-                        "check that its folder exists and that you may write there") from None
+        raise cannot_write(path, exc) from None

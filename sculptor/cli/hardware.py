@@ -93,7 +93,10 @@ def _layout_text(layout: p.Layout) -> str:
 @click.option("--port", "ports", multiple=True, metavar="PORT",
               help="Also ask this port or pyserial URL (repeatable), e.g. the pty of a host-built firmware.")
 def devices(udev_file: Path | None, ports: tuple[str, ...]) -> None:
-    """List the boards found: port, serial number, firmware, port map, maintenance counters."""
+    """List the boards found: port, serial number, firmware, port map, maintenance counters.
+
+    A --port that does not answer is an error (exit 1), said after the list of those that did.
+    """
     if udev_file is not None:
         out.print(udev_rules(_targets(compiled(udev_file).graph)), markup=False, end="")
         return

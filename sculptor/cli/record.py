@@ -17,8 +17,8 @@ from sculptor.analysis.plots import KINDS, image_format, plot as plot_log
 from sculptor.analysis.ratings import Sample, read_ratings
 from sculptor.cli import main
 from sculptor.cli.console import err, out
+from sculptor.cli.failures import cannot_write
 from sculptor.cli.options import DURATION
-from sculptor.errors import UserError
 
 class Point(click.ParamType):
     """A position ``x,y`` or ``x,y,z``."""
@@ -129,7 +129,7 @@ def plot(file, kind, target, session, nodes):
     try:
         plot_log(file, kind, target, session=session, nodes=nodes)
     except OSError as exc:
-        raise UserError(f"{target}: cannot write the image ({exc.strerror})") from None
+        raise cannot_write(target, exc) from None
     err.print(f"wrote {target}", markup=False)
 
 
@@ -145,5 +145,5 @@ def export(file, fmt, target, session):
     except BrokenPipeError:
         raise  # the reader of stdout has gone: the group stops quietly
     except OSError as exc:
-        raise UserError(f"{target}: cannot write ({exc.strerror})") from None
+        raise cannot_write(target, exc) from None
     err.print(f"exported {count} tick rows", markup=False)

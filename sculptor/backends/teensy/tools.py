@@ -17,12 +17,12 @@ from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.backend import connect, level_to_wire
 from sculptor.backends.teensy.discovery import FIND_HINT, BoardTarget, PortInfo, resolve, teensy_ports
 from sculptor.backends.teensy.errors import HardwareError
-from sculptor.errors import USAGE
 from sculptor.backends.teensy.layout import BoardLayout, Slot
 from sculptor.backends.teensy.link import BoardLink, BoardRefused, FrameLink, check_version, identify
 from sculptor.backends.teensy.port import open_port
 from sculptor.backends.teensy.session import LinkError, LinkOptions, LinkTimeout
 from sculptor.backends.teensy.wiring import Wiring, board_layout, plan, port_of
+from sculptor.errors import USAGE
 from sculptor.graph import Board
 from sculptor.safety.ceilings import DEFAULT_CEILINGS, Ceilings
 
