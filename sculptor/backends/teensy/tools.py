@@ -23,6 +23,7 @@ from sculptor.backends.teensy.link import BoardLink, BoardRefused, FrameLink, ch
 from sculptor.backends.teensy.port import open_port
 from sculptor.backends.teensy.session import LinkError, LinkOptions, LinkTimeout
 from sculptor.backends.teensy.wiring import Wiring, board_layout, kind_code, plan, port_of
+from sculptor.errors import USAGE
 from sculptor.graph import Board
 from sculptor.safety.ceilings import DEFAULT_CEILINGS, Ceilings
 
@@ -149,14 +150,14 @@ def poke(
         if kind not in devices.names("output"):
             raise HardwareError(
                 f"poke {channel} on {target.name}: the device kind is needed outside a .sculpt file",
-                f"pass --kind with one of {', '.join(devices.names('output'))}",
+                f"pass --kind with one of {', '.join(devices.names('output'))}", exit_code=USAGE,
             )
         layout = _single_output(target, channel, kind)
     slots = {s.channel: s for s in layout.outputs}
     if channel not in slots:
         raise HardwareError(
             f"board {target.name} has no output channel {channel!r}",
-            f"its outputs: {', '.join(slots) or 'none'}",
+            f"its outputs: {', '.join(slots) or 'none'}", exit_code=USAGE,
         )
     wiring = plan(layout)
     index = wiring.outputs.index(channel)
