@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import json
 import re
+import shutil
+import struct
+import subprocess
 from pathlib import Path
 
 from click.testing import CliRunner
 
 from sculptor.cli import main
 from sculptor.lang import compile_file
-from sculptor.lang.dot import to_dot
+from sculptor.lang.dot import render, to_dot
 
 EXAMPLES = Path(__file__).parents[2] / "examples"
 
@@ -17,8 +21,8 @@ EXAMPLES = Path(__file__).parents[2] / "examples"
 def test_testbed_dot_groups_by_cluster_and_draws_every_link():
     graph = compile_file(str(EXAMPLES / "testbed.sculpt")).graph
     dot = to_dot(graph)
-    assert len(re.findall(r"subgraph \"cluster_", dot)) == 4
-    assert dot.count("color=blue") == len(graph.links) == 111
+    assert re.findall(r'subgraph "cluster_(c\d)"', dot) == ["c1", "c2", "c3", "c4"]
+    assert len(re.findall(r'"node:[^"]+" -> "node:[^"]+" \[color=blue', dot)) == len(graph.links) == 111
     for node in graph.nodes:
         assert f'"node:{node.name}" [shape=box' in dot
 
@@ -78,3 +82,42 @@ def test_a_format_that_contradicts_the_extension_is_refused(tmp_path):
     result = CliRunner().invoke(main, ["graph", str(EXAMPLES / "single_light.sculpt"), "--format", "svg", "-o", str(out)])
     assert result.exit_code == 2 and "names a .png file but --format is svg" in result.output
     assert not out.exists()
+
+
+def test_the_testbed_png_is_a_landscape_row_not_a_column():
+    """It was a 779 x 4656 px column (width/height 0.17): four clusters stacked, unreadable on a screen or a page."""
+    png = render(compile_file(str(EXAMPLES / "testbed.sculpt")).graph, "png")
+    width, height = struct.unpack(">II", png[16:24])  # the IHDR chunk
+    assert 1.2 <= width / height <= 3.0, (width, height)
+    assert max(width, height) <= 3500
+
+
+def test_the_clusters_stand_left_to_right_in_declaration_order():
+    dot = to_dot(compile_file(str(EXAMPLES / "testbed.sculpt")).graph)
+    layout = json.loads(subprocess.run([shutil.which("dot"), "-Tjson"], input=dot.encode(), capture_output=True,
+                                       check=True).stdout)
+    boxes = {o["name"]: [float(v) for v in o["bb"].split(",")] for o in layout["objects"]
+             if o["name"].startswith("cluster_c")}
+    spans = [boxes[f"cluster_c{i}"] for i in range(1, 5)]  # x0, y0, x1, y1
+    assert all(a[2] < b[0] for a, b in zip(spans, spans[1:])), spans
+
+
+def _legend(dot: str) -> str:
+    return re.search(r'subgraph "cluster_legend" \{(.*?)\n  \}', dot, re.S).group(1)
+
+
+def test_the_legend_names_each_shape_and_edge_colour_the_drawing_uses():
+    legend = _legend(to_dot(compile_file(str(EXAMPLES / "testbed.sculpt")).graph))
+    assert re.search(r'"legend:sensor" -> "legend:node" \[color=gray40, label="reads"', legend)
+    assert re.search(r'"legend:node" -> "legend:actuator" \[color=black, label="writes', legend)
+    assert re.search(r'"legend:source" -> "legend:node" \[color=blue, [^]]*label="link', legend)
+    for shape in ("ellipse", "box", "octagon"):
+        assert f"shape={shape}" in legend
+    # a sculpture without links gets no entry for them
+    assert "color=blue" not in _legend(to_dot(compile_file(str(EXAMPLES / "multi_node.sculpt")).graph))
+
+
+def test_names_inside_a_cluster_box_drop_the_prefix_its_title_carries():
+    dot = to_dot(compile_file(str(EXAMPLES / "testbed.sculpt")).graph)
+    assert '"node:c3.f2.hf_l" [shape=box, style=rounded, label="f2.hf_l\\nhalf_fin, 5 s, cbla+prescribed"]' in dot
+    assert '"c3.f2.ir_s" [shape=ellipse, fontsize=10, label="f2.ir_s"]' in dot
