@@ -1,11 +1,18 @@
-"""Per-node time series of tick fields, for the thesis' per-node figures (5.2-5.6)."""
+"""Per-node time series of tick fields, engine snapshots and events, for the thesis' figures (5.1-5.8)."""
 
 from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from sculptor.analysis.errors import AnalysisError
 from sculptor.record.reader import LogReader
+
+if TYPE_CHECKING:
+    from sculptor.cbla import CBLAEngine
 
 #: Tick columns a series may ask for (all numeric).
 NUMERIC = ("time", "output", "best_action", "error", "region", "regions", "action_value", "epsilon",
@@ -40,7 +47,39 @@ def node_series(log: LogReader, session: int, node: str, columns: tuple[str, ...
     return {c: data[:, i] for i, c in enumerate(columns)}
 
 
-def trigger_times(log: LogReader, session: int, start: float, end: float) -> list[float]:
-    """Times of the ``trigger`` events in [start, end]."""
-    return [t for t, in log.query("SELECT time FROM events WHERE session = ? AND kind = 'trigger'"
-                                  " AND time BETWEEN ? AND ? ORDER BY time", (session, start, end))]
+def latest_engine(log: LogReader, session: int, node: str) -> tuple[CBLAEngine, float] | None:
+    """The CBLA engine of ``node``'s latest snapshot in ``session`` and the snapshot's time, or None without one."""
+    from sculptor.cbla import CBLAEngine
+
+    snap = log.latest_snapshots(session, node).get(node)
+    if snap is None:
+        return None
+    try:
+        return CBLAEngine.from_state(snap.meta, snap.arrays), snap.time
+    except (ValueError, KeyError) as exc:
+        raise AnalysisError(f"the snapshot of node {node} cannot be loaded by this sculptor ({exc})") from None
+
+
+def final_regions(log: LogReader, session: int, node: str) -> list[int] | None:
+    """Ids of the regions ``node`` had at its latest snapshot (the regions Fig. 5.1 draws), or None without one.
+
+    The other regions of its ticks were split or merged away before it.
+    """
+    found = latest_engine(log, session, node)
+    return None if found is None else [r.id for r in found[0].regions()]
+
+
+@dataclass(frozen=True)
+class Mark:
+    """One row of the ``events`` table: an engine switch, a scenario trigger, a board's event ..."""
+
+    time: float
+    kind: str
+    source: str | None
+    data: dict[str, Any] = field(default_factory=dict)
+
+
+def events(log: LogReader, session: int) -> list[Mark]:
+    """The session's events in time order."""
+    rows = log.query("SELECT time, kind, source, data FROM events WHERE session = ? ORDER BY time, rowid", (session,))
+    return [Mark(t, kind, source, json.loads(data or "{}")) for t, kind, source, data in rows]

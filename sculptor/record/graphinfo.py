@@ -1,4 +1,4 @@
-"""What the recorder and the analysis need from a stored graph: clusters and positions.
+"""What the recorder and the analysis need from a stored graph: the sculpture's name, clusters and positions.
 
 Read from the graph's canonical JSON (see ``sculptor/graph.py``) so the
 recorder never imports the compiler; unknown shapes simply give no entries.
@@ -41,3 +41,10 @@ def node_positions(graph_json: str | None) -> dict[str, tuple[float, ...]]:
         if isinstance(pos, (list, tuple)) and pos and all(isinstance(v, (int, float)) for v in pos):
             out[name] = tuple(float(v) for v in pos)
     return out
+
+
+def sculpture_name(graph_json: str | None) -> str | None:
+    """The name the sculpture declares (``sculpture "..."``), for figure titles; None if the graph has none."""
+    graph = json.loads(graph_json) if graph_json else None
+    name = graph.get("sculpture") if isinstance(graph, dict) else None
+    return name if isinstance(name, str) and name else None

@@ -116,10 +116,10 @@ class LogReader:
         """Node name -> (id, cluster)."""
         return {name: (nid, cluster) for nid, name, cluster in self.query("SELECT id, name, cluster FROM nodes ORDER BY id")}
 
-    def latest_snapshots(self, session: int | None = None) -> dict[str, Snapshot]:
-        """Node name -> its newest snapshot (within ``session`` when given)."""
+    def latest_snapshots(self, session: int | None = None, node: str | None = None) -> dict[str, Snapshot]:
+        """Node name -> its newest snapshot (within ``session`` when given; only ``node``'s when given)."""
         try:
-            return read_latest_snapshots(self.conn, session)
+            return read_latest_snapshots(self.conn, session, node)
         except sqlite3.DatabaseError as exc:
             raise corrupted(self.path, exc) from None
 

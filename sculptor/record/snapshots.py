@@ -34,14 +34,16 @@ class Snapshot:
     session: int
 
 
-def read_latest_snapshots(conn: sqlite3.Connection, session: int | None = None) -> dict[str, Snapshot]:
-    """Node name -> newest snapshot (of ``session``, or of the newest session that has one)."""
-    where = "" if session is None else "WHERE s.session = :session"
+def read_latest_snapshots(conn: sqlite3.Connection, session: int | None = None,
+                          node: str | None = None) -> dict[str, Snapshot]:
+    """Node name -> newest snapshot (of ``session``, or of the newest session that has one); only ``node``'s
+    when given (a figure of one node need not load the arrays of sixty)."""
+    where = " AND ".join(w for w, v in (("s.session = :session", session), ("n.name = :node", node)) if v is not None)
     rows = conn.execute(
         f"""SELECT n.name, s.session, s.node, s.time, s.meta FROM snapshots s
-            JOIN nodes n ON n.id = s.node {where}
+            JOIN nodes n ON n.id = s.node {"WHERE " + where if where else ""}
             ORDER BY s.session, s.time""",
-        {"session": session},
+        {"session": session, "node": node},
     ).fetchall()
     latest: dict[str, tuple] = {}
     for name, sess, nid, time, meta in rows:  # later rows overwrite earlier ones

@@ -8,7 +8,7 @@ from matplotlib.collections import PathCollection
 from matplotlib.image import imread
 
 from sculptor.analysis.errors import AnalysisError
-from sculptor.analysis.plots import plot, region_colour
+from sculptor.analysis.plots import MAX_KEYED, plot, region_colours
 from sculptor.cbla import CBLAEngine
 from sculptor.record import Recorder, SessionInfo
 
@@ -49,6 +49,16 @@ def _ink(png, colour=None):
     return float(np.mean(np.abs(img - rgb).max(axis=2) < 0.06))
 
 
+def _event_labels(fig):
+    """The entries of the figure's event legend (below the panels)."""
+    return [text.get_text() for legend in fig.legends for text in legend.get_texts()]
+
+
+def _series(ax):
+    """The panel's data lines (the vertical event lines are labelled ``_event``)."""
+    return [line for line in ax.lines if line.get_label() != "_event"]
+
+
 def test_exemplars_by_region_with_models(engine_log, tmp_path):
     path, engine = engine_log
     regions = engine.regions()
@@ -64,9 +74,9 @@ def test_exemplars_by_region_with_models(engine_log, tmp_path):
     big = max(drawn, key=lambda r: len(r.sm))
     # Its points are drawn in its colour: far more of it than of a colour no region uses
     # (its 500 exemplars may crowd into a small patch, so no fixed area is promised).
-    used = {region_colour(r.id) for r in drawn}
-    unused = next(c for c in ("#17becf", "#bcbd22", "#8c564b", "#e377c2") if c not in used)
-    assert _ink(out, region_colour(big.id)) > max(0.0005, 20 * _ink(out, unused))
+    colours = region_colours([r.id for r in regions])
+    unused = next(c for c in ("#17becf", "#bcbd22", "#8c564b", "#e377c2") if c not in colours.values())
+    assert _ink(out, colours[big.id]) > max(0.0005, 20 * _ink(out, unused))
     assert _ink(out) > 0.02
 
 
@@ -74,8 +84,8 @@ def test_action_and_best_action(engine_log, tmp_path):
     path, _ = engine_log
     out = tmp_path / "a.png"
     fig = plot(path, "action", out, nodes=["c1.light0"])
-    offsets = [c.get_offsets() for c in fig.axes[0].collections]
-    assert [len(o) for o in offsets] == [600, 600]
+    offsets = {c.get_label(): c.get_offsets() for c in fig.axes[0].collections}
+    assert {k: len(o) for k, o in offsets.items() if not k.startswith("_")} == {"action taken": 600, "best action": 600}
     assert _ink(out, "#ff7f0e") > 0.002 and _ink(out, "#1f77b4") > 0.002
 
 
@@ -83,9 +93,12 @@ def test_error_per_region(engine_log, tmp_path):
     path, _ = engine_log
     out = tmp_path / "e.png"
     fig = plot(path, "error", out)
-    labels = [line.get_label() for line in fig.axes[0].lines]
-    assert len(labels) >= 2 and all(lab.startswith("region ") for lab in labels)
-    assert _ink(out, region_colour(int(labels[0].split()[1]))) > 0.0005
+    lines = _series(fig.axes[0])
+    labels = [line.get_label() for line in lines]
+    keyed = [lab for lab in labels if lab.startswith("region ")]
+    assert len(labels) >= 2 and keyed and set(labels) - set(keyed) <= {"earlier regions"}
+    biggest = max((line for line in lines if line.get_label() in keyed), key=lambda line: len(line.get_xdata()))
+    assert _ink(out, biggest.get_color()) > 0.0005
 
 
 def test_action_value_with_idle_marks(engine_log, tmp_path):
@@ -105,11 +118,13 @@ def test_activation_with_trigger(engine_log, tmp_path):
     fig = plot(path, "activation", out)
     ax = fig.axes[0]
     by_label = {line.get_label(): line for line in ax.lines}
-    assert {"total", "cluster c1", "cluster c2", "trigger"} <= set(by_label)
+    assert {"total", "cluster c1", "cluster c2", "_event"} <= set(by_label)
     x, y = by_label["cluster c2"].get_data()
     assert np.all(np.asarray(y)[(np.asarray(x) >= 100) & (np.asarray(x) < 130)] == 1.0)
-    assert np.asarray(by_label["trigger"].get_xdata())[0] == 100.0
-    assert _ink(out, "#ff0000") > 0.0005  # the red trigger line is visible
+    assert _event_labels(fig) == ["trigger"]  # the fixture's trigger has no end: a line, not a span
+    assert np.asarray(by_label["_event"].get_xdata())[0] == 100.0
+    height, width = imread(out).shape[:2]
+    assert _ink(out, "#d62728") * height * width > 150  # the red trigger line is visible: 150 px and more
 
 
 def test_exemplars_need_a_snapshot(tmp_path):
@@ -137,8 +152,8 @@ def test_one_panel_per_node(engine_log, tmp_path):
     path, _ = engine_log
     out = tmp_path / "two.png"
     fig = plot(path, "action-value", out, nodes=["c1.light0", "c2.led"])
-    assert [ax.get_title().split(":")[0] for ax in fig.axes] == ["c1.light0", "c2.led"]
-    assert len(fig.axes[0].lines) >= 2 and not fig.axes[1].lines  # the prescribed node has no action values
+    assert [ax.get_title(loc="left") for ax in fig.axes] == ["c1.light0", "c2.led"]
+    assert len(_series(fig.axes[0])) >= 2 and not _series(fig.axes[1])  # the prescribed node has no action values
     assert imread(out).shape[0] > 700  # two stacked panels
 
 
@@ -155,7 +170,7 @@ def test_each_error_is_drawn_for_the_region_that_made_the_prediction(tmp_path, m
             rec.tick(make_tick(k * 0.5, "n", 0.5, region=k % 2, regions=2,
                                error=None if k == 0 else (0.1 if previous == 0 else 0.5)))
     fig = plot(path, "error", tmp_path / "e.png")
-    lines = {line.get_label(): line.get_ydata() for line in fig.axes[0].lines}
+    lines = {line.get_label(): line.get_ydata() for line in _series(fig.axes[0])}
     assert set(lines) == {"region 0", "region 1"}
     np.testing.assert_allclose(lines["region 0"], 0.1)
     np.testing.assert_allclose(lines["region 1"], 0.5)
