@@ -130,7 +130,8 @@ def errors(ax: Axes, log: LogReader, session: int, node: str | None, window: int
     for colour, label, z, t, v in _region_series(log, session, node, d, "error", lambda v: _trailing_mean(v, window)):
         ax.plot(t, v, color=colour, marker=".", markersize=3, linewidth=1.2, zorder=z,
                 label=label)
-    _fit_y(ax, d["time"], f"mean error (running mean of {window} ticks)")
+    # a running mean carries the start's spike ``window`` ticks further
+    _fit_y(ax, d["time"], f"mean error (running mean of {window} ticks)", warmup=WARMUP + window - 1)
     ax.set_xlabel("time (s)")
     _legend(ax)
 
@@ -199,8 +200,8 @@ def _period(times: np.ndarray) -> float:
     return step if step > 0 else np.inf
 
 
-def _fit_y(ax: Axes, times: np.ndarray, label: str, strip: float = 0.0) -> None:
-    """Fit the y axis to the panel's lines after the node's first :data:`WARMUP` ticks, if its earlier points
+def _fit_y(ax: Axes, times: np.ndarray, label: str, warmup: int = WARMUP, strip: float = 0.0) -> None:
+    """Fit the y axis to the panel's lines after the node's first ``warmup`` ticks, if its earlier points
     would stretch the range by more than a quarter; the label says so and counts those that run off.
 
     ``strip`` is the fraction of the axes below the data kept free (for marks drawn there).
@@ -211,7 +212,7 @@ def _fit_y(ax: Axes, times: np.ndarray, label: str, strip: float = 0.0) -> None:
     if not len(xy):
         ax.set_ylabel(label)
         return
-    warm = times[min(WARMUP, len(times) - 1)]
+    warm = times[min(warmup, len(times) - 1)]
     later = xy[xy[:, 0] >= warm, 1]
     lo, hi = (later.min(), later.max()) if len(later) else (xy[:, 1].min(), xy[:, 1].max())
     if not (xy[:, 1] < lo - (hi - lo) / 4).any() and not (xy[:, 1] > hi + (hi - lo) / 4).any():
@@ -224,7 +225,7 @@ def _fit_y(ax: Axes, times: np.ndarray, label: str, strip: float = 0.0) -> None:
     ax.set_ylim(bottom, top)
     off = int(((xy[:, 1] < bottom) | (xy[:, 1] > top)).sum())
     if off:
-        label += f"\n({off} points of the first {WARMUP} ticks off-scale)"
+        label += f"\n({off} points of the first {warmup} ticks off-scale)"
     ax.set_ylabel(label)
 
 
