@@ -19,7 +19,7 @@ MODULES = ("led", "high_power_led", "sma_wire", "vibration_motor", "ir_proximity
 KINDS: dict[str, DeviceKind] = {}
 
 
-_NAMES: dict[str | None, tuple[str, ...]] = {}  # names() by direction, until the next register()
+_NAMES: dict[tuple[str | None, ...], tuple[str, ...]] = {}  # names() by question, until the next register()
 
 
 def register(kind: DeviceKind) -> DeviceKind:
@@ -44,11 +44,15 @@ def kind(name: str) -> DeviceKind:
     return KINDS[name]
 
 
-def names(direction: str | None = None) -> tuple[str, ...]:
-    """Every kind's name, or those of one direction (``input``: sensors, ``output``: actuators)."""
-    if direction not in _NAMES:
-        _NAMES[direction] = tuple(k.name for k in KINDS.values() if direction is None or k.direction == direction)
-    return _NAMES[direction]
+def names(direction: str | None = None, *more: str) -> tuple[str, ...]:
+    """Every kind's name, or those of one direction (``input``: sensors, ``output``: actuators), then ``more``.
+
+    Built once per question until the next :func:`register` (the compiler asks per reference).
+    """
+    key = (direction, *more)
+    if key not in _NAMES:
+        _NAMES[key] = tuple(k.name for k in KINDS.values() if direction is None or k.direction == direction) + more
+    return _NAMES[key]
 
 
 def driven_by(driver: str) -> tuple[str, ...]:

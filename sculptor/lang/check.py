@@ -10,7 +10,6 @@ The result, :class:`Checked`, holds validated plain values ready to lower.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -28,7 +27,7 @@ from sculptor.lang.model import Entity, RProp, Resolved, RSection
 from sculptor.lang.names import NameTable, Target
 from sculptor.lang.options import Opt, OptionError, coerce
 from sculptor.lang.randomlinks import random_links
-from sculptor.lang.schemas import SCHEMAS, schema
+from sculptor.lang.schemas import options_by_name
 from sculptor.lang.values import RefVal
 from sculptor.safety.ceilings import LANGUAGE_OPTIONS, MIN_COOL_RATIO, Ceilings, ms, permille
 
@@ -97,20 +96,24 @@ class Checker:
         return t
 
     def input_channel(self, ref: RefVal, what: str = "an input") -> str | None:
-        t = self.bind(ref, devices.names("input") + ("node",) + READERS, what)
+        t = self.bind(ref, devices.names("input", "node", *READERS), what)
         if t is None:
             return None
         if t.entity.kind == "node":
             return f"node:{t.entity.name}"
         if t.entity.kind in READERS:
             return self.out.driver_channels.get(t.entity.name)
-        return self.one_channel(t, ref, f"'{ref.dotted}' is {_article(t.entity.kind)} with {_axes_words(t)}.")
+        return self.one_channel(t, ref)
 
-    def one_channel(self, t: Target, ref: RefVal, message: str) -> str | None:
-        """The one channel ``ref`` names; a device of several axes needs its axis named (E301)."""
-        axes = devices.kind(t.entity.kind).axes
+    def one_channel(self, t: Target, ref: RefVal, reader: str | None = None) -> str | None:
+        """The one channel ``ref`` names (for a ``reader`` driver, or a node); a device of several axes
+        needs its axis named (E301)."""
+        kind = t.entity.kind
+        axes = devices.kind(kind).axes
         if axes and t.axis is None:
             choices = [f"{ref.dotted}.{axes[0]}", *(f".{a}" for a in axes[1:])]
+            message = (f"{_article(reader).capitalize()} reads one axis of {_article(kind)}." if reader else
+                       f"'{ref.dotted}' is {_article(kind)} with {_NUMBER_WORDS.get(len(axes), len(axes))} axes.")
             self.err("E301", message, f"Name one axis: {', '.join(choices[:-1])} or {choices[-1]}.", ref.span)
             return None
         return channel_of(t)
@@ -120,8 +123,9 @@ class Checker:
         return t.entity.name if t else None
 
     # ---------------------------------------------------------- options
-    def options(self, ent: Entity, schema: tuple[Opt, ...]) -> dict[str, Any]:
-        known = _by_name(schema)
+    def options(self, ent: Entity, kind: str) -> dict[str, Any]:
+        """``ent``'s option values, checked against the options of declaration ``kind``, defaults filled in."""
+        known = options_by_name(kind)
         values: dict[str, Any] = {}
         for key, p in ent.props.items():
             if key not in known:
@@ -134,7 +138,7 @@ class Checker:
             except OptionError as exc:
                 self.oerr(exc)
                 values[key] = _FAILED
-        for o in schema:
+        for o in known.values():
             if o.name not in values:
                 if o.required:
                     self.err("E310", f"'{o.name}' is required in {ent.kind} {ent.name}.", f"Add '{o.name} = ...' to it.", ent.name_span)
@@ -146,9 +150,9 @@ class Checker:
     def run(self, links: str | None, profile: str | None) -> Checked:
         ents = list(self.r.entities.values())
         header = Entity("header", "", "", None, None, _nospan(), _nospan(), dict(self.r.header))
-        hopts = self.options(header, SCHEMAS["header"])
+        hopts = self.options(header, "header")
         for ent in ents:
-            self.out.opts[ent.name] = self.options(ent, schema(ent.kind))
+            self.out.opts[ent.name] = self.options(ent, ent.kind)
         self.choose(links, profile, hopts)
         self.boards(ents)
         for ent in ents:
@@ -301,8 +305,7 @@ class Checker:
             return
         if d.target == "reads":
             t = self.bind(ref, devices.names("input"), f"what {_article(ent.kind)} reads")
-            channel = t and self.one_channel(t, ref, f"{_article(ent.kind).capitalize()} reads one axis of "
-                                                     f"{_article(t.entity.kind)}.")
+            channel = self.one_channel(t, ref, ent.kind) if t is not None else None
             if channel is not None:
                 self.out.driver_channels[ent.name] = channel
             return
@@ -396,7 +399,7 @@ class Checker:
                      ent.props["output"].span)
             return None
         ref = refs[0]
-        t = self.bind(ref, devices.names("output") + WRITERS, f"the output of node {ent.name}")
+        t = self.bind(ref, devices.names("output", *WRITERS), f"the output of node {ent.name}")
         if t is None:
             return None
         if t.entity.kind in WRITERS:
@@ -462,7 +465,7 @@ class Checker:
         else:
             chans = []
             for ref in o["counts"]:
-                t = self.bind(ref, devices.names("output") + ("node",) + WRITERS, "what an activity node counts")
+                t = self.bind(ref, devices.names("output", "node", *WRITERS), "what an activity node counts")
                 if t is None:
                     continue
                 if t.entity.kind == "node":
@@ -575,12 +578,6 @@ class _Failed:
 _FAILED = _Failed()
 
 
-@functools.lru_cache(maxsize=None)
-def _by_name(schema: tuple[Opt, ...]) -> dict[str, Opt]:
-    """A schema's options by name (built once per schema)."""
-    return {o.name: o for o in schema}
-
-
 def _span_of(ent: Entity, key: str) -> Span:
     """Where option `key` of `ent` was written, else the declaration's name."""
     p = ent.props.get(key)
@@ -593,11 +590,6 @@ def _nospan() -> Span:
 
 def _article(word: str) -> str:
     return f"{'an' if word[0] in 'aeiou' else 'a'} {word}"
-
-
-def _axes_words(t: Target) -> str:
-    axes = devices.kind(t.entity.kind).axes
-    return f"{_NUMBER_WORDS.get(len(axes), len(axes))} axes"
 
 
 _NUMBER_WORDS = {2: "two", 3: "three", 4: "four"}

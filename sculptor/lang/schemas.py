@@ -78,9 +78,20 @@ def schema(kind: str) -> tuple[Opt, ...]:
     return SCHEMAS[kind]
 
 
+@functools.lru_cache(maxsize=None)
+def options_by_name(kind: str) -> dict[str, Opt]:
+    """:func:`schema` of ``kind`` by option name (built once per kind; read, never changed)."""
+    return {o.name: o for o in schema(kind)}
+
+
 def declaration_kinds() -> tuple[str, ...]:
-    """Every kind a declaration may have, the registered device kinds included."""
-    return _OTHER_KINDS + devices.names() + tuple(DRIVERS)
+    """Every kind a declaration may have, the registered device kinds included (asked once per declaration)."""
+    return _with_others(devices.names(None, *_DRIVER_KINDS))
 
 
-_OTHER_KINDS = ("board", "cluster", "node", "activity")
+@functools.lru_cache(maxsize=None)
+def _with_others(kinds: tuple[str, ...]) -> tuple[str, ...]:
+    return ("board", "cluster", "node", "activity") + kinds
+
+
+_DRIVER_KINDS = tuple(DRIVERS)

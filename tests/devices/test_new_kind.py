@@ -18,7 +18,7 @@ from sculptor.backends.teensy.layout import board_layouts
 from sculptor.backends.teensy.wiring import plan
 from sculptor.devices.base import DeviceKind, Property
 from sculptor.lang import compile_source
-from sculptor.lang.schemas import schema
+from sculptor.lang.schemas import options_by_name, schema
 from sculptor.runtime.simulate import simulate
 
 UV_LAMP = DeviceKind(
@@ -49,6 +49,7 @@ def new_kinds():
     for kind in (UV_LAMP, PHOTODIODE):
         devices.unregister(kind.name)
     schema.cache_clear()
+    options_by_name.cache_clear()
 
 
 def _compiled(text: str):
