@@ -37,7 +37,8 @@ from matplotlib.figure import Figure
 
 from sculptor.analysis.activation import analyze
 from sculptor.analysis.errors import AnalysisError
-from sculptor.analysis.series import Mark, events, final_regions, latest_engine, learning_node, node_series
+from sculptor.analysis.series import (Mark, events, final_regions, latest_engine, learning_node, node_series,
+                                      run_time)
 from sculptor.record.graphinfo import sculpture_name
 from sculptor.record.reader import LogReader, Session
 
@@ -55,6 +56,8 @@ _GREY = "#b0b0b0"
 #: Event styles: triggers are red spans, a switch a purple line dashed by the engine it starts; any other
 #: kind (board, fault, overrun ...) is a short tick at the top edge, inside the axes' margin above the data.
 _TRIGGER, _SWITCH = "#d62728", "#6a3d9a"
+_SPANS = {"trigger": _TRIGGER, "visitor": "#1f78b4", "touch": "#ff7f00"}
+"""What a scenario did, shaded over the time it lasted: an object before a sensor, a visitor's walk, a touch."""
 _SWITCH_DASHES = {"prescribed": "--", "cbla": "-."}
 _TICK_COLOURS = ("#444444", "#d95f02", "#1b9e77", "#e7298a", "#66a61e")
 #: Axes fraction below the data kept free for the idle dots of the action-value panel.
@@ -250,25 +253,34 @@ def _legend(ax: Axes) -> None:
               fontsize=8, frameon=False)
 
 
-def mark_events(ax: Axes, marks: Sequence[Mark], node: str | None) -> dict[str, Artist]:
+def mark_events(ax: Axes, marks: Sequence[Mark], node: str | None, end: float | None = None) -> dict[str, Artist]:
     """Draw the events on a time panel; returns one artist per legend label (for the figure's legend).
 
-    Triggers (an object before a sensor) shade the time the object is there;
-    engine switches are dashed lines (a node's panel shows its own, the
-    activation panel each distinct one); any other kind (board, fault,
-    overrun ...) is a tick along the top edge.
+    What the scenario did (an object before a sensor, a visitor walking, a
+    Fin touched) shades the time it lasted, or is a dashed line where it
+    began when it lasts to the end; engine switches are dashed lines (a
+    node's panel shows its own, the activation panel each distinct one); any
+    other kind (board, fault, overrun ...) is a tick along the top edge.
+    Nothing is drawn past ``end``, the run's last tick (a walk planned
+    beyond it is cut there), and the panel reaches to it.
     """
     keys: dict[str, Artist] = {}
     ticks: dict[str, list[float]] = {}
     switches = set()
     for m in marks:
-        if m.kind == "trigger":
-            until = m.data.get("until")
-            label = f"trigger at {m.source}" if m.source else "trigger"
+        if end is not None and m.time > end:
+            continue
+        if m.kind in _SPANS:
+            until, colour = m.data.get("until"), _SPANS[m.kind]
+            if end is not None and isinstance(until, (int, float)):
+                until = min(until, end)
+            label = {"trigger": f"trigger at {m.source}", "visitor": f"{m.source} walks",
+                     "touch": f"{m.source} touched"}[m.kind] if m.source else m.kind
             if isinstance(until, (int, float)) and until > m.time:
-                keys[label] = ax.axvspan(m.time, until, color=_TRIGGER, alpha=0.15, linewidth=0, zorder=0)
+                keys[label] = ax.axvspan(m.time, until, color=colour, alpha=0.15, linewidth=0, zorder=0)
             else:
-                keys[label] = ax.axvline(m.time, color=_TRIGGER, linestyle="--", linewidth=1.5, zorder=1)
+                # over the data: a response that starts at the mark would hide it
+                keys[label] = ax.axvline(m.time, color=colour, linestyle="--", linewidth=1.5, zorder=4.5)
         elif m.kind == "switch":
             engine = m.data.get("engine", "?")
             if (node is None or m.source == node) and (m.time, engine) not in switches:
@@ -282,6 +294,9 @@ def mark_events(ax: Axes, marks: Sequence[Mark], node: str | None) -> dict[str, 
                                                    colors=colour, linewidth=1, zorder=5)
     for artist in keys.values():
         artist.set_label("_event")  # listed in the figure's legend, not the panel's
+    if end is not None and ax.has_data():
+        lo = ax.get_xlim()[0]
+        ax.set_xlim(lo, end + max(-lo, 0.0))  # the data's left margin on the right too
     return keys
 
 
@@ -312,10 +327,11 @@ def figure(log: LogReader, kind: str, session: int, nodes: Sequence[str] = ()) -
     FigureCanvasAgg(fig)
     axes = fig.subplots(len(panels), 1, squeeze=False, sharex=kind != "exemplars")[:, 0]
     marks = events(log, session) if kind != "exemplars" else []
+    end = run_time(log, session) if kind != "exemplars" else None  # exemplars' x axis is the action
     keys: dict[str, Artist] = {}
     for ax, node in zip(axes, panels):
         KINDS[kind].draw(ax, log, session, node)
-        keys.update(mark_events(ax, marks, None if kind == "activation" else learning_node(log, session, node)))
+        keys.update(mark_events(ax, marks, None if kind == "activation" else learning_node(log, session, node), end))
     if kind != "exemplars":
         for ax in axes[:-1]:
             ax.set_xlabel("")  # the panels share the time axis, labelled once at the bottom

@@ -79,6 +79,11 @@ class Mark:
     data: dict[str, Any] = field(default_factory=dict)
 
 
+def run_time(log: LogReader, session: int) -> float | None:
+    """The run time of the session's last tick (None before its first): how far its figures reach."""
+    return log.query("SELECT max(time) FROM ticks WHERE session = ?", (session,))[0][0]
+
+
 def events(log: LogReader, session: int) -> list[Mark]:
     """The session's events in time order."""
     rows = log.query("SELECT time, kind, source, data FROM events WHERE session = ? ORDER BY time, rowid", (session,))

@@ -128,11 +128,17 @@ def scenario_switches(scenario: Any) -> list[Switch]:
 
 
 def scenario_marks(scenario: Any) -> list[Event]:
-    """A ``"trigger"`` event for each object a scenario places in front of a sensor (plots mark them)."""
-    return [
-        Event(o.start, "trigger", o.sensor, {"until": o.end, "distance": o.distance})
-        for o in getattr(scenario, "objects", ())
-    ]
+    """What a scenario does to the sculpture, as events the log keeps and the plots mark: a ``"trigger"``
+    for each object placed in front of a sensor, a ``"visitor"`` for each visitor's walk (``until`` is None
+    when a visitor with one waypoint stays), a ``"touch"`` for each Fin shaken."""
+    marks = [Event(o.start, "trigger", o.sensor, {"until": o.end, "distance": o.distance})
+             for o in getattr(scenario, "objects", ())]
+    for i, v in enumerate(getattr(scenario, "visitors", ()), 1):
+        near = [p.near for p in v.path if p.near is not None]
+        until = v.path[-1].at if len(v.path) > 1 else None
+        marks.append(Event(v.path[0].at, "visitor", v.name or f"visitor {i}", {"until": until, "near": near}))
+    marks += [Event(t.start, "touch", t.unit, {"until": t.end}) for t in getattr(scenario, "touches", ())]
+    return sorted(marks, key=lambda e: e.time)
 
 
 def simulate(

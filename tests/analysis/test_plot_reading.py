@@ -32,6 +32,15 @@ from = "20s"
 until = "30s"
 distance = 0.1
 
+[[visitor]]
+name = "walker"
+path = [{ at = "5s", x = -1.0, y = -2.5 }, { at = "15s", near = "c2.f1.ir_f", distance = 0.5 }]
+
+[[touch]]
+fin = "c3.f1"
+from = "70s"
+until = "75s"
+
 [[switch]]
 at = "40s"
 target = "c1"
@@ -59,7 +68,8 @@ def light_log(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def switch_log(tmp_path_factory):
-    """The test bed for 80 s: an object before c1.f0.ir_s 20-30 s, cluster c1 on its rules 40-60 s."""
+    """The test bed for 80 s: a visitor walking 5-15 s, an object before c1.f0.ir_s 20-30 s, cluster c1 on its
+    rules 40-60 s, Fin c3.f1 touched 70-75 s."""
     folder = tmp_path_factory.mktemp("switch")
     scenario = folder / "switches.toml"
     scenario.write_text(SWITCHES)
@@ -211,12 +221,13 @@ def test_switches_triggers_and_board_events_are_marked(switch_log, tmp_path):
     switches = [line for line in own.lines if line.get_label() == "_event"]
     assert sorted(line.get_xdata()[0] for line in switches) == [40.0, 60.0]
     assert not [line for line in other.lines if line.get_label() == "_event"]  # c2 never switched
-    for ax in fig.axes:  # the object before c1.f0.ir_s shades 20..30 s on every panel
-        span, = [p for p in ax.patches if p.get_label() == "_event"]
-        assert span.get_x() == 20.0 and span.get_width() == 10.0
+    for ax in fig.axes:  # the walk, the object before c1.f0.ir_s and the touch shade their spans on every panel
+        spans = sorted((p.get_x(), p.get_width()) for p in ax.patches if p.get_label() == "_event")
+        assert spans == [(5.0, 10.0), (20.0, 10.0), (70.0, 5.0)]
     labels = _event_labels(fig)
-    assert labels[:3] == ["trigger at c1.f0.ir_s", "switch to prescribed", "switch to cbla"]
-    assert len(labels) <= 6 and all(label.startswith("board ") for label in labels[3:])
+    assert labels[:5] == ["walker walks", "trigger at c1.f0.ir_s", "switch to prescribed", "switch to cbla",
+                          "c3.f1 touched"]
+    assert len(labels) <= 8 and all(label.startswith("board ") for label in labels[5:])
 
 
 def test_the_activation_figure_draws_a_sculpture_wide_switch_once(switch_log, tmp_path):
