@@ -1,0 +1,27 @@
+"""Review of issue 17: ways the board's SMA limits can still be walked around (host firmware, fake clock).
+
+Each test states a safety property the board claims (docs/firmware.md,
+"SMA limits"; docs/protocol.md, "Sessions") and fails while the board
+breaks it.
+"""
+
+from __future__ import annotations
+
+from sculptor.backends.teensy import protocol as p
+from tests.firmware.harness import on_periods
+from tests.firmware.test_limits import D, FULL, config, drive, fake_board, touched
+
+
+def test_a_host_without_a_session_cannot_lift_the_limits_of_a_port_the_build_limits(build_dir):
+    # LAYOUT_SET needs no IDENTIFY, no challenge and no session: any frame with a valid CRC, from any
+    # program that can open the port (or a late one of an earlier link) rewrites which ports are limited,
+    # and the stored layout outlives every reset. Here a host that never configured anything frees
+    # every port of a board whose build limits them all, calls the wire an LED and holds it on for 10 s.
+    with fake_board(build_dir, free=()) as board:
+        board.request(p.LayoutSet(0, (1 << 24) - 1, 2000, 8000, 200, 20000), session=0x5555)
+        board.tick(10)
+        board.connect(config(p.PortConfig(8, p.KIND_LED)))
+        end = drive(board, (FULL,), 10000)
+        spans = on_periods(board.outputs(8), end)
+        assert spans and max(touched(s) for s in spans) <= D.max_on_ms, spans
+
