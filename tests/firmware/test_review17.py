@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from sculptor.backends.teensy import protocol as p
 from tests.firmware.harness import on_periods
-from tests.firmware.test_limits import D, FULL, config, drive, fake_board, touched
+from tests.firmware.test_limits import D, FULL, config, drive, fake_board, rests, touched
 
 
 def test_a_host_without_a_session_cannot_lift_the_limits_of_a_port_the_build_limits(build_dir):
@@ -25,3 +25,18 @@ def test_a_host_without_a_session_cannot_lift_the_limits_of_a_port_the_build_lim
         spans = on_periods(board.outputs(8), end)
         assert spans and max(touched(s) for s in spans) <= D.max_on_ms, spans
 
+
+def test_an_off_that_did_not_reach_the_output_earns_no_cool_down(build_dir):
+    # A port whose "off" write fails stays on (a PCA9685 channel without the OE line wired; the host
+    # build has no such port, so a native port stands in: its writes fail with `outfail` and the
+    # simulated OE does not cover it). The limiter counts the cool-down from the cut it decided, not
+    # from the moment the output really went off: the wire, on for 4.8 s, rested 5.2 s and was
+    # driven again, where even the cut's own 2 s owe 8 s.
+    with fake_board(build_dir, free=()) as board:
+        board.connect(config(p.PortConfig(4, p.KIND_SMA)))
+        drive(board, (FULL,), 1980)
+        board.command("outfail 4 6000")  # the next 6,000 writes fail: 3 s of two passes per ms
+        end = drive(board, (FULL,), 20000)
+        spans = on_periods(board.outputs(4), end)
+        assert len(spans) >= 2 and touched(spans[0]) > D.max_on_ms  # the failed cut (the board cannot help it)
+        assert rests(spans)[0] >= D.min_cool_ms, (spans, rests(spans))
