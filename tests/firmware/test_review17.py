@@ -7,6 +7,8 @@ breaks it.
 
 from __future__ import annotations
 
+import pytest
+
 from sculptor.backends.teensy import protocol as p
 from tests.firmware.harness import on_periods
 from tests.firmware.test_limits import D, FULL, config, drive, fake_board, rests, touched
@@ -40,3 +42,27 @@ def test_an_off_that_did_not_reach_the_output_earns_no_cool_down(build_dir):
         spans = on_periods(board.outputs(4), end)
         assert len(spans) >= 2 and touched(spans[0]) > D.max_on_ms  # the failed cut (the board cannot help it)
         assert rests(spans)[0] >= D.min_cool_ms, (spans, rests(spans))
+
+
+@pytest.mark.parametrize("layout", [
+    (0, 0, 500, 2000, 100, 2000),     # stricter everywhere, and another window: the port is re-held for 2 s
+    (0, 0, 2000, 60000, 200, 20000),  # the same window, 7.5 times the cool-down per on-time
+])
+def test_a_stricter_layout_never_lets_a_hot_wire_back_on_sooner(build_dir, layout):
+    # After a show cut a wire at 2 s of full power (8 s of rest owed), a technician writes a stricter
+    # layout. With another window the port is reset to the new layout's boot hold (2 s), which forgets
+    # the 8 s still owed; with the same window the old rest is kept but not rescaled to the new
+    # ratio. Either way the wire is back on sooner than either layout allows after 2 s on.
+    _, _, max_on, cool, _, _ = layout
+    with fake_board(build_dir, free=()) as board:
+        board.connect(config(p.PortConfig(8, p.KIND_SMA), timeout=200))
+        drive(board, (FULL,), 2100)
+        board.tick(250)  # the host goes silent: the session ends, so the layout may change
+        assert isinstance(board.request(p.LayoutSet(*layout)), p.Layout)
+        board.tick(10)
+        board.connect(config(p.PortConfig(8, p.KIND_SMA), timeout=5000))
+        end = drive(board, (FULL,), 64000, every=50)
+        spans = on_periods(board.outputs(8), end)
+        heat = touched(spans[0]) * FULL
+        owed = max(D.cool_ms(heat), -(-heat * cool // (max_on * FULL)))
+        assert len(spans) == 1 or rests(spans)[0] >= owed, (spans[:3], owed)
