@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from sculptor.backends.teensy import protocol as p
+from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import board_layouts
 from sculptor.backends.teensy.link import FrameLink, configure, identify
 from sculptor.backends.teensy.port import open_port
-from sculptor.backends.teensy.wiring import plan
+from sculptor.backends.teensy.wiring import check_layout, plan
 from tests.firmware.harness import HostFirmware
 
 from .hostfw import board_graph, free_ports
@@ -28,3 +30,21 @@ def test_a_damaged_segment_before_the_first_identify_does_not_spoil_the_session(
             configure(frames, plan(board_layouts(graph)["b0"]), identity)  # raises BoardRefused(bad_challenge)
         finally:
             port.close()
+
+
+def test_a_board_layout_with_another_duty_or_window_than_declared_is_not_passed_silently():
+    # The simulator limits each wire with its board's *declared* duty and window
+    # (sim/board_limits.py); the board with its *stored layout*'s. check_layout compares only the
+    # on-time and cool-down, so a board whose layout caps the duty at 10 % over 5 s runs a file that
+    # declares (and simulates) 20 % over 20 s without a word: the simulation and the sculpture diverge.
+    graph = board_graph("/dev/null")
+    wiring = plan(board_layouts(graph)["b0"])
+    declared = graph.boards[0].ceilings
+    mask = sum(1 << port for port in free_ports(graph, "b0"))
+    layout = p.Layout(p.LAYOUT_STORED, mask, declared.max_on_ms, declared.min_cool_ms, 100, 5000)
+    assert (layout.duty_permille, layout.window_ms) != (declared.duty_permille, declared.window_ms)
+    try:
+        warnings = check_layout("b0", wiring, layout)
+    except HardwareError:
+        return  # refused: fine
+    assert any("duty" in w or "window" in w for w in warnings), warnings
