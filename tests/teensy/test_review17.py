@@ -48,3 +48,11 @@ def test_a_board_layout_with_another_duty_or_window_than_declared_is_not_passed_
     except HardwareError:
         return  # refused: fine
     assert any("duty" in w or "window" in w for w in warnings), warnings
+
+
+def test_the_boards_output_fault_flag_becomes_an_event():
+    # docs/hardware.md lists `board` events with condition `output_fault` (a write that did not reach
+    # an output: over I2C, a lost "off" leaves a wire powered), but link.FLAG_NOTES maps only limited,
+    # timed_out and sensor_fault: INPUTS' output_fault bit is dropped, and a run never records it.
+    frames = FrameLink("b0", None, 0.025)  # take_notes touches no port
+    assert "output_fault" in frames.take_notes(p.FLAG_OUTPUT_FAULT)
