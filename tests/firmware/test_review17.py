@@ -66,3 +66,23 @@ def test_a_stricter_layout_never_lets_a_hot_wire_back_on_sooner(build_dir, layou
         heat = touched(spans[0]) * FULL
         owed = max(D.cool_ms(heat), -(-heat * cool // (max_on * FULL)))
         assert len(spans) == 1 or rests(spans)[0] >= owed, (spans[:3], owed)
+
+
+def test_a_torn_layout_write_never_frees_a_port_the_stored_layout_limited(build_dir, tmp_path):
+    # The layout has one CRC-checked slot (EEPROM 1024-1043), rewritten in place one byte per pass;
+    # a power cut mid-write leaves a slot that fails its check, and the board falls back to its
+    # *build* default. A build that frees ports 0-7 (LEDs) on a board whose stored layout limits
+    # port 4 (a wire was fitted there) thus loses the limit on port 4 with a torn rewrite.
+    store = tmp_path / "eeprom.bin"
+    with fake_board(build_dir, "--store", str(store), free=tuple(range(8))) as board:
+        assert board.request(p.LayoutSet(0, 0, 2000, 8000, 200, 20000)).free_mask == 0  # every port limited
+        board.tick(100)
+    image = bytearray(store.read_bytes())
+    image[1024 + 8] ^= 0xFF  # a rewrite (say, of max_on_ms) cut by a power failure half-way
+    store.write_bytes(bytes(image))
+    with fake_board(build_dir, "--store", str(store), free=tuple(range(8)), cold=False) as board:
+        board.tick(D.boot_hold_ms)
+        board.connect(config(p.PortConfig(4, p.KIND_LED)))
+        end = drive(board, (FULL,), 6000)
+        spans = on_periods(board.outputs(4), end)
+        assert spans and max(touched(s) for s in spans) <= D.max_on_ms, (board.request(p.LayoutRequest()), spans)
