@@ -22,21 +22,36 @@ bool tightens(const SmaLimits& s, const Layout& l) {
          uint64_t{s.min_cool_ms} * l.max_on_ms >= uint64_t{l.min_cool_ms} * s.max_on_ms;
 }
 
+// A limited port's limits under a configuration: its output entry's, else the layout's ceilings.
+SmaLimits limits_for(const Configure& c, uint8_t port, const Layout& l) {
+  for (uint8_t i = 0; i < c.n; ++i) {
+    if (c.ports[i].port == port && is_output(c.ports[i].kind)) return limits_of(c.ports[i], l);
+  }
+  return ceilings(l);
+}
+
 }  // namespace
 
 void Board::begin() {
   for (uint8_t p = 0; p < kOutputPorts; ++p) {
     if (!hal_.write_output(p, 0)) failing_ |= uint32_t{1} << p;
   }
-  if (failing_) disabled_ = hal_.outputs_enable(false);
+  if (failing_ & hal_.enable_covers()) disabled_ = hal_.outputs_enable(false);
   hal_.watchdog_begin(kWatchdogMs);
   const uint32_t now = hal_.millis();
   last_rx_ = last_enforce_ = sweep_start_ = saved_at_ = now;
   hal_.note("boot", hal_.reset_cause());
   Layout stored{};
-  layout_stored_ = layout_store_.load(hal_, &stored);
+  layout_source_ = layout_store_.load(hal_, &stored);
   const Layout built = hal_.default_layout();
-  layout_ = layout_stored_ ? stored : layout_valid(built) ? built : kSafeLayout;
+  if (layout_source_ == kLayoutStored) {
+    layout_ = stored;
+  } else if (layout_source_ == kLayoutBuild && layout_valid(built)) {
+    layout_ = built;
+  } else {  // a damaged stored layout: which ports it limited is lost, so every port is limited
+    layout_ = kSafeLayout;
+  }
+  if (layout_source_ == kLayoutDamaged) hal_.note("layout_damaged", 0);
   // After any reset every limited port may still be hot, and its last duty
   // window is unknown: it stays off until both have surely passed.
   const uint32_t hold = hal_.wires_known_cold() ? 0 : boot_hold_ms(layout_);
@@ -108,7 +123,7 @@ void Board::handle(const Frame& f) {
     case kLayoutReq:
       if (!empty) break;
       if (current) last_rx_ = hal_.millis();
-      return reply(kLayout, f, LayoutMsg{static_cast<uint8_t>(layout_stored_), layout_});
+      return reply(kLayout, f, LayoutMsg{layout_source_, layout_});
     case kLayoutSet:
       return on_layout_set(f);
     default:  // a board -> host type: not a request the board serves
@@ -160,8 +175,7 @@ void Board::on_configure(const Frame& f) {
   Reader r(f.payload, f.length);
   if (!parse(r, c)) return bad_payload(f);
   // A CONFIGURE must answer the latest IDENTIFY: a late one of an old link cannot start a session.
-  if (!challenge_open_ || c.challenge != challenge_) return send_error(kErrBadChallenge, 0, f.seq, f.session);
-  challenge_open_ = false;
+  if (!take_challenge(c.challenge)) return send_error(kErrBadChallenge, 0, f.seq, f.session);
   uint8_t bad = 0;
   if (!validate(c, &bad)) return send_error(kErrConfigInvalid, bad, f.seq, f.session);
   apply(c, f.session, hal_.millis());
@@ -184,20 +198,25 @@ bool Board::validate(const Configure& c, uint8_t* bad) const {
   return true;
 }
 
+bool Board::take_challenge(uint32_t challenge) {
+  if (!challenge_open_ || challenge != challenge_) return false;
+  challenge_open_ = false;  // single use: a duplicate or replay of the same request is refused
+  return true;
+}
+
 void Board::apply(const Configure& c, uint32_t session, uint32_t now) {
-  for (uint8_t p = 0; p < kOutputPorts; ++p) {
-    requested_[p] = 0;
-    drive(p, 0);
-    limiter_[p].set_limits(ceilings(layout_));
-  }
+  // Every output to its safe state first, through the limiters like any other
+  // cut, so a wire switched off here owes its rest.
+  for (uint16_t& r : requested_) r = 0;
+  enforce(now);
   for (uint8_t p = 0; p < kPortCount; ++p) kind_[p] = kNone;
   host_timeout_ms_ = or_default(c.host_timeout_ms, kHostTimeoutMs.fallback);
   sample_period_ms_ = or_default(c.sample_period_ms, kSamplePeriodMs.fallback);
   for (uint8_t i = 0; i < c.n; ++i) {
-    const PortConfig& p = c.ports[i];
-    if (p.kind == kNone) continue;
-    kind_[p.port] = p.kind;
-    if (is_output(p.kind) && is_limited(layout_, p.port)) limiter_[p.port].set_limits(limits_of(p, layout_));
+    if (c.ports[i].kind != kNone) kind_[c.ports[i].port] = c.ports[i].kind;  // a "none" entry may name any port
+  }
+  for (uint8_t p = 0; p < kOutputPorts; ++p) {
+    if (is_limited(layout_, p)) limiter_[p].set_limits(limits_for(c, p, layout_));  // a free port's limiter is unused
   }
   n_outputs_ = n_input_words_ = 0;
   for (uint8_t p = 0; p < kPortCount; ++p) {
@@ -223,12 +242,12 @@ void Board::on_write(const Frame& f) {
     if (state_ == kStateUnconfigured) return send_error(kErrNotConfigured, 0, f.seq, f.session);
     return send_error(kErrStaleSession, state_, f.seq, f.session);
   }
-  const uint32_t now = hal_.millis();
-  last_rx_ = now;
   if (m.values.n != n_outputs_) return send_error(kErrWriteCount, n_outputs_, f.seq, f.session);
   for (uint8_t i = 0; i < m.values.n; ++i) {
     if (m.values.w[i] > kMaxValue) return send_error(kErrValueRange, i, f.seq, f.session);
   }
+  const uint32_t now = hal_.millis();
+  last_rx_ = now;  // only a WRITE the board applies is the host alive: a refused one leaves the outputs as they were
   uint8_t i = 0;
   for (uint8_t p = 0; p < kOutputPorts; ++p) {
     if (is_output(kind_[p])) requested_[p] = m.values.w[i++];
@@ -269,8 +288,8 @@ void Board::on_counters_reset(const Frame& f) {
   CountersReset m;
   Reader r(f.payload, f.length);
   if (!parse(r, m)) return bad_payload(f);
-  if (state_ == kStateRunning && f.session == session_) last_rx_ = hal_.millis();
   if (m.port >= kOutputPorts && m.port != 0xFF) return send_error(kErrValueRange, m.port, f.seq, f.session);
+  if (state_ == kStateRunning && f.session == session_) last_rx_ = hal_.millis();
   for (uint8_t p = 0; p < kOutputPorts; ++p) {
     if (m.port == 0xFF || m.port == p) counters_[p] = {0, 0, 0};
   }
@@ -285,30 +304,39 @@ void Board::on_layout_set(const Frame& f) {
   if (!parse(r, m) || m.op > 1) return bad_payload(f);
   // The limits of a running show never change under it.
   if (state_ == kStateRunning) return send_error(kErrSessionRunning, 0, f.seq, f.session);
+  // Which ports are limited changes only for the host that identified the board
+  // last, once: not for any program that can open the port, nor a late frame.
+  if (!take_challenge(m.challenge)) return send_error(kErrBadChallenge, 0, f.seq, f.session);
   Layout next = m.layout;
   if (m.op == 1) {
     const Layout built = hal_.default_layout();
     next = layout_valid(built) ? built : kSafeLayout;
     layout_store_.clear();
-    layout_stored_ = false;
+    layout_source_ = kLayoutBuild;
   } else {
     if (!layout_valid(next)) return send_error(kErrConfigInvalid, 0xFF, f.seq, f.session);
     layout_store_.save(next);
-    layout_stored_ = true;
+    layout_source_ = kLayoutStored;
   }
   use_layout(next, hal_.millis());
   hal_.note("layout", layout_.free_mask);
-  reply(kLayout, f, LayoutMsg{static_cast<uint8_t>(layout_stored_), layout_});
+  reply(kLayout, f, LayoutMsg{layout_source_, layout_});
 }
 
 void Board::use_layout(const Layout& next, uint32_t now) {
   for (uint8_t p = 0; p < kOutputPorts; ++p) {
     if (!is_limited(next, p)) continue;
-    // A port that just became limited may be hot: held off as after a reset.
-    if (!is_limited(layout_, p) || next.window_ms != layout_.window_ms) {
+    if (!is_limited(layout_, p)) {  // it just became limited and may be hot: held off as after a reset
       limiter_[p].reset(ceilings(next), now, boot_hold_ms(next));
-    } else {
-      limiter_[p].set_limits(ceilings(next));
+      continue;
+    }
+    // It owes at least the rest it owed, rescaled if the new cool-down per on-time is longer.
+    limiter_[p].set_limits(ceilings(next));
+    if (next.window_ms != layout_.window_ms) {
+      // Its duty window cannot be carried over to spans of another length: held
+      // off as after a reset, and never for less than the rest it still owes.
+      const uint32_t owed = limiter_[p].cool_left(), hold = boot_hold_ms(next);
+      limiter_[p].reset(ceilings(next), now, owed > hold ? owed : hold);
     }
   }
   layout_ = next;
@@ -344,25 +372,27 @@ void Board::enforce(uint32_t now) {
       unsaved_ = true;
     }
     uint16_t v = (state_ == kStateRunning && is_output(kind_[p])) ? requested_[p] : 0;
-    if (is_limited(layout_, p)) {
-      v = limiter_[p].step(v, now);
+    const bool limited = is_limited(layout_, p);
+    if (limited) {
+      v = limiter_[p].decide(v, now);
       if (limiter_[p].hits() != seen_hits_[p]) {
         c.limit_hits += limiter_[p].hits() - seen_hits_[p];
         seen_hits_[p] = limiter_[p].hits();
         hal_.note("limit", p);
       }
     }
-    drive(p, v);
+    const uint16_t level = drive(p, v);
+    if (limited) limiter_[p].settle(level);  // a cut whose write failed is no rest yet
   }
-  if (disabled_ && failing_ == 0) {  // every output written as decided again
+  if (disabled_ && (failing_ & hal_.enable_covers()) == 0) {  // every switched port written as decided again
     disabled_ = !hal_.outputs_enable(true);
     hal_.note("outputs_enabled", 0);
   }
 }
 
-void Board::drive(uint8_t port, uint16_t value) {
+uint16_t Board::drive(uint8_t port, uint16_t value) {
   const uint32_t bit = uint32_t{1} << port;
-  if (value == driven_[port] && !(failing_ & bit)) return;
+  if (value == driven_[port] && !(failing_ & bit)) return value;
   if (!hal_.write_output(port, value)) {  // retried on every pass until it reaches the hardware
     if (!(failing_ & bit)) {
       ++output_faults_;
@@ -370,15 +400,18 @@ void Board::drive(uint8_t port, uint16_t value) {
     }
     failing_ |= bit;
     flags_ |= kFlagOutputFault;
-    if (!disabled_ && hal_.outputs_enable(false)) {
+    const bool switchable = hal_.enable_covers() & bit;
+    if (!disabled_ && switchable && hal_.outputs_enable(false)) {
       disabled_ = true;
       hal_.note("outputs_disabled", port);
     }
-    return;
+    // The output kept its last level, unless the output-enable holds it off.
+    return disabled_ && switchable ? 0 : driven_[port];
   }
   failing_ &= ~bit;
   if (driven_[port] == 0 && value > 0) ++counters_[port].activations;
   driven_[port] = value;
+  return value;  // while the output-enable is off this overstates the level: the limiter then charges more, never less
 }
 
 void Board::sample(uint32_t now) {

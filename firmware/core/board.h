@@ -44,6 +44,7 @@ class Board {
   void on_counters(const Frame& f);
   void on_counters_reset(const Frame& f);
   void on_layout_set(const Frame& f);
+  bool take_challenge(uint32_t challenge);
   bool validate(const Configure& c, uint8_t* bad) const;
   void apply(const Configure& c, uint32_t session, uint32_t now);
   void use_layout(const Layout& next, uint32_t now);
@@ -54,7 +55,7 @@ class Board {
   void send_error(uint8_t code, uint8_t detail, uint16_t ref_seq, uint32_t session);
   void bad_payload(const Frame& f);
   void enforce(uint32_t now);
-  void drive(uint8_t port, uint16_t value);
+  uint16_t drive(uint8_t port, uint16_t value);
   void sample(uint32_t now);
 
   Hal& hal_;
@@ -73,7 +74,7 @@ class Board {
   uint8_t flags_ = 0;  // latched InputFlag bits reported by the next INPUTS
 
   Layout layout_ = kSafeLayout;
-  bool layout_stored_ = false;
+  uint8_t layout_source_ = kLayoutBuild;  // LayoutSource
   LayoutStore layout_store_;
   uint8_t kind_[kPortCount] = {};
   uint8_t n_outputs_ = 0;
@@ -81,7 +82,7 @@ class Board {
   uint16_t requested_[kOutputPorts] = {};
   uint16_t driven_[kOutputPorts] = {};
   uint32_t failing_ = 0;  // bit p: the last write of port p did not reach the hardware
-  bool disabled_ = false;  // outputs switched off in hardware after a failed write
+  bool disabled_ = false;  // the output-enable switched its ports off after a failed write
   SmaLimiter limiter_[kOutputPorts];
   OutputCounters counters_[kOutputPorts] = {};
   uint32_t seen_hits_[kOutputPorts] = {};  // limiter hits already counted

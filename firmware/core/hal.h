@@ -20,12 +20,15 @@ class Hal {
   // Drives an output port at a 12-bit level (0 = safe state); false when the
   // write did not reach the hardware (an I2C error): the core retries it.
   virtual bool write_output(uint8_t port, uint16_t value) = 0;
-  // Switches every output off at once in hardware (the PCA9685's output-enable
-  // pin) or back on; false when the board cannot (then only writes turn them off).
+  // Switches the outputs of enable_covers() off at once in hardware (the
+  // PCA9685's output-enable pin) or back on; false when the board cannot (then
+  // only writes turn them off).
   virtual bool outputs_enable(bool on) {
     (void)on;
     return false;
   }
+  // Bit p: outputs_enable(false) switches output port p off (0: no such switch).
+  virtual uint32_t enable_covers() { return 0; }
   // Samples an input port of the given kind into 1 (ir, als) or 3 (acc) words.
   virtual bool read_input(uint8_t port, uint8_t kind, uint16_t* words) = 0;
   virtual void watchdog_begin(uint32_t timeout_ms) = 0;

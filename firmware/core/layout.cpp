@@ -21,11 +21,16 @@ bool layout_valid(const Layout& l) {
          l.min_cool_ms >= kMinCoolRatio * l.max_on_ms;
 }
 
-bool LayoutStore::load(Hal& hal, Layout* layout) {
-  if (hal.storage_size() < kBase + kSize) return false;
-  for (size_t i = 0; i < kSize; ++i) image_[i] = hal.storage_read(kBase + i);
+LayoutSource LayoutStore::load(Hal& hal, Layout* layout) {
+  if (hal.storage_size() < kBase + kSize) return kLayoutBuild;
+  bool erased = true;
+  for (size_t i = 0; i < kSize; ++i) {
+    image_[i] = hal.storage_read(kBase + i);
+    erased = erased && image_[i] == 0xFF;
+  }
+  if (erased) return kLayoutBuild;  // never written, or erased by LAYOUT_SET op 1
   Reader r(image_, kSize);
-  if (r.u16() != kMagic || r.u8() != kVersion) return false;
+  if (r.u16() != kMagic || r.u8() != kVersion) return kLayoutDamaged;
   r.u8();  // reserved
   Layout l{};
   l.free_mask = r.u32();
@@ -33,9 +38,9 @@ bool LayoutStore::load(Hal& hal, Layout* layout) {
   l.min_cool_ms = r.u16();
   l.duty_permille = r.u16();
   l.window_ms = r.u16();
-  if (r.u32() != crc32(image_, kSize - 4) || !r.done() || !layout_valid(l)) return false;
+  if (r.u32() != crc32(image_, kSize - 4) || !r.done() || !layout_valid(l)) return kLayoutDamaged;
   *layout = l;
-  return true;
+  return kLayoutStored;
 }
 
 void LayoutStore::save(const Layout& layout) {
@@ -53,7 +58,7 @@ void LayoutStore::save(const Layout& layout) {
 }
 
 void LayoutStore::clear() {
-  for (uint8_t& b : image_) b = 0xFF;  // erased EEPROM: no magic, so no layout
+  for (uint8_t& b : image_) b = 0xFF;  // erased EEPROM: no layout (a clear cut short reads as damaged)
   writer_.start(image_, kSize, kBase);
 }
 

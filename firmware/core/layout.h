@@ -30,14 +30,23 @@ inline SmaLimits ceilings(const Layout& l) { return {l.max_on_ms, l.min_cool_ms,
 // How long every limited port stays off after a reset: it may have been hot.
 inline uint32_t boot_hold_ms(const Layout& l) { return l.min_cool_ms > l.window_ms ? l.min_cool_ms : l.window_ms; }
 
+// Where the board's layout came from (LAYOUT's source byte).
+enum LayoutSource : uint8_t {
+  kLayoutBuild = 0,    // the firmware's build default: nothing stored
+  kLayoutStored = 1,   // stored by `sculptor layout write`
+  kLayoutDamaged = 2,  // the stored slot fails its check (a write cut short): kSafeLayout until rewritten
+};
+
 // The stored layout: one CRC-32 checked slot at byte 1024 of the storage. A
-// power cut during a write leaves a slot that fails its check, and the board
-// falls back to its build default.
+// power cut during a write leaves a slot that fails its check; the board then
+// cannot know which ports the lost layout limited, so it limits every one
+// (kSafeLayout) instead of falling back to a build default that may free some.
 class LayoutStore {
  public:
   static constexpr size_t kBase = 1024;
   static constexpr size_t kSize = 20;
-  bool load(Hal& hal, Layout* layout);
+  // kLayoutStored with *layout set, kLayoutBuild for an erased slot, else kLayoutDamaged.
+  LayoutSource load(Hal& hal, Layout* layout);
   void save(const Layout& layout);
   // Erases the stored layout (the board uses its build default from the next boot).
   void clear();

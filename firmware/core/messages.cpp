@@ -132,6 +132,7 @@ bool parse(Reader& r, LayoutMsg& m) {
 bool parse(Reader& r, LayoutSet& m) {
   m.op = r.u8();
   read_layout(r, m.layout);
+  m.challenge = r.u32();
   return r.done();
 }
 
@@ -221,6 +222,7 @@ void put(Writer& w, const LayoutMsg& m) {
 void put(Writer& w, const LayoutSet& m) {
   w.u8(m.op);
   write_layout(w, m.layout);
+  w.u32(m.challenge);
 }
 
 void put(Writer& w, const ErrorMsg& m) {

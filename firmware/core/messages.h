@@ -85,13 +85,14 @@ struct CountersReset {
 
 // Which output ports are free of SMA limits, and the ceilings of the others (layout.h).
 struct LayoutMsg {
-  uint8_t source;  // 0 the firmware's build default, 1 stored on the board
+  uint8_t source;  // LayoutSource: the build default, stored, or the stored one damaged
   Layout layout;
 };
 
 struct LayoutSet {
   uint8_t op;  // 0 store this layout, 1 erase the stored one (back to the build default)
   Layout layout;
+  uint32_t challenge;  // the board's latest IDENTIFY's, as a CONFIGURE's (single use)
 };
 
 struct ErrorMsg {

@@ -13,6 +13,8 @@ constexpr uint8_t kFirstAdcPort = 24;    // ports 24-35: A0-A11
 constexpr uint8_t kFirstAccPort = 36;    // ports 36-41: ADXL345 on mux channels 0-5
 constexpr uint8_t kPortCount = 42;
 constexpr uint8_t kMaxInputWords = 12 + 6 * 3;
+// The output ports behind the PCA9685 (8-23): the ones its output-enable line switches.
+constexpr uint32_t kPca9685Ports = ((uint32_t{1} << kOutputPorts) - 1) & ~((uint32_t{1} << kNativePwmPorts) - 1);
 
 struct PortDesc {
   uint8_t kinds;  // bit k: kind k may sit here

@@ -5,6 +5,19 @@ namespace sculptor {
 namespace {
 
 uint32_t sat_add(uint32_t a, uint32_t b) { return a > UINT32_MAX - b ? UINT32_MAX : a + b; }
+uint32_t sat32(uint64_t v) { return v > UINT32_MAX ? UINT32_MAX : static_cast<uint32_t>(v); }
+
+// ceil(a x num / den) without overflow, saturated at 2^32 - 1: exact while num
+// and den are below 2^32 (as for every ceiling a layout may set); above, num is
+// rounded up and den down first, so the result can only be larger.
+uint32_t scale_up(uint32_t a, uint64_t num, uint64_t den) {
+  while (num > UINT32_MAX || den > UINT32_MAX) {
+    num = (num + 1) >> 1;
+    den = den > 1 ? den >> 1 : 1;
+  }
+  const uint64_t q = a / den, r = a % den;  // a x num / den = q x num + r x num / den, each within 64 bits
+  return sat32(q * num + (r * num + den - 1) / den);
+}
 
 }  // namespace
 
@@ -15,7 +28,9 @@ void SmaLimiter::reset(const SmaLimits& limits, uint32_t now, uint32_t hold_ms) 
   last_ = now;
   driven_ = peak_ = 0;
   episode_ = 0;
-  cool_left_ = hold_ms;
+  owed_ = hold_ms;
+  rested_ = 0;
+  owed_cool_ = 0;  // a hold, not the rest of an on-period: no cool-down ratio rescales it
   for (uint32_t& s : slot_) s = 0;
   window_ = age_ = 0;
   current_ = 0;
@@ -26,12 +41,26 @@ void SmaLimiter::set_limits(const SmaLimits& limits) {
   lim_.max_on_ms = limits.max_on_ms;
   lim_.min_cool_ms = limits.min_cool_ms;
   lim_.duty_permille = limits.duty_permille;
+  // The rest owed since the last cut was counted for its heat at owed_cool_ per
+  // owed_on_; a wire now said to need more rest per on-time owes that much more.
+  const uint64_t now_per = uint64_t{limits.min_cool_ms} * owed_on_, was_per = uint64_t{owed_cool_} * limits.max_on_ms;
+  if (owed_cool_ != 0 && now_per > was_per) {
+    owed_ = scale_up(owed_, now_per, was_per);
+    owed_on_ = limits.max_on_ms;
+    owed_cool_ = limits.min_cool_ms;
+  }
 }
 
 uint32_t SmaLimiter::cool_for(uint32_t heat) const {
-  const uint64_t per = static_cast<uint64_t>(lim_.max_on_ms) * kFullValue;
-  const uint64_t ms = (static_cast<uint64_t>(heat) * lim_.min_cool_ms + per - 1) / per;
-  return ms > UINT32_MAX ? UINT32_MAX : static_cast<uint32_t>(ms);
+  return scale_up(heat, lim_.min_cool_ms, uint64_t{lim_.max_on_ms} * kFullValue);
+}
+
+void SmaLimiter::owe(uint32_t ms) {
+  if (ms <= cool_left()) return;  // an older rest is longer: it stands
+  owed_ = ms;
+  rested_ = 0;
+  owed_on_ = lim_.max_on_ms;
+  owed_cool_ = lim_.min_cool_ms;
 }
 
 void SmaLimiter::rotate(uint32_t dt) {
@@ -59,7 +88,7 @@ void SmaLimiter::charge(uint32_t heat) {
   episode_ = sat_add(episode_, heat);
 }
 
-uint16_t SmaLimiter::step(uint16_t requested, uint32_t now) {
+uint16_t SmaLimiter::decide(uint16_t requested, uint32_t now) {
   uint32_t dt = now - last_;  // wrap-safe: a difference of two readings
   last_ = now;
   if (dt > kMaxStepMs) dt = kMaxStepMs;
@@ -69,7 +98,7 @@ uint16_t SmaLimiter::step(uint16_t requested, uint32_t now) {
     // value driven meanwhile (all heat goes to the running span: counted longest).
     charge(static_cast<uint32_t>(driven_) * dt);
     peak_ = driven_;
-    if (driven_ == 0) cool_left_ = cool_left_ > dt ? cool_left_ - dt : 0;
+    if (driven_ == 0) rested_ = sat_add(rested_, dt);
   }
   // What driving `requested` until the next step adds, if that step is as far
   // off as this one was (at least 1 ms): a limit is never overrun by a step.
@@ -79,26 +108,28 @@ uint16_t SmaLimiter::step(uint16_t requested, uint32_t now) {
   const uint32_t max_window =
       static_cast<uint32_t>(static_cast<uint64_t>(lim_.duty_permille) * lim_.window_ms * kFullValue / 1000);
   uint16_t allowed = 0;
-  if (requested > 0 && cool_left_ == 0 && sat_add(episode_, next) <= max_episode &&
+  if (requested > 0 && cool_left() == 0 && sat_add(episode_, next) <= max_episode &&
       sat_add(window_, next) <= max_window) {
     allowed = requested;
-  }
-  if (allowed > peak_) {  // the current millisecond at its highest value
-    charge(allowed - peak_);
-    peak_ = allowed;
-  }
-  if (driven_ > 0 && allowed == 0) {
-    // The on-period ends within this millisecond (it was charged for it); the
-    // rest it owes for its heat counts from the next one.
-    const uint32_t owed = sat_add(cool_for(episode_), 1);
-    if (owed > cool_left_) cool_left_ = owed;
-    episode_ = 0;
   }
   const bool limited = allowed < requested;
   if (limited && !limited_) ++hits_;
   limited_ = limited;
-  driven_ = allowed;
   return allowed;
+}
+
+void SmaLimiter::settle(uint16_t level) {
+  if (level > peak_) {  // the current millisecond at its highest value
+    charge(level - peak_);
+    peak_ = level;
+  }
+  if (driven_ > 0 && level == 0) {
+    // The on-period ends within this millisecond (it was charged for it); the
+    // rest it owes for its heat counts from the next one.
+    owe(sat_add(cool_for(episode_), 1));
+    episode_ = 0;
+  }
+  driven_ = level;
 }
 
 }  // namespace sculptor

@@ -40,6 +40,7 @@ class HostHal : public Hal {
   bool serial_write(const uint8_t* buf, size_t n) override;
   bool write_output(uint8_t port, uint16_t value) override;
   bool outputs_enable(bool on) override;
+  uint32_t enable_covers() override { return kPca9685Ports; }  // the simulated OE, as a Teensy's
   bool read_input(uint8_t port, uint8_t kind, uint16_t* words) override;
   void watchdog_begin(uint32_t timeout_ms) override;
   void watchdog_feed() override;

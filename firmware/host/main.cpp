@@ -54,13 +54,19 @@ int main(int argc, char** argv) {
       }
     } else if (strcmp(a, "--layout-mask") == 0 && has_value) {  // used by the simulated watchdog reset
       opt.layout.free_mask = static_cast<uint32_t>(strtoul(argv[++i], nullptr, 10));
-    } else if (strcmp(a, "--ceilings") == 0 && has_value) {  // as -DSCULPTOR_CEILINGS on a Teensy
-      unsigned on = 0, cool = 0, duty = 0, window = 0;
-      if (sscanf(argv[++i], "%u,%u,%u,%u", &on, &cool, &duty, &window) != 4) return usage("--ceilings ON,COOL,DUTY,WINDOW");
-      opt.layout.max_on_ms = static_cast<uint16_t>(on);
-      opt.layout.min_cool_ms = static_cast<uint16_t>(cool);
-      opt.layout.duty_permille = static_cast<uint16_t>(duty);
-      opt.layout.window_ms = static_cast<uint16_t>(window);
+    } else if (strcmp(a, "--ceilings") == 0 && has_value) {  // the build's ceilings (a Teensy build has the defaults)
+      unsigned long v[4] = {};
+      char end = 0;
+      if (sscanf(argv[++i], "%lu,%lu,%lu,%lu%c", &v[0], &v[1], &v[2], &v[3], &end) != 4) {
+        return usage("--ceilings ON,COOL,DUTY,WINDOW: four whole numbers, e.g. 2000,8000,200,20000");
+      }
+      for (const unsigned long x : v) {
+        if (x > UINT16_MAX) return usage("--ceilings: outside the firmware's bounds (core/ceilings.h)");
+      }
+      opt.layout.max_on_ms = static_cast<uint16_t>(v[0]);
+      opt.layout.min_cool_ms = static_cast<uint16_t>(v[1]);
+      opt.layout.duty_permille = static_cast<uint16_t>(v[2]);
+      opt.layout.window_ms = static_cast<uint16_t>(v[3]);
     } else if (strcmp(a, "--store") == 0 && has_value) {
       opt.store = argv[++i];
     } else if (strcmp(a, "--clock") == 0 && has_value) {

@@ -211,6 +211,14 @@ bool TeensyHal::outputs_enable(bool on) {
 #endif
 }
 
+uint32_t TeensyHal::enable_covers() {
+#ifdef SCULPTOR_PCA_OE_PIN
+  return kPca9685Ports;
+#else
+  return 0;
+#endif
+}
+
 bool TeensyHal::pca_write(uint8_t channel, uint16_t value) {
   // LEDn_ON/OFF registers; bit 4 of ON_H / OFF_H selects full on / full off.
   uint8_t regs[5] = {static_cast<uint8_t>(0x06 + 4 * channel), 0, 0, 0, 0};

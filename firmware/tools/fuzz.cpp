@@ -5,7 +5,7 @@
 // body with flipped bits is always rejected, the board only ever emits valid
 // frames and never drives an output out of range. Valid frames use the
 // board's latest challenge and a few session numbers now and then, so the
-// session and configure paths are reached too.
+// session, configure and layout paths are reached too.
 // Usage: fw-fuzz SEED ITERATIONS
 #include <stdio.h>
 #include <stdlib.h>
@@ -73,7 +73,8 @@ Bytes random_payload(uint8_t type) {
   } else if (type == kLayoutSet) {
     put(w, LayoutSet{static_cast<uint8_t>(rnd(3)),
                      {rnd(), static_cast<uint16_t>(rnd(6000)), static_cast<uint16_t>(rnd(70000)),
-                      static_cast<uint16_t>(rnd(400)), static_cast<uint16_t>(rnd(65536))}});
+                      static_cast<uint16_t>(rnd(400)), static_cast<uint16_t>(rnd(65536))},
+                     rnd(3) ? challenge : rnd()});
   } else if (rnd(4) == 0) {
     const uint32_t n = rnd(40);
     for (uint32_t i = 0; i < n; ++i) w.u8(static_cast<uint8_t>(rnd()));

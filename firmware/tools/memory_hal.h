@@ -80,6 +80,7 @@ class MemoryHal : public Hal {
     if (on_output) on_output(port, level(port));
     return true;
   }
+  uint32_t enable_covers() override { return has_enable ? kPca9685Ports : 0; }
   bool outputs_enable(bool on) override {
     if (!has_enable) return false;
     enabled = on;

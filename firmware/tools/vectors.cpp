@@ -63,9 +63,9 @@ std::string join(const std::vector<uint64_t>& v) {
 
 std::string words(const Words& w) { return join(std::vector<uint64_t>(w.w, w.w + w.n)); }
 
-void layout_fields(Text& t, const Layout& l) {
+Text& layout_fields(Text& t, const Layout& l) {
   t.f("free_mask", l.free_mask).f("max_on_ms", l.max_on_ms).f("min_cool_ms", l.min_cool_ms);
-  t.f("duty_permille", l.duty_permille).f("window_ms", l.window_ms);
+  return t.f("duty_permille", l.duty_permille).f("window_ms", l.window_ms);
 }
 
 // Decodes a frame's payload, prints it as protocol.describe() does and re-serialises it.
@@ -172,7 +172,7 @@ bool describe(const Frame& fr, std::string* text, Bytes* payload) {
     case kLayoutSet: {
       LayoutSet m;
       ok = parse(r, m);
-      layout_fields(t.f("op", m.op), m.layout);
+      layout_fields(t.f("op", m.op), m.layout).f("challenge", m.challenge);
       put(w, m);
       break;
     }

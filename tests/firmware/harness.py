@@ -92,9 +92,17 @@ class Link:
 
     def connect(self, config: p.Configure) -> p.Message:
         """Start a session: identify, then configure with the board's challenge; the board's answer."""
+        return self.request(dataclasses.replace(config, challenge=self.challenge()))
+
+    def set_layout(self, layout: p.LayoutSet) -> p.Message:
+        """Send a LAYOUT_SET as a host must: identify, then carry the board's challenge; the board's answer."""
+        return self.request(dataclasses.replace(layout, challenge=self.challenge()))
+
+    def challenge(self) -> int:
+        """A fresh challenge of the board (an IDENTIFY, which revokes the one before)."""
         identity = self.request(p.IdentifyRequest())
         assert isinstance(identity, p.Identify), identity
-        return self.request(dataclasses.replace(config, challenge=identity.challenge))
+        return identity.challenge
 
 
 class HostFirmware:
@@ -147,6 +155,12 @@ class HostFirmware:
 
     def connect(self, config: p.Configure) -> p.Message:
         return self.link().connect(config)
+
+    def set_layout(self, layout: p.LayoutSet) -> p.Message:
+        return self.link().set_layout(layout)
+
+    def challenge(self) -> int:
+        return self.link().challenge()
 
     @property
     def seq(self) -> int:

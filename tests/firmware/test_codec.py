@@ -67,7 +67,7 @@ messages = st.one_of(
     st.just(p.LayoutRequest()),
     st.builds(p.CountersReset, u8),
     st.builds(p.Layout, u8, u32, u16, u16, u16, u16),
-    st.builds(p.LayoutSet, u8, u32, u16, u16, u16, u16),
+    st.builds(p.LayoutSet, u8, u32, u16, u16, u16, u16, u32),
     st.builds(
         p.Identify,
         u8,

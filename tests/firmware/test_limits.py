@@ -10,6 +10,7 @@ board's clock moves only when a test ticks it, so every figure is exact.
 from __future__ import annotations
 
 import contextlib
+from dataclasses import replace
 
 import pytest
 
@@ -225,10 +226,10 @@ def test_the_layout_is_stored_refused_while_running_and_holds_new_limited_ports(
         assert board.request(p.LayoutRequest()).source == p.LAYOUT_BUILD
         board.connect(config(p.PortConfig(3, p.KIND_LED)))
         layout = p.LayoutSet(0, 0b1111, 1500, 6000, 150, 12000)
-        assert board.request(layout) == p.Error(p.ERR_SESSION_RUNNING, 0, board.seq)
+        assert board.set_layout(layout) == p.Error(p.ERR_SESSION_RUNNING, 0, board.seq)
         board.tick(5100)  # the host timeout ends the session
-        assert board.request(p.LayoutSet(0, 0b1111, 6000, 6000, 150, 12000)) == p.Error(p.ERR_CONFIG_INVALID, 0xFF, board.seq)
-        stored = board.request(layout)
+        assert board.set_layout(p.LayoutSet(0, 0b1111, 6000, 6000, 150, 12000)) == p.Error(p.ERR_CONFIG_INVALID, 0xFF, board.seq)
+        stored = board.set_layout(layout)
         set_at = board.tick(0)
         assert stored == p.Layout(p.LAYOUT_STORED, 0b1111, 1500, 6000, 150, 12000)
         board.tick(100)  # the slot is written one byte per pass
@@ -238,4 +239,46 @@ def test_the_layout_is_stored_refused_while_running_and_holds_new_limited_ports(
         assert on - set_at == 12000  # held for max(cool-down, window) of the new layout
     with fake_board(build_dir, "--store", str(store)) as again:  # a power cycle: the layout is the stored one
         assert again.request(p.LayoutRequest()) == p.Layout(p.LAYOUT_STORED, 0b1111, 1500, 6000, 150, 12000)
-        assert again.request(p.LayoutSet(1)).source == p.LAYOUT_BUILD
+        assert again.set_layout(p.LayoutSet(1)).source == p.LAYOUT_BUILD
+
+
+def test_a_layout_changes_only_with_the_challenge_of_the_latest_identify_once(build_dir):
+    # review 17, finding 1: LAYOUT_SET needed no challenge, so any program (or a late frame) freed ports
+    with fake_board(build_dir, free=()) as board:
+        free_all = p.LayoutSet(0, (1 << 24) - 1, 2000, 8000, 200, 20000)
+        assert board.request(free_all) == p.Error(p.ERR_BAD_CHALLENGE, 0, board.seq)  # no identify at all
+        old = board.challenge()
+        board.challenge()  # another host identifies: the first challenge is dead
+        assert board.request(replace(free_all, challenge=old)) == p.Error(p.ERR_BAD_CHALLENGE, 0, board.seq)
+        fresh = board.challenge()
+        assert board.request(replace(free_all, challenge=fresh)).source == p.LAYOUT_STORED
+        # single use: the same frame again (a duplicate, a replay) changes nothing
+        erase = p.LayoutSet(1, challenge=fresh)
+        assert board.request(erase) == p.Error(p.ERR_BAD_CHALLENGE, 0, board.seq)
+        assert board.request(p.LayoutRequest()).free_mask == (1 << 24) - 1
+
+
+def test_a_failed_write_on_a_port_the_output_enable_does_not_switch_leaves_it_enabled(build_dir):
+    # review 17: the simulated output-enable claimed to switch the native ports too
+    with fake_board(build_dir) as board:
+        board.connect(config(p.PortConfig(3, p.KIND_LED), p.PortConfig(13, p.KIND_LED)))
+        board.request(p.Write((FULL, FULL)))
+        board.tick(5)
+        board.command("outfail 3 3")
+        board.request(p.Write((0, FULL)))
+        board.tick(5)
+        assert board.output(3) == 0 and "output_fault 3" in board.events()
+        assert not [e for e in board.events() if e.startswith("outputs_disabled")]
+        assert board.outputs(13)[-1][1] == FULL and len(board.outputs(13)) == 2  # never switched off
+
+
+def test_a_refused_write_does_not_keep_the_session_alive(build_dir):
+    # review 17: a WRITE with the wrong count reset the host-silence timer, so a confused host kept stale outputs on
+    with fake_board(build_dir) as board:
+        board.connect(config(p.PortConfig(3, p.KIND_LED), timeout=200))
+        last = board.request(p.Write((FULL,))).board_ms
+        for _ in range(5):
+            board.request(p.Write((FULL, FULL)))  # refused (write_count), then stale_session once the session ended
+            board.tick(50)
+        [off] = [at for at, value in board.outputs(3) if at > last and value == 0]
+        assert off - last == 201  # silent for more than 200 ms, as if the refused WRITEs were not there

@@ -7,6 +7,8 @@ breaks it.
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from sculptor.backends.teensy import protocol as p
@@ -38,10 +40,10 @@ def test_an_off_that_did_not_reach_the_output_earns_no_cool_down(build_dir):
         board.connect(config(p.PortConfig(4, p.KIND_SMA)))
         drive(board, (FULL,), 1980)
         board.command("outfail 4 6000")  # the next 6,000 writes fail: 3 s of two passes per ms
-        end = drive(board, (FULL,), 20000)
+        end = drive(board, (FULL,), 30000)  # long enough for the rest 4.8 s on really owe (19.2 s)
         spans = on_periods(board.outputs(4), end)
         assert len(spans) >= 2 and touched(spans[0]) > D.max_on_ms  # the failed cut (the board cannot help it)
-        assert rests(spans)[0] >= D.min_cool_ms, (spans, rests(spans))
+        assert rests(spans)[0] >= max(D.min_cool_ms, D.cool_ms(touched(spans[0]) * FULL)), (spans, rests(spans))
 
 
 @pytest.mark.parametrize("layout", [
@@ -58,7 +60,7 @@ def test_a_stricter_layout_never_lets_a_hot_wire_back_on_sooner(build_dir, layou
         board.connect(config(p.PortConfig(8, p.KIND_SMA), timeout=200))
         drive(board, (FULL,), 2100)
         board.tick(250)  # the host goes silent: the session ends, so the layout may change
-        assert isinstance(board.request(p.LayoutSet(*layout)), p.Layout)
+        assert isinstance(board.set_layout(p.LayoutSet(*layout)), p.Layout)
         board.tick(10)
         board.connect(config(p.PortConfig(8, p.KIND_SMA), timeout=5000))
         end = drive(board, (FULL,), 64000, every=50)
@@ -75,7 +77,7 @@ def test_a_torn_layout_write_never_frees_a_port_the_stored_layout_limited(build_
     # port 4 (a wire was fitted there) thus loses the limit on port 4 with a torn rewrite.
     store = tmp_path / "eeprom.bin"
     with fake_board(build_dir, "--store", str(store), free=tuple(range(8))) as board:
-        assert board.request(p.LayoutSet(0, 0, 2000, 8000, 200, 20000)).free_mask == 0  # every port limited
+        assert board.set_layout(p.LayoutSet(0, 0, 2000, 8000, 200, 20000)).free_mask == 0  # every port limited
         board.tick(100)
     image = bytearray(store.read_bytes())
     image[1024 + 8] ^= 0xFF  # a rewrite (say, of max_on_ms) cut by a power failure half-way
@@ -86,3 +88,5 @@ def test_a_torn_layout_write_never_frees_a_port_the_stored_layout_limited(build_
         end = drive(board, (FULL,), 6000)
         spans = on_periods(board.outputs(4), end)
         assert spans and max(touched(s) for s in spans) <= D.max_on_ms, (board.request(p.LayoutRequest()), spans)
+        # and the board says so, so `sculptor devices` and `layout show` can tell the user to rewrite it
+        assert board.request(p.LayoutRequest()) == p.Layout(p.LAYOUT_DAMAGED, 0, *dataclasses.astuple(D))

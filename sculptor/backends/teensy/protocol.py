@@ -76,12 +76,14 @@ ERROR_NAMES = {
     ERR_HOST_TIMEOUT: "host silent: outputs in safe state",
     ERR_BAD_PAYLOAD: "payload does not match its type",
     ERR_STALE_SESSION: "not the board's current session (it timed out, was replaced or never began)",
-    ERR_BAD_CHALLENGE: "configure does not answer the board's latest identify",
+    ERR_BAD_CHALLENGE: "the request does not carry the challenge of the board's latest identify "
+                       "(another program identified the board since, or the request came late)",
     ERR_SESSION_RUNNING: "a session is running: the layout cannot change under it",
 }
 
-# LAYOUT sources.
-LAYOUT_BUILD, LAYOUT_STORED = 0, 1
+# LAYOUT sources: the firmware's build default, stored by `layout write`, or the stored one damaged
+# (a write cut short: every output port limited, the default ceilings, until a layout is written again).
+LAYOUT_BUILD, LAYOUT_STORED, LAYOUT_DAMAGED = 0, 1, 2
 
 
 class PayloadError(ValueError):
@@ -125,6 +127,9 @@ class Message:
 
     TYPE: ClassVar[int]
     NAME: ClassVar[str]
+    RESENDABLE: ClassVar[bool] = True
+    """Whether sending the request twice does what sending it once does (link.py resends such a request
+    the board reports damaged)."""
 
     def payload(self) -> bytes:
         return b""
@@ -136,10 +141,15 @@ class Message:
 
 @dataclass(frozen=True)
 class IdentifyRequest(Message):
-    """Host asks who the board is; answered in any protocol version."""
+    """Host asks who the board is; answered in any protocol version.
+
+    Not resendable: each IDENTIFY hands out a new challenge and revokes the
+    last, so the reply to the first of two would carry a dead one.
+    """
 
     TYPE: ClassVar[int] = 0x01
     NAME: ClassVar[str] = "identify_req"
+    RESENDABLE: ClassVar[bool] = False
 
 
 @dataclass(frozen=True)
@@ -397,18 +407,18 @@ class LayoutRequest(Message):
     NAME: ClassVar[str] = "layout_req"
 
 
-_LAYOUT = "BIHHHH"  # a leading byte (source or op), then free_mask and the four ceilings
-
-
 class _LayoutFrame(Message):
-    """LAYOUT and LAYOUT_SET: one byte, then the layout's fields, in declaration order."""
+    """LAYOUT and LAYOUT_SET: one byte (source or op), free_mask and the four ceilings, then their own fields,
+    in declaration order."""
+
+    FORMAT: ClassVar[str] = "BIHHHH"
 
     def payload(self) -> bytes:
-        return struct.pack("<" + _LAYOUT, *(getattr(self, f.name) for f in fields(self)))
+        return struct.pack("<" + self.FORMAT, *(getattr(self, f.name) for f in fields(self)))
 
     @classmethod
     def parse(cls, r: _Reader) -> Message:
-        return cls(*r.take(_LAYOUT))
+        return cls(*r.take(cls.FORMAT))
 
 
 @dataclass(frozen=True)
@@ -417,7 +427,8 @@ class Layout(_LayoutFrame):
 
     Bit p of ``free_mask``: output port p carries no SMA wire and is not
     limited; every other output port is driven only within the ceilings.
-    ``source`` says whether it is the firmware's build default or stored.
+    ``source`` says whether it is the firmware's build default, stored, or
+    the safe layout of a board whose stored one is damaged (``LAYOUT_DAMAGED``).
     """
 
     TYPE: ClassVar[int] = 0x87
@@ -441,18 +452,23 @@ class Layout(_LayoutFrame):
 class LayoutSet(_LayoutFrame):
     """Store a layout on the board (``op`` 0), or erase the stored one (1: back to the build default).
 
-    Refused while a session runs (ERROR ``session_running``) and outside the
+    ``challenge`` is the one of the board's latest IDENTIFY, as a CONFIGURE
+    carries it: only the host that just identified the board changes which
+    ports are limited, once. Refused without it (ERROR ``bad_challenge``),
+    while a session runs (ERROR ``session_running``) and outside the
     firmware's bounds (ERROR ``config_invalid``); answered with LAYOUT.
     """
 
     TYPE: ClassVar[int] = 0x08
     NAME: ClassVar[str] = "layout_set"
+    FORMAT: ClassVar[str] = _LayoutFrame.FORMAT + "I"
     op: int = 0
     free_mask: int = 0
     max_on_ms: int = 0
     min_cool_ms: int = 0
     duty_permille: int = 0
     window_ms: int = 0
+    challenge: int = 0
 
 
 @dataclass(frozen=True)
