@@ -45,6 +45,8 @@ def script(seq, session, distractors):
             body = bytearray(right[:-1])
             body[arg // 8 % len(body)] ^= 1 << (arg % 8)
             out += bytes(body).replace(b"\x00", b"\x01") + b"\x00"
+        elif kind == "bad_frame":  # the board saw a damaged frame: it cannot say whose
+            out += p.encode(p.Error(p.ERR_BAD_FRAME, 4), p.UNSOLICITED_SEQ, 0)
         else:  # another link's host timeout: not news for this one
             out += p.encode(p.Error(p.ERR_HOST_TIMEOUT), p.UNSOLICITED_SEQ, (session + 1) % 2**32)
     return out + right
@@ -128,3 +130,13 @@ def test_a_reply_waiting_when_the_deadline_passed_is_still_taken(rig):
     board.distractors = []
     late = FrameLink("b0", LateAfterWrite(link.port), timeout=0.0)  # the deadline has passed before the first read
     assert late.request(p.Write((0, 0)), p.Inputs).words == RIGHT
+
+
+@pytest.mark.parametrize("message,resent", [(p.Write((0, 0)), 1), (p.CountersRequest(), 1), (p.IdentifyRequest(), 0)])
+def test_a_request_is_resent_after_a_damaged_frame_only_if_a_repeat_does_what_one_does(rig, message, resent):
+    # a second IDENTIFY_REQ would revoke the challenge the first one's reply carries (review 17, finding 6)
+    board, link = rig
+    board.distractors = [("bad_frame", 0)]
+    before = link.stats.resends
+    assert link.request(message, p.Inputs).words == RIGHT  # the scripted board answers everything with INPUTS
+    assert link.stats.resends - before == resent

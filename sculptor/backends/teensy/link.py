@@ -5,10 +5,16 @@ every request carries and every reply echoes; every request gets a fresh
 sequence number. Only an intact frame (COBS and CRC checked by the codec)
 carrying both answers a request. Late, duplicated and stray replies, and
 replies to an earlier link, are counted and dropped, so a reply can never be
-matched to the wrong request, and a corrupted frame is never acted on. A
-request the board reports damaged (ERROR ``bad_frame``) is sent again at
-once, once, instead of waiting out the timeout: every request is idempotent
-(a WRITE carries all outputs), so a repeat is harmless.
+matched to the wrong request, and a corrupted frame is never acted on.
+
+When the board reports a damaged frame (ERROR ``bad_frame``, which cannot
+say whose) before a request's reply, the request is sent again at once,
+once, instead of waiting out the timeout, if a repeat does what it does
+once: a WRITE carries all outputs, the reads change nothing, and a repeated
+CONFIGURE or LAYOUT_SET is refused by the board (its challenge is used up)
+after the first was answered. IDENTIFY_REQ is never resent: each IDENTIFY
+revokes the challenge of the one before, so :func:`identify` asks again
+only after a timeout, and the reply it matches carries the live challenge.
 
 The board drives outputs only for the session of its latest CONFIGURE, which
 must carry the challenge of its latest IDENTIFY (docs/protocol.md,
@@ -33,7 +39,8 @@ from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.session import LinkError, LinkTimeout
 from sculptor.backends.teensy.wiring import Wiring
 
-FLAG_NOTES = {p.FLAG_LIMITED: "limited", p.FLAG_TIMED_OUT: "timed_out", p.FLAG_SENSOR_FAULT: "sensor_fault"}
+FLAG_NOTES = {p.FLAG_LIMITED: "limited", p.FLAG_TIMED_OUT: "timed_out", p.FLAG_SENSOR_FAULT: "sensor_fault",
+              p.FLAG_OUTPUT_FAULT: "output_fault"}
 
 
 M = TypeVar("M", bound=p.Message)
@@ -57,7 +64,7 @@ class LinkStats:
     """Traffic of one link: what was sent, received, dropped and rejected."""
 
     requests: int = 0
-    resends: int = 0  # requests sent again at once because the board reported them damaged
+    resends: int = 0  # requests sent again at once because the board reported a damaged frame
     timeouts: int = 0
     stray: int = 0  # intact frames answering no pending request (late, duplicated)
     host_timeouts: int = 0  # unsolicited "host silent" reports from the board
@@ -102,7 +109,7 @@ class FrameLink:
         self._seq = (seq + 1) % p.UNSOLICITED_SEQ  # 0..0xFFFE
         self.stats.requests += 1
         wire = p.encode(message, seq, self.session)
-        resends, self._garbled = self.resends, False
+        resends, self._garbled = self.resends if message.RESENDABLE else 0, False
         try:
             self.port.write(wire)
             wait = self.timeout if timeout is None else timeout
@@ -114,7 +121,7 @@ class FrameLink:
                     found = self._match(frame, seq, reply)
                     if found is not None:
                         return found
-                    if self._garbled and resends and not late:  # our request arrived damaged: send it again now
+                    if self._garbled and resends and not late:  # a frame arrived damaged, perhaps ours: send it again now
                         self._garbled = False
                         resends -= 1
                         self.stats.resends += 1

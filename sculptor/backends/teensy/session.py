@@ -38,7 +38,7 @@ class Link(Protocol):
 
     def exchange(self, levels: Sequence[int]) -> tuple[list[float], frozenset[str]]:
         """Write all outputs (wire units); return all raw inputs and the board's notes
-        (``limited``, ``timed_out``, ``sensor_fault``) since the last exchange."""
+        (``limited``, ``timed_out``, ``sensor_fault``, ``output_fault``) since the last exchange."""
 
     def heartbeat(self) -> None:
         """Keep the board's host-silence timer from firing."""

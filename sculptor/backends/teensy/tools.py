@@ -9,6 +9,7 @@ firmware knows which safety limits apply.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -161,7 +162,7 @@ def poke(
         )
     wiring = plan(layout)
     index = wiring.outputs.index(channel)
-    port = port_of(slots[channel]) or 0
+    port = port_of(slots[channel])  # a port: plan() refused a pin that names none
     link = connect(layout.board, wiring, options)
     levels = list(wiring.safe_levels)
     levels[index] = level_to_wire(level)
@@ -234,7 +235,7 @@ def sample(
     return link.wiring.inputs, rows
 
 
-def _maintenance(target: BoardTarget, options: LinkOptions) -> FrameLink:
+def _maintenance(target: BoardTarget, options: LinkOptions) -> tuple[FrameLink, p.Identify]:
     """An identified, version-checked link for maintenance requests (no session: nothing is driven)."""
     where = resolve(target)
     try:
@@ -246,12 +247,12 @@ def _maintenance(target: BoardTarget, options: LinkOptions) -> FrameLink:
     except BaseException:
         frames.close()
         raise
-    return frames
+    return frames, identity
 
 
 def read_layout(target: BoardTarget, options: LinkOptions = LinkOptions()) -> p.Layout:
-    """The board's layout: its free ports and its SMA ceilings, and whether it is stored or the build's."""
-    frames = _maintenance(target, options)
+    """The board's layout: its free ports and its SMA ceilings, and whether it is stored, the build's or damaged."""
+    frames, _ = _maintenance(target, options)
     try:
         return frames.request(p.LayoutRequest(), p.Layout)
     except LinkError as exc:
@@ -263,21 +264,25 @@ def read_layout(target: BoardTarget, options: LinkOptions = LinkOptions()) -> p.
 def write_layout(target: BoardTarget, layout: p.LayoutSet, options: LinkOptions = LinkOptions()) -> p.Layout:
     """Store ``layout`` on the board (``op`` 1: erase the stored one); returns the layout the board now has.
 
-    A port that becomes limited is held off as after a reset. Refused while
-    another host drives the board, and when the ceilings are outside the
-    firmware's bounds.
+    The link identifies the board and sends the challenge it got, as the
+    board requires. A port that becomes limited is held off as after a
+    reset. Refused while another host drives the board, and when the
+    ceilings are outside the firmware's bounds.
     """
     problems = Ceilings(layout.max_on_ms, layout.min_cool_ms, layout.duty_permille, layout.window_ms).problems()
     if layout.op == 0 and problems:
         raise HardwareError(f"layout for board {target.name}: {'; '.join(problems)}",
                             "give ceilings within the firmware's bounds (docs/firmware.md, \"SMA limits\")")
-    frames = _maintenance(target, options)
+    frames, identity = _maintenance(target, options)
     try:
-        return frames.request(layout, p.Layout, 0.5)
+        return frames.request(dataclasses.replace(layout, challenge=identity.challenge), p.Layout, 0.5)
     except BoardRefused as exc:
         if exc.error.code == p.ERR_SESSION_RUNNING:
             raise HardwareError(f"board {target.name} is driving a show: its layout cannot change under it",
                                 "stop the `sculptor run` using it (or wait for its host timeout), then write again") from None
+        if exc.error.code == p.ERR_BAD_CHALLENGE:
+            raise HardwareError(f"board {target.name} refused the layout: another program identified it in between",
+                                "make sure no other program uses the board, then write again") from None
         raise HardwareError(f"board {target.name} refused the layout: {exc.error.describe()}",
                             "check the ceilings against docs/firmware.md, \"SMA limits\"") from None
     except LinkError as exc:
