@@ -151,7 +151,7 @@ class SmaLimiterBank:
             np.copyto(self.peak, self.driven)
             if self._cooling:
                 np.maximum(self.cool_left - dt, 0, out=self.cool_left)
-                self._cooling = bool(_any(self.cool_left))
+                self._cooling = bool(np.count_nonzero(self.cool_left))
         return self._decide(req, max(dt, 1))
 
     def _decide(self, req: np.ndarray, gap: np.ndarray | int) -> np.ndarray:
@@ -167,22 +167,22 @@ class SmaLimiterBank:
             ok &= self.cool_left == 0
         allowed = req * ok
         up = np.multiply(raised, ok, out=raised)  # allowed is req or 0: the raise, where allowed
-        if _any(up):
+        if np.count_nonzero(up):
             self.heat += up  # the on-period and the window
             self.slot[self._all, self.last_slot()] += up
             np.maximum(self.peak, allowed, out=self.peak)
         ends = np.logical_and(self.driven, allowed == 0)
-        if _any(ends):  # the on-period ends within this millisecond: its rest counts from the next one
+        if np.count_nonzero(ends):  # the on-period ends within this millisecond: its rest counts from the next one
             per = self.max_on_ms[ends] * FULL
             owed = np.minimum(-(-self.episode[ends] * self.min_cool_ms[ends] // per) + 1, U32)
             self.cool_left[ends] = np.maximum(self.cool_left[ends], owed)
             self.episode[ends] = 0
             self._cooling = True
         limited = allowed < req
-        if self._limiting or _any(limited):
+        if self._limiting or np.count_nonzero(limited):
             self.hits += limited > self.limited
             self.limited = limited
-            self._limiting = bool(_any(limited))
+            self._limiting = bool(np.count_nonzero(limited))
         self.driven = allowed
         return allowed
 
@@ -190,10 +190,10 @@ class SmaLimiterBank:
         """The milliseconds since each port's previous step at the value it drove, into its running span."""
         self.age += dt
         turns = self.age // self.span
-        if _any(turns):
+        if np.count_nonzero(turns):
             self.age %= self.span
             full = turns >= SLOTS
-            if _any(full):
+            if np.count_nonzero(full):
                 self.slot[full] = 0
                 self.window[full] = 0
                 self.current[full] = (self.current[full] + turns[full]) % SLOTS
@@ -208,10 +208,6 @@ class SmaLimiterBank:
         np.minimum(self.heat + heat, U32, out=self.heat)
         self.peak = np.where(dt > 0, self.driven, self.peak)
         np.maximum(self.cool_left - dt, 0, out=self.cool_left)
-
-
-_any = np._core.multiarray.count_nonzero  # ndarray.any's and count_nonzero's Python wrappers cost more on a few dozen
-
 
 
 class _Part(SmaLimiterBank):

@@ -55,28 +55,25 @@ class BoardLimits:
         ``condition = limited`` marks a board starting to limit, as the
         hardware backend reports its boards' ``limited`` flag.
         """
-        rows = None if board is None else self._rows.get(board)
-        if rows is not None and not len(rows) or not len(self._all):
-            return
+        if not len(self._all) or (board is not None and board not in self._rows):
+            return  # no SMA wire (on this board): nothing to limit
+        rows = None if board is None else self._rows[board]
         bank = self.bank
         levels = self.levels[: len(self._all)] if rows is None else self.levels[rows]
         requested = np.rint(np.multiply(levels, FULL, out=self._scaled[: len(levels)])).astype(np.int64)  # 0..1 already
         driven = bank.driven if rows is None else bank.driven[rows]
-        if not (_any(requested) or _any(driven)):  # wires off and asked to stay off need no step
+        if not (np.count_nonzero(requested) or np.count_nonzero(driven)):  # wires off and asked to stay off need no step
             return
         allowed = bank.step(requested, int(t * 1000 + 1e-6), rows)
         levels *= allowed > 0
         if rows is not None:
             self.levels[rows] = levels
         limited = bank.limited
-        if not (self._any_limited or _any(limited)):
+        if not (self._any_limited or np.count_nonzero(limited)):
             return
         for name, own in (self._rows.items() if board is None else ((board, rows),)):
-            now = bool(_any(limited[own]))
+            now = bool(np.count_nonzero(limited[own]))
             if now and not self._limited[name]:
                 events.append(Event(t, "board", name, {"condition": "limited"}))
             self._limited[name] = now
         self._any_limited = any(self._limited.values())
-
-
-_any = np._core.multiarray.count_nonzero  # ndarray.any's and count_nonzero's Python wrappers cost more on a few dozen
