@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, Slot
-from sculptor.safety.ceilings import Ceilings
+from sculptor.safety.ceilings import BOUNDS, DEFAULT_CEILINGS, LANGUAGE_OPTIONS, Ceilings
 
 KIND_CODES = {
     "led": p.KIND_LED,
@@ -48,6 +48,7 @@ class Wiring:
     input_layout: tuple[tuple[int, int, int], ...]
     safe_levels: tuple[int, ...]
     devices: tuple[str, ...]  # device on each configured port, in configure.ports order
+    ceilings: Ceilings = DEFAULT_CEILINGS  # the board's declared ones: what the simulator limits its wires with
 
 
 def port_of(slot: Slot) -> int | None:
@@ -81,13 +82,14 @@ def port_of(slot: Slot) -> int | None:
 
 
 def _port_config(slot: Slot, port: int, ceilings: Ceilings) -> p.PortConfig:
-    """A port's configuration: an SMA wire's declared on-time and cool-down (the compiler made sure they
-    only tighten the board's ceilings; the board refuses them otherwise), its duty the board's own."""
+    """A port's configuration: an SMA wire's declared on-time and cool-down and its board's declared duty,
+    the limits the simulator applies (the compiler made sure they only tighten the declared ceilings; the
+    board refuses them if they loosen its own)."""
     kind = KIND_CODES[slot.kind]
     if kind != p.KIND_SMA or slot.sma is None:
         return p.PortConfig(port, kind)
     limits = ceilings.for_wire(slot.sma.max_on_time, slot.sma.cooldown)
-    return p.PortConfig(port, kind, max_on_ms=min(limits.max_on_ms, 0xFFFF), min_cool_ms=limits.min_cool_ms)
+    return p.PortConfig(port, kind, min(limits.max_on_ms, 0xFFFF), limits.min_cool_ms, limits.duty_permille)
 
 
 def plan(layout: BoardLayout, host_timeout_ms: int = 200) -> Wiring:
@@ -116,7 +118,7 @@ def plan(layout: BoardLayout, host_timeout_ms: int = 200) -> Wiring:
     outputs = tuple(s.channel for s in sorted(layout.outputs, key=lambda s: ports[s.device]))
     inputs = tuple(s.channel for s in sorted(layout.inputs, key=lambda s: (ports[s.device], axis_order[s.axis])))
     devices = tuple(owner[c.port] for c in configs)
-    return Wiring(configure, outputs, inputs, tuple(p.input_layout(configure)), (0,) * len(outputs), devices)
+    return Wiring(configure, outputs, inputs, tuple(p.input_layout(configure)), (0,) * len(outputs), devices, ceilings)
 
 
 def check_ports(board: str, wiring: Wiring, identity: p.Identify) -> None:
@@ -136,17 +138,25 @@ def board_layout(wiring: Wiring, ceilings: Ceilings) -> p.LayoutSet:
     return p.LayoutSet(0, free, ceilings.max_on_ms, ceilings.min_cool_ms, ceilings.duty_permille, ceilings.window_ms)
 
 
-LAYOUT_HINT = "write the board's layout from the .sculpt file: sculptor layout write FILE.sculpt (docs/hardware.md)"
+LAYOUT_HINT = ("write the board's layout from the .sculpt file: sculptor layout write -f FILE.sculpt (it lists the "
+               "ports it frees of SMA limits and asks first; docs/hardware.md)")
 
 
 def check_layout(board: str, wiring: Wiring, layout: p.Layout) -> tuple[str, ...]:
-    """Refuse a wiring the board's own layout contradicts; warn of what the layout will limit.
+    """Refuse a wiring the board's own layout contradicts; warn of where the board will not do as simulated.
 
     Raises :class:`HardwareError` for an SMA wire on a port the layout marks
-    free, or declared limits looser than the board's ceilings (the board would
-    refuse the configuration). Returns a warning when outputs that are no SMA
-    wire sit on limited ports: the board cuts them like wires.
+    free, or declared limits (on-time, cool-down, duty) looser than the
+    board's ceilings (the board would refuse the configuration). Returns
+    warnings when outputs that are no SMA wire sit on limited ports (the board
+    cuts them like wires), when the board's duty window is not the declared
+    one (a host cannot change it: the simulator counts the duty over another
+    window than the board), and when the board's stored layout is damaged.
     """
+    warnings = []
+    if layout.source == p.LAYOUT_DAMAGED:
+        warnings.append(f"board {board}'s stored layout is damaged (a write was cut short), so it limits every "
+                        f"output port with its default ceilings; {LAYOUT_HINT}")
     limited = []
     for config, device in zip(wiring.configure.ports, wiring.devices):
         if config.kind not in p.OUTPUT_KINDS:
@@ -156,17 +166,25 @@ def check_layout(board: str, wiring: Wiring, layout: p.Layout) -> tuple[str, ...
                 f"device {device} (sma_wire) is on port {config.port}, which board {board}'s layout marks free "
                 "of SMA limits: the board refuses to drive a wire there", LAYOUT_HINT)
         if config.kind == p.KIND_SMA:
-            ceiling = layout.ceilings.looser(config.max_on_ms or layout.max_on_ms, config.min_cool_ms or layout.min_cool_ms)
+            ceiling = layout.ceilings.looser(config.max_on_ms or layout.max_on_ms, config.min_cool_ms or layout.min_cool_ms,
+                                             config.duty_permille or layout.duty_permille)
             if ceiling is not None:
+                unit = BOUNDS[ceiling][2]
                 raise HardwareError(
-                    f"device {device}'s limits ({config.max_on_ms} ms on, {config.min_cool_ms} ms cool-down) are looser "
-                    f"than board {board}'s ceiling {ceiling} = {getattr(layout, ceiling)} ms",
-                    "declare the board's real ceilings in the .sculpt file (sma_max_on, sma_cooldown), or "
+                    f"device {device}'s limits ({config.max_on_ms} ms on, {config.min_cool_ms} ms cool-down, "
+                    f"{config.duty_permille} permille duty) are looser than board {board}'s ceiling {ceiling} = "
+                    f"{getattr(layout, ceiling)} {unit}",
+                    f"declare the board's real ceilings in the .sculpt file ({LANGUAGE_OPTIONS[ceiling]}), or "
                     + LAYOUT_HINT)
         elif not layout.free(config.port):
             limited.append(f"{device} (port {config.port})")
-    if not limited:
-        return ()
     c = layout.ceilings
-    return (f"board {board}'s layout limits {', '.join(limited)} like SMA wires: at most {c.max_on_ms / 1000:g} s at "
-            f"full power, then {c.min_cool_ms / 1000:g} s off; {LAYOUT_HINT}",)
+    if limited:
+        warnings.append(f"board {board}'s layout limits {', '.join(limited)} like SMA wires: at most "
+                        f"{c.max_on_ms / 1000:g} s at full power, then {c.min_cool_ms / 1000:g} s off; {LAYOUT_HINT}")
+    wires = any(not layout.free(config.port) for config in wiring.configure.ports if config.kind in p.OUTPUT_KINDS)
+    if wires and c.window_ms != wiring.ceilings.window_ms:
+        warnings.append(f"board {board}'s layout counts the SMA duty over {c.window_ms / 1000:g} s, the file declares "
+                        f"{wiring.ceilings.window_ms / 1000:g} s ({LANGUAGE_OPTIONS['window_ms']}): the board will cut "
+                        f"its wires otherwise than the simulator; declare the board's real ceilings, or {LAYOUT_HINT}")
+    return tuple(warnings)
