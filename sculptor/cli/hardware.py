@@ -24,11 +24,12 @@ from sculptor.backends.teensy.discovery import BoardTarget, resolve_cli
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, board_layouts
 from sculptor.backends.teensy.live import LiveState, run_on_boards
-from sculptor.backends.teensy.tools import OUTPUT_KIND_NAMES, BoardInfo, describe_layout, layout_for, list_boards
+from sculptor.backends.teensy.tools import OUTPUT_KIND_NAMES, BoardInfo, LayoutPlan, describe_layout, layout_for, list_boards
+from sculptor.backends.teensy.tools import plan_layout, port_ranges, port_runs, read_layout, write_layout
 from sculptor.backends.teensy.tools import poke as poke_board
-from sculptor.backends.teensy.tools import port_ranges, read_layout, write_layout
 from sculptor.backends.teensy.tools import sample as sample_board
 from sculptor.backends.teensy.udev import udev_rules
+from sculptor.backends.teensy.wiring import OUTPUT_PORTS
 from sculptor.cli import main
 from sculptor.cli.console import err, out, report
 from sculptor.cli.options import DURATION, links_option, profile_option, seed_option
@@ -101,8 +102,16 @@ def _counters_table(info: BoardInfo) -> Table:
     return table
 
 
+LAYOUT_SOURCES = {
+    p.LAYOUT_BUILD: "the firmware's build default",
+    p.LAYOUT_STORED: "stored",
+    p.LAYOUT_DAMAGED: "DAMAGED: the stored layout fails its check (a write was cut short), so every port is limited "
+                      "until it is written again with `sculptor layout write`",
+}
+
+
 def _layout_text(layout: p.Layout) -> str:
-    source = "stored" if layout.source == p.LAYOUT_STORED else "the firmware's build default"
+    source = LAYOUT_SOURCES.get(layout.source, f"source {layout.source}")
     return f"layout ({source}): {describe_layout(layout)}"
 
 
@@ -225,8 +234,8 @@ def _port_list(text: str) -> int:
         if not first.isdigit() or (last and not last.isdigit()):
             raise click.BadParameter(f"{part!r} is not a port or a range of ports such as 0-7", param_hint="--free")
         lo, hi = int(first), int(last or first)
-        if not 0 <= lo <= hi < 24:
-            raise click.BadParameter(f"{part!r}: output ports are 0-23", param_hint="--free")
+        if not 0 <= lo <= hi < OUTPUT_PORTS:
+            raise click.BadParameter(f"{part!r}: output ports are 0-{OUTPUT_PORTS - 1}", param_hint="--free")
         mask |= ((1 << (hi - lo + 1)) - 1) << lo
     return mask
 
@@ -236,12 +245,15 @@ def _port_list(text: str) -> int:
 @click.option("--file", "-f", "file", type=FILE, help="Write each declared board's layout (default: every board of FILE).")
 @click.option("--free", "free", metavar="PORTS", help="Without --file: the output ports that carry no SMA wire, e.g. 0-7,12.")
 @click.option("--default", "erase", is_flag=True, help="Erase the stored layout: the board uses its build default again.")
-def layout_write(boards: tuple[str, ...], file: Path | None, free: str | None, erase: bool) -> None:
+@click.option("--yes", "-y", is_flag=True, help="Do not ask before freeing ports of SMA limits (needed without a terminal).")
+def layout_write(boards: tuple[str, ...], file: Path | None, free: str | None, erase: bool, yes: bool) -> None:
     """Store a layout on BOARDS: from --file (its SMA wires' ports limited, its other outputs free,
     the board's declared ceilings), from --free, or --default.
 
     Every port a layout does not mark free is limited like an SMA wire. A port
-    that becomes limited is held off as after a reset (docs/hardware.md).
+    that becomes limited is held off as after a reset (docs/hardware.md). A
+    port that becomes free is driven without any limit, so the ports a write
+    frees are listed (with the file's device on each) and it asks first.
     """
     if sum(x is not None and x is not False for x in (file, free, erase or None)) != 1:
         raise click.UsageError("give exactly one of --file, --free and --default")
@@ -250,17 +262,43 @@ def layout_write(boards: tuple[str, ...], file: Path | None, free: str | None, e
             graph = _compile(file)
             layouts = board_layouts(graph)
             targets = [resolve_cli(b, _targets(graph)) for b in boards] or _targets(graph)
-            wanted = [(t, layout_for(layouts[t.name])) for t in targets]
+            plans = [plan_layout(t, layout_for(layouts[t.name]), layouts[t.name]) for t in targets]
         else:
             if not boards:
                 raise click.UsageError("name the board (a port or pyserial URL) to write")
             mask = 0 if erase else _port_list(free or "")
             d = DEFAULT_CEILINGS
             message = p.LayoutSet(1 if erase else 0, mask, d.max_on_ms, d.min_cool_ms, d.duty_permille, d.window_ms)
-            wanted = [(resolve_cli(b), message) for b in boards]
-        for target, message in wanted:
-            found = write_layout(target, message)
-            out.print(f"{target.name} {_layout_text(found)}", markup=False)
+            plans = [plan_layout(resolve_cli(b), message) for b in boards]
+        risky = [plan for plan in plans if plan.needs_confirmation]
+        for plan in risky:
+            err.print(_freed_text(plan), markup=False)
+        if risky and not yes:
+            if not _can_ask():
+                raise HardwareError("layout write would free ports of SMA limits, and there is no terminal to ask on",
+                                    "check that no SMA wire is on the ports listed, then pass --yes")
+            click.confirm("A wire on a free port is driven without any limit. Write?", abort=True, err=True)
+        for plan in plans:
+            found = write_layout(plan.target, plan.message)
+            out.print(f"{plan.target.name} {_layout_text(found)}", markup=False)
+
+
+def _freed_text(plan: LayoutPlan) -> str:
+    """The ports a write frees of SMA limits (or what erasing the stored layout does), for the user to check."""
+    name = plan.target.name
+    if plan.message.op == 1:
+        return (f"{name}: erasing its stored layout gives it the firmware's build default, which may free ports "
+                "of SMA limits (-DSCULPTOR_FREE_PORTS; the board reports them once it is back)")
+    by_what: dict[str, list[int]] = {}
+    for port, what in plan.freed:
+        by_what.setdefault(what, []).append(port)
+    ports = "; ".join(f"{'ports' if len(on) > 1 else 'port'} {port_runs(on)}: {what}" for what, on in by_what.items())
+    return f"{name}: frees of SMA limits (limited now) {ports}"
+
+
+def _can_ask() -> bool:
+    """Whether a person can answer a question: stdin is a terminal."""
+    return sys.stdin.isatty()
 
 
 # --- run ---------------------------------------------------------------------------

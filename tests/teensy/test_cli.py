@@ -180,14 +180,15 @@ def test_the_layout_is_written_from_the_file_shown_and_kept_across_a_power_cycle
     with HostFirmware(firmware, board_id="b0", args=("--store", str(store))) as board:
         sculpt.write_text(FIN.format(port=board.pty))
         assert "build default" in invoke("layout", "show", board.pty).output
-        written = invoke("layout", "write", "-f", sculpt)
+        written = invoke("layout", "write", "-f", sculpt, "--yes")
         assert written.exit_code == 0, written.output
+        assert "teensy: frees of SMA limits (limited now) port 2: motor (vibration_motor)" in written.output
         assert "layout (stored): free ports 2; limited ports 0-1, 3-23" in written.output
         board.wait_for(lambda: False, timeout=0.2)  # the slot is written one byte per loop pass
     with HostFirmware(firmware, board_id="b0", args=("--store", str(store))) as board:
         listed = invoke("devices", "--port", board.pty)
         assert "layout (stored): free ports 2;" in listed.output
-        assert invoke("layout", "write", board.pty, "--default").output.count("build default") == 1
+        assert invoke("layout", "write", board.pty, "--default", "--yes").output.count("build default") == 2
         bad = invoke("layout", "write", board.pty, "--free", "0-30")
         assert bad.exit_code == 2 and "output ports are 0-23" in bad.output
 
@@ -243,3 +244,26 @@ def test_a_run_warns_of_an_led_the_board_layout_limits_and_records_it(firmware, 
     events = reader.query("SELECT data FROM events WHERE kind = 'board'")
     reader.close()
     assert any(json.loads(d).get("condition") == "layout" for d, in events)
+
+
+def test_a_layout_write_that_frees_ports_lists_them_and_asks_first(firmware, tmp_path, monkeypatch):
+    # review 17, finding 1: `layout write -f FILE` freed every port the file calls an LED, without a word; a wrong
+    # file (or the wrong board) left a wire unlimited
+    from sculptor.cli import hardware
+
+    from .hostfw import HostFirmware
+
+    with HostFirmware(firmware, board_id="b0") as board:  # the default build: every output limited
+        sculpt = tmp_path / "fin.sculpt"
+        sculpt.write_text(FIN.format(port=board.pty))
+        refused = invoke("layout", "write", "-f", sculpt)  # no terminal (CliRunner), no --yes
+        assert refused.exit_code == 1 and "port 2: motor (vibration_motor)" in refused.output
+        assert "no terminal to ask on" in refused.output and "--yes" in refused.output
+        monkeypatch.setattr(hardware, "_can_ask", lambda: True)
+        declined = CliRunner().invoke(main, ["layout", "write", "-f", str(sculpt)], input="n\n")
+        assert declined.exit_code == 1 and "Write?" in declined.output
+        assert "build default" in invoke("layout", "show", board.pty).output  # nothing was written
+        agreed = CliRunner().invoke(main, ["layout", "write", "-f", str(sculpt)], input="y\n")
+        assert agreed.exit_code == 0 and "layout (stored): free ports 2;" in agreed.output
+        again = invoke("layout", "write", "-f", sculpt)  # frees nothing the board limits now: nothing to ask
+        assert again.exit_code == 0 and "frees of SMA limits" not in again.output

@@ -22,7 +22,7 @@ from sculptor.backends.teensy.layout import BoardLayout, Slot
 from sculptor.backends.teensy.link import BoardLink, BoardRefused, FrameLink, check_version, identify
 from sculptor.backends.teensy.port import open_port
 from sculptor.backends.teensy.session import LinkError, LinkOptions, LinkTimeout
-from sculptor.backends.teensy.wiring import Wiring, board_layout, plan, port_of
+from sculptor.backends.teensy.wiring import OUTPUT_PORTS, Wiring, board_layout, plan, port_of
 from sculptor.graph import Board
 from sculptor.safety.ceilings import DEFAULT_CEILINGS, Ceilings
 
@@ -291,23 +291,55 @@ def write_layout(target: BoardTarget, layout: p.LayoutSet, options: LinkOptions 
         frames.close()
 
 
+@dataclass(frozen=True)
+class LayoutPlan:
+    """What writing a layout to one board would change, before it is written."""
+
+    target: BoardTarget
+    message: p.LayoutSet
+    current: p.Layout
+    freed: tuple[tuple[int, str], ...]  # (port, what the file has there): limited now, free of SMA limits after
+
+    @property
+    def needs_confirmation(self) -> bool:
+        """True when the write frees a port the board limits now (or gives up a stored layout for the build's,
+        whose free ports the board does not report): a wrong file would leave a wire there unlimited."""
+        return bool(self.freed) or (self.message.op == 1 and self.current.source != p.LAYOUT_BUILD)
+
+
+def plan_layout(target: BoardTarget, message: p.LayoutSet, layout: BoardLayout | None = None,
+                options: LinkOptions = LinkOptions()) -> LayoutPlan:
+    """Read the board's layout and list the ports ``message`` frees that the board limits now.
+
+    With the declared ``layout`` each such port is named by the file's device on it.
+    """
+    current = read_layout(target, options)
+    on_port = {port_of(s): f"{s.device} ({s.kind})" for s in layout.outputs} if layout is not None else {}
+    unknown = "nothing declared there" if layout is not None else "no file says what is wired there"
+    freed = () if message.op == 1 else tuple(
+        (port, on_port.get(port, unknown)) for port in range(OUTPUT_PORTS)
+        if message.free_mask >> port & 1 and not current.free(port))
+    return LayoutPlan(target, message, current, freed)
+
+
 def layout_for(layout: BoardLayout) -> p.LayoutSet:
     """The layout a declared board needs: its SMA wires' ports limited, its other outputs free, its ceilings."""
     return board_layout(plan(layout), layout.board.ceilings)
 
 
-def describe_layout(layout: p.Layout | p.LayoutSet, outputs: int = 24) -> str:
+def describe_layout(layout: p.Layout | p.LayoutSet, outputs: int = OUTPUT_PORTS) -> str:
     """One line: which ports are free, which limited, and the ceilings."""
     free = [i for i in range(outputs) if layout.free_mask >> i & 1]
     limited = [i for i in range(outputs) if not layout.free_mask >> i & 1]
     c = Ceilings(layout.max_on_ms, layout.min_cool_ms, layout.duty_permille, layout.window_ms)
-    return (f"free ports {_runs(free) or 'none'}; limited ports {_runs(limited) or 'none'}: at most "
+    return (f"free ports {port_runs(free) or 'none'}; limited ports {port_runs(limited) or 'none'}: at most "
             f"{c.max_on_ms / 1000:g} s at full power, {c.min_cool_ms / 1000:g} s cool-down per "
             f"{c.max_on_ms / 1000:g} s on, {c.duty_permille / 10:g} % duty over {c.window_ms / 1000:g} s, "
             f"held {c.boot_hold_ms / 1000:g} s after a reset")
 
 
-def _runs(ports: list[int]) -> str:
+def port_runs(ports: list[int]) -> str:
+    """Ports as runs: 0-7, 12."""
     out: list[list[int]] = []
     for port in ports:
         if out and out[-1][1] == port - 1:

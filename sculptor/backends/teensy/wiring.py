@@ -30,6 +30,7 @@ KIND_CODES = {
 }
 NATIVE_PWM_PINS = (3, 4, 5, 6, 9, 10, 25, 32)  # ports 0-7
 PCA9685_PORT0, ADC_PORT0, ACC_PORT0 = 8, 24, 36
+OUTPUT_PORTS = ADC_PORT0  # outputs are ports 0-23: the ports a layout may free
 ANALOG_PIN0 = 14  # Teensy 3.x: A0..A9 are digital pins 14..23
 PIN_HINT = (
     "use pwm0..pwm23 (or a native PWM pin 3, 4, 5, 6, 9, 10, 25, 32, or pca:0..15) for outputs, "
