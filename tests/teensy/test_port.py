@@ -71,3 +71,15 @@ def test_an_open_port_is_in_the_terminal_s_exclusive_mode(pty_path):
         assert struct.unpack("i", flag)[0] == 1
     finally:
         port.close()
+
+
+def test_a_program_that_opens_the_port_while_it_is_being_opened_is_caught(pty_path, monkeypatch):
+    # review 17: /proc was looked at only before the open, so one opening the port in between went unnoticed
+    from sculptor.backends.teensy import port as port_module
+
+    looks = iter([[], [(4242, "minicom")]])  # free at the first look; held by the time the port is exclusive
+    monkeypatch.setattr(port_module, "holders", lambda path: next(looks))
+    with pytest.raises(HardwareError, match=r"minicom \(pid 4242\)"):
+        open_port("c1", pty_path)
+    monkeypatch.setattr(port_module, "holders", lambda path: [])
+    open_port("c1", pty_path).close()  # the refused open let the port go

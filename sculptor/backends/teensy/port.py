@@ -7,9 +7,10 @@ honestly (docs/hardware.md, "One program per board"):
 - before opening, the programs that already hold the port open are looked
   up in /proc (Linux): every process of the same user, and every process
   when run as root; a serial monitor or a plain ``serial.Serial(port)``
-  is refused with its name and pid. Processes of other users are invisible
-  to a normal user, and other systems have no /proc: there only the next
-  two apply;
+  is refused with its name and pid. They are looked up again once the port
+  is exclusive (below), for one that opened it in between. Processes of
+  other users are invisible to a normal user, and other systems have no
+  /proc: there only the next two apply;
 - an advisory ``flock`` (pyserial's ``exclusive=True``), which every other
   sculptor run, poke and sample takes too;
 - the terminal's exclusive mode (TIOCEXCL) once open, so any later open by
@@ -95,10 +96,7 @@ def open_port(board: str, target: str, timeout: float = 0.05) -> serial.SerialBa
         Read timeout in seconds for each read call.
     """
     if not is_url(target):
-        others = holders(target)
-        if others:
-            who = ", ".join(f"{name} (pid {pid})" for pid, name in others)
-            raise HardwareError(f"board {board}: port {target} is already in use by another program: {who}", BUSY_HINT)
+        _refuse_if_held(board, target)
     try:
         if is_url(target):
             port = serial.serial_for_url(target, do_not_open=True, timeout=timeout, write_timeout=WRITE_TIMEOUT)
@@ -127,7 +125,20 @@ def open_port(board: str, target: str, timeout: float = 0.05) -> serial.SerialBa
             fcntl.ioctl(port.fileno(), termios.TIOCEXCL)
         except OSError:  # not a terminal (a plain file, a pipe): the lock above still holds
             pass
+        try:
+            _refuse_if_held(board, target)  # one that opened it between the first look and TIOCEXCL
+        except HardwareError:
+            port.close()
+            raise
     return port
+
+
+def _refuse_if_held(board: str, target: str) -> None:
+    """Refuse a port another process has open, naming it."""
+    others = holders(target)
+    if others:
+        who = ", ".join(f"{name} (pid {pid})" for pid, name in others)
+        raise HardwareError(f"board {board}: port {target} is already in use by another program: {who}", BUSY_HINT)
 
 
 def _reason(exc: serial.SerialException) -> str:
