@@ -43,7 +43,9 @@ class MemoryHal : public Hal {
   size_t pos = 0;
   std::function<void(const uint8_t*, size_t)> on_send;  // board -> host bytes
   std::function<void(uint8_t, uint16_t)> on_output;     // every write that reached the pins
-  uint32_t write_fail_one_in = 0;  // 0: writes never fail
+  std::function<void(size_t)> on_storage;               // every byte written to the EEPROM, by address
+  uint32_t write_fail_one_in = 0;  // 0: writes never fail (else: now and then, on a PCA9685 port)
+  uint32_t burst_from[kOutputPorts] = {}, burst_ms[kOutputPorts] = {};  // every write fails for a while
   uint32_t send_fail_one_in = 0;   // the host is not listening now and then
   bool has_enable = true;
   bool enabled = true;
@@ -73,9 +75,17 @@ class MemoryHal : public Hal {
     if (on_send) on_send(buf, n);
     return true;
   }
+  // True when a write of the port failed in this millisecond of the clock or the one before.
+  bool failed_recently(uint8_t port, uint32_t now) const { return failed_[port] && now - failed_at_[port] <= 1; }
+
   bool write_output(uint8_t port, uint16_t value) override {
     if (port >= kOutputPorts || value > kMaxValue) tool_fail("output out of range");
-    if (write_fail_one_in && port >= kNativePwmPorts && rng_.chance(write_fail_one_in)) return false;
+    if ((write_fail_one_in && port >= kNativePwmPorts && rng_.chance(write_fail_one_in)) ||
+        clock - burst_from[port] < burst_ms[port]) {
+      failed_[port] = true;
+      failed_at_[port] = clock;
+      return false;
+    }
     pins[port] = value;
     if (on_output) on_output(port, level(port));
     return true;
@@ -106,10 +116,13 @@ class MemoryHal : public Hal {
   void storage_write(size_t addr, uint8_t value) override {
     if (addr >= sizeof eeprom) tool_fail("storage write out of range");
     eeprom[addr] = value;
+    if (on_storage) on_storage(addr);
   }
 
  private:
   Rng& rng_;
+  bool failed_[kOutputPorts] = {};
+  uint32_t failed_at_[kOutputPorts] = {};
 };
 
 }  // namespace sculptor

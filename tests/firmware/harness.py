@@ -249,7 +249,24 @@ class HostFirmware:
             time.sleep(0.005)
         return predicate()
 
+    def sync(self) -> None:
+        """Wait until every line the board printed so far has been read.
+
+        Its output lines and its replies travel apart (stdout, the pty): a
+        reply may be read before the line of the write it applied. ``pins``
+        is answered after everything printed before it.
+        """
+        if self.proc.poll() is not None:
+            return  # a board that has gone printed all it will
+        mark = len(self.lines)
+        self.command("pins")
+        try:
+            self.wait_line(lambda w: w[0] == "pins", start=mark)
+        except AssertionError:
+            pass  # a board re-executing after a reset drops the command: what it printed is all there is
+
     def words(self) -> list[list[str]]:
+        self.sync()
         with self._cond:
             return [line.words for line in self.lines]
 
