@@ -94,9 +94,17 @@ class Link:
 
     def connect(self, config: p.Configure) -> p.Message:
         """Start a session: identify, then configure with the board's challenge; the board's answer."""
+        return self.request(dataclasses.replace(config, challenge=self.challenge()))
+
+    def set_layout(self, layout: p.LayoutSet) -> p.Message:
+        """Send a LAYOUT_SET as a host must: identify, then carry the board's challenge; the board's answer."""
+        return self.request(dataclasses.replace(layout, challenge=self.challenge()))
+
+    def challenge(self) -> int:
+        """A fresh challenge of the board (an IDENTIFY, which revokes the one before)."""
         identity = self.request(p.IdentifyRequest())
         assert isinstance(identity, p.Identify), identity
-        return self.request(dataclasses.replace(config, challenge=identity.challenge))
+        return identity.challenge
 
 
 class HostFirmware:
@@ -149,6 +157,12 @@ class HostFirmware:
 
     def connect(self, config: p.Configure) -> p.Message:
         return self.link().connect(config)
+
+    def set_layout(self, layout: p.LayoutSet) -> p.Message:
+        return self.link().set_layout(layout)
+
+    def challenge(self) -> int:
+        return self.link().challenge()
 
     @property
     def seq(self) -> int:
@@ -237,7 +251,24 @@ class HostFirmware:
             time.sleep(0.005)
         return predicate()
 
+    def sync(self) -> None:
+        """Wait until every line the board printed so far has been read.
+
+        Its output lines and its replies travel apart (stdout, the pty): a
+        reply may be read before the line of the write it applied. ``pins``
+        is answered after everything printed before it.
+        """
+        if self.proc.poll() is not None:
+            return  # a board that has gone printed all it will
+        mark = len(self.lines)
+        self.command("pins")
+        try:
+            self.wait_line(lambda w: w[0] == "pins", start=mark)
+        except AssertionError:
+            pass  # a board re-executing after a reset drops the command: what it printed is all there is
+
     def words(self) -> list[list[str]]:
+        self.sync()
         with self._cond:
             return [line.words for line in self.lines]
 

@@ -9,6 +9,7 @@ firmware knows which safety limits apply.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -24,6 +25,7 @@ from sculptor.backends.teensy.port import open_port
 from sculptor.backends.teensy.session import LinkError, LinkOptions, LinkTimeout
 from sculptor.backends.teensy.wiring import Wiring, board_layout, kind_code, plan, port_of
 from sculptor.errors import USAGE
+from sculptor.devices.board import PWM_PORTS
 from sculptor.graph import Board
 from sculptor.safety.ceilings import DEFAULT_CEILINGS, Ceilings
 
@@ -161,7 +163,7 @@ def poke(
         )
     wiring = plan(layout)
     index = wiring.outputs.index(channel)
-    port = port_of(slots[channel]) or 0
+    port = port_of(slots[channel])  # a port: plan() refused a pin that names none
     link = connect(layout.board, wiring, options)
     levels = list(wiring.safe_levels)
     levels[index] = level_to_wire(level)
@@ -233,7 +235,7 @@ def sample(
     return link.wiring.inputs, rows
 
 
-def _maintenance(target: BoardTarget, options: LinkOptions) -> FrameLink:
+def _maintenance(target: BoardTarget, options: LinkOptions) -> tuple[FrameLink, p.Identify]:
     """An identified, version-checked link for maintenance requests (no session: nothing is driven)."""
     where = resolve(target)
     try:
@@ -245,12 +247,12 @@ def _maintenance(target: BoardTarget, options: LinkOptions) -> FrameLink:
     except BaseException:
         frames.close()
         raise
-    return frames
+    return frames, identity
 
 
 def read_layout(target: BoardTarget, options: LinkOptions = LinkOptions()) -> p.Layout:
-    """The board's layout: its free ports and its SMA ceilings, and whether it is stored or the build's."""
-    frames = _maintenance(target, options)
+    """The board's layout: its free ports and its SMA ceilings, and whether it is stored, the build's or damaged."""
+    frames, _ = _maintenance(target, options)
     try:
         return frames.request(p.LayoutRequest(), p.Layout)
     except LinkError as exc:
@@ -262,21 +264,25 @@ def read_layout(target: BoardTarget, options: LinkOptions = LinkOptions()) -> p.
 def write_layout(target: BoardTarget, layout: p.LayoutSet, options: LinkOptions = LinkOptions()) -> p.Layout:
     """Store ``layout`` on the board (``op`` 1: erase the stored one); returns the layout the board now has.
 
-    A port that becomes limited is held off as after a reset. Refused while
-    another host drives the board, and when the ceilings are outside the
-    firmware's bounds.
+    The link identifies the board and sends the challenge it got, as the
+    board requires. A port that becomes limited is held off as after a
+    reset. Refused while another host drives the board, and when the
+    ceilings are outside the firmware's bounds.
     """
     problems = Ceilings(layout.max_on_ms, layout.min_cool_ms, layout.duty_permille, layout.window_ms).problems()
     if layout.op == 0 and problems:
         raise HardwareError(f"layout for board {target.name}: {'; '.join(problems)}",
                             "give ceilings within the firmware's bounds (docs/firmware.md, \"SMA limits\")")
-    frames = _maintenance(target, options)
+    frames, identity = _maintenance(target, options)
     try:
-        return frames.request(layout, p.Layout, 0.5)
+        return frames.request(dataclasses.replace(layout, challenge=identity.challenge), p.Layout, 0.5)
     except BoardRefused as exc:
         if exc.error.code == p.ERR_SESSION_RUNNING:
             raise HardwareError(f"board {target.name} is driving a show: its layout cannot change under it",
                                 "stop the `sculptor run` using it (or wait for its host timeout), then write again") from None
+        if exc.error.code == p.ERR_BAD_CHALLENGE:
+            raise HardwareError(f"board {target.name} refused the layout: another program identified it in between",
+                                "make sure no other program uses the board, then write again") from None
         raise HardwareError(f"board {target.name} refused the layout: {exc.error.describe()}",
                             "check the ceilings against docs/firmware.md, \"SMA limits\"") from None
     except LinkError as exc:
@@ -285,23 +291,55 @@ def write_layout(target: BoardTarget, layout: p.LayoutSet, options: LinkOptions 
         frames.close()
 
 
+@dataclass(frozen=True)
+class LayoutPlan:
+    """What writing a layout to one board would change, before it is written."""
+
+    target: BoardTarget
+    message: p.LayoutSet
+    current: p.Layout
+    freed: tuple[tuple[int, str], ...]  # (port, what the file has there): limited now, free of SMA limits after
+
+    @property
+    def needs_confirmation(self) -> bool:
+        """True when the write frees a port the board limits now (or gives up a stored layout for the build's,
+        whose free ports the board does not report): a wrong file would leave a wire there unlimited."""
+        return bool(self.freed) or (self.message.op == 1 and self.current.source != p.LAYOUT_BUILD)
+
+
+def plan_layout(target: BoardTarget, message: p.LayoutSet, layout: BoardLayout | None = None,
+                options: LinkOptions = LinkOptions()) -> LayoutPlan:
+    """Read the board's layout and list the ports ``message`` frees that the board limits now.
+
+    With the declared ``layout`` each such port is named by the file's device on it.
+    """
+    current = read_layout(target, options)
+    on_port = {port_of(s): f"{s.device} ({s.kind})" for s in layout.outputs} if layout is not None else {}
+    unknown = "nothing declared there" if layout is not None else "no file says what is wired there"
+    freed = () if message.op == 1 else tuple(
+        (port, on_port.get(port, unknown)) for port in range(PWM_PORTS)
+        if message.free_mask >> port & 1 and not current.free(port))
+    return LayoutPlan(target, message, current, freed)
+
+
 def layout_for(layout: BoardLayout) -> p.LayoutSet:
     """The layout a declared board needs: its SMA wires' ports limited, its other outputs free, its ceilings."""
     return board_layout(plan(layout), layout.board.ceilings)
 
 
-def describe_layout(layout: p.Layout | p.LayoutSet, outputs: int = 24) -> str:
+def describe_layout(layout: p.Layout | p.LayoutSet, outputs: int = PWM_PORTS) -> str:
     """One line: which ports are free, which limited, and the ceilings."""
     free = [i for i in range(outputs) if layout.free_mask >> i & 1]
     limited = [i for i in range(outputs) if not layout.free_mask >> i & 1]
     c = Ceilings(layout.max_on_ms, layout.min_cool_ms, layout.duty_permille, layout.window_ms)
-    return (f"free ports {_runs(free) or 'none'}; limited ports {_runs(limited) or 'none'}: at most "
+    return (f"free ports {port_runs(free) or 'none'}; limited ports {port_runs(limited) or 'none'}: at most "
             f"{c.max_on_ms / 1000:g} s at full power, {c.min_cool_ms / 1000:g} s cool-down per "
             f"{c.max_on_ms / 1000:g} s on, {c.duty_permille / 10:g} % duty over {c.window_ms / 1000:g} s, "
             f"held {c.boot_hold_ms / 1000:g} s after a reset")
 
 
-def _runs(ports: list[int]) -> str:
+def port_runs(ports: list[int]) -> str:
+    """Ports as runs: 0-7, 12."""
     out: list[list[int]] = []
     for port in ports:
         if out and out[-1][1] == port - 1:
