@@ -72,6 +72,9 @@ class Checker:
         self.activity_of: dict[str, str] = {}  # cluster -> its activity node
         self.actions = rules.Actions()
         self._big_outputs: dict[str | None, list[str]] | None = None
+        # (option, value) -> its coerced value: the resolver shares a template's constant
+        # values among its instances, so each is converted once (the value is kept for its identity)
+        self.coerced: dict[tuple[int, int], tuple[Any, Any]] = {}
 
     def err(self, code: str, message: str, hint: str, span: Span | None) -> None:
         self.diags.append(error(code, message, hint, span))
@@ -126,25 +129,35 @@ class Checker:
     def options(self, ent: Entity, kind: str) -> dict[str, Any]:
         """``ent``'s option values, checked against the options of declaration ``kind``, defaults filled in."""
         known = options_by_name(kind)
+        coerced = self.coerced
         values: dict[str, Any] = {}
         for key, p in ent.props.items():
-            if key not in known:
+            o = known.get(key)
+            if o is None:
                 extra = " (CBLA parameters go in a 'cbla { }' block)" if ent.kind == "node" and key in CBLA_NAMES else ""
                 self.err("E209", f"'{key}' is not an option of {ent.kind} {ent.name}{extra}.",
                          (f"Its options are: {', '.join(known) or 'none'}." + did_you_mean(key, known)), p.key_span)
                 continue
+            v = p.value
+            hit = coerced.get((id(o), id(v)))
+            if hit is not None and hit[0] is v:
+                values[key] = hit[1]
+                continue
             try:
-                values[key] = coerce(known[key], p.value)
+                x = values[key] = coerce(o, v)
             except OptionError as exc:
                 self.oerr(exc)
                 values[key] = _FAILED
-        for o in known.values():
-            if o.name not in values:
-                if o.required:
-                    self.err("E310", f"'{o.name}' is required in {ent.kind} {ent.name}.", f"Add '{o.name} = ...' to it.", ent.name_span)
-                    values[o.name] = _FAILED
-                else:
-                    values[o.name] = o.default
+            else:
+                coerced[(id(o), id(v))] = (v, x)
+        if len(values) < len(known):
+            for o in known.values():
+                if o.name not in values:
+                    if o.required:
+                        self.err("E310", f"'{o.name}' is required in {ent.kind} {ent.name}.", f"Add '{o.name} = ...' to it.", ent.name_span)
+                        values[o.name] = _FAILED
+                    else:
+                        values[o.name] = o.default
         return values
 
     def run(self, links: str | None, profile: str | None) -> Checked:

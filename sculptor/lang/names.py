@@ -32,6 +32,9 @@ def _scopes(scope: str) -> tuple[str, ...]:
     return tuple(".".join(parts[:i]) for i in range(len(parts), -1, -1))
 
 
+_UNSEEN = object()
+
+
 class NameTable:
     def __init__(self, entities: dict[str, Entity]):
         self.entities = entities
@@ -39,9 +42,10 @@ class NameTable:
 
     def lookup(self, ref: RefVal) -> Target | None:
         key = (ref.scope, ref.parts)
-        if key not in self.bound:
-            self.bound[key] = self._find(ref)
-        return self.bound[key]
+        found = self.bound.get(key, _UNSEEN)
+        if found is _UNSEEN:
+            found = self.bound[key] = self._find(ref)
+        return found
 
     def _find(self, ref: RefVal) -> Target | None:
         dotted = ref.dotted

@@ -107,6 +107,7 @@ class Resolver:
         self.templates: dict[str, ast.Template] = {}
         self.actions: dict[int, tuple[ast.ActionBlock, RAction]] = {}  # constant action blocks, by identity
         self.out = Resolved(sculpture="")
+        self.kinds = frozenset(declaration_kinds())  # asked per declaration: a set, read once per file
 
     def err(self, code: str, message: str, hint: str, span: Span | None) -> None:
         self.diags.append(error(code, message, hint, span))
@@ -193,7 +194,7 @@ class Resolver:
     def unit_typo(self, prev: ast.Item | None, item: ast.Item) -> bool:
         """Report `period = 5 seconds` followed by `cbla { }` (which parses as a
         declaration of kind 'seconds') as the misspelt unit it is (E107)."""
-        if not isinstance(item, ast.Decl) or item.kind in declaration_kinds():
+        if not isinstance(item, ast.Decl) or item.kind in self.kinds:
             return False
         typo = unit_typo_before(prev, item)
         if typo is not None:
@@ -231,7 +232,7 @@ class Resolver:
 
     def name_of(self, name: ast.Name, ev: Evaluator) -> str:
         text = ev.interpolate(name.text, name.span) if name.quoted else name.text
-        if not text or not all(p.isidentifier() for p in text.split(".")) or "." in text:
+        if not text.isidentifier():  # empty, dotted, or not letters, digits and underscores
             raise EvalError(f"'{text}' is not a valid name.", "Names are letters, digits and '_', starting with a letter.", name.span)
         if text in keywords():
             raise EvalError(f"'{text}' is a keyword of the language, so it cannot name a declaration.",
@@ -239,8 +240,8 @@ class Resolver:
         return text
 
     def decl(self, d: ast.Decl, ev: Evaluator, ctx: _Ctx) -> None:
-        kinds = declaration_kinds()
-        if d.kind not in kinds:
+        if d.kind not in self.kinds:
+            kinds = declaration_kinds()
             self.err("E208", f"'{d.kind}' is not a kind of declaration.",
                      ("Use one of: " + ", ".join(kinds) + "." + did_you_mean(d.kind, kinds)).strip(), d.kind_span)
             return
