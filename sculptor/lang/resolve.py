@@ -322,7 +322,7 @@ class Resolver:
                         self.err("E206", "'otherwise' appears twice.", "Keep one 'otherwise'.", item.span)
                     sec.otherwise = self.action(item.action, ev)
                 elif s.name == "prescribed" and isinstance(item, ast.RandomStmt):
-                    call = ev.eval(ast.Call("random", item.args, item.span))
+                    call = ev.call("random", item.args, item.span)
                     action = self.action(item.action, ev) if item.action is not None else None
                     sec.randoms.append(RRandom(call, action, item.span))
                 else:
@@ -442,7 +442,7 @@ class Resolver:
                 elif isinstance(item, ast.RandomStmt):
                     if item.action is not None:
                         self.err("E210", "A random link request takes no action block.", "Write 'random(count, seed = N)'.", item.action.span)
-                    call = ev.eval(ast.Call("random", item.args, item.span))
+                    call = ev.call("random", item.args, item.span)
                     self.out.generators.append(RGenerator(lk.name, call, item.span))
                 else:
                     self.misplaced(item, "in a links block")

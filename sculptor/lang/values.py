@@ -13,7 +13,7 @@ import functools
 import math
 import re
 from dataclasses import dataclass
-from typing import Any, Mapping, Union
+from typing import Any, Callable, Mapping, Union
 
 from sculptor import units
 from sculptor.graph import Span
@@ -131,9 +131,6 @@ def _split(text: str) -> tuple[str, ...]:
     return tuple(_INTERP.split(text))
 
 
-_VARIES = object()  # memo entry of an expression whose value depends on where it is evaluated
-
-
 def _constant(e: ast.Expr) -> bool:
     """Whether `e` means the same wherever it is written: numbers and what is built
     from them alone (no names, no strings, which may interpolate)."""
@@ -152,16 +149,98 @@ def _constant(e: ast.Expr) -> bool:
     return False
 
 
+Compiled = Callable[["Evaluator"], "Value"]
+"""An expression made a function of the environment it is evaluated in."""
+
+
+def _compile(e: ast.Expr) -> Compiled:
+    """`e` as a function of the evaluator, built once and run for every template instance and
+    loop turn: the walk over the tree and the choice of each node's rule happen once. A constant
+    is evaluated here, once (it reads nothing of the evaluator); its error, if any, is raised
+    here and again at every later evaluation, as nothing is kept."""
+    fn = _COMPILE[type(e)](e)
+    if _constant(e):
+        value = fn(None)  # type: ignore[arg-type]  # a constant reads nothing of the evaluator
+        return lambda ev: value
+    return fn
+
+
+def _compile_number(e: ast.Number) -> Compiled:
+    unit = units.lookup(e.unit)  # the parser let no unknown unit through
+    value = _finite(Quantity(e.value, unit.symbol if unit is not None else None, e.span))
+    return lambda ev: value
+
+
+def _compile_hex(e: ast.Hex) -> Compiled:
+    value = Quantity(float(e.value), None, e.span)
+    return lambda ev: value
+
+
+def _compile_string(e: ast.String) -> Compiled:
+    text, span = e.value, e.span
+    if len(_split(text)) == 1:
+        value = Text(text, span)
+        return lambda ev: value
+    return lambda ev: Text(ev.interpolate(text, span), span)
+
+
+def _compile_ref(e: ast.Ref) -> Compiled:
+    parts, span = e.parts, e.span
+    return lambda ev: ev.ref(parts, span)
+
+
+def _compile_call(e: ast.Call) -> Compiled:
+    name, span = e.name, e.span
+    args = tuple(_compile(a.value) for a in e.args if a.name is None)
+    kwargs = tuple((a.name, _compile(a.value)) for a in e.args if a.name is not None)
+    return lambda ev: CallVal(name, tuple([f(ev) for f in args]), {k: f(ev) for k, f in kwargs}, span)
+
+
+def _compile_items(make: type, e: ast.ListExpr | ast.TupleExpr) -> Compiled:
+    items, span = tuple(map(_compile, e.items)), e.span
+    return lambda ev: make(tuple([f(ev) for f in items]), span)
+
+
+def _compile_range(e: ast.Range) -> Compiled:
+    lo, hi, span = _compile(e.lo), _compile(e.hi), e.span
+    return lambda ev: RangeVal(lo(ev), hi(ev), span)
+
+
+def _compile_binop(e: ast.BinOp) -> Compiled:
+    op, left, right, span = e.op, _compile(e.left), _compile(e.right), e.span
+    return lambda ev: _arith(op, left(ev), right(ev), span)
+
+
+def _negate(v: Value, span: Span) -> Value:
+    if not isinstance(v, Quantity):
+        raise EvalError("'-' needs a number here.", "Negate only numbers.", span)
+    return Quantity(-v.value, v.unit, span)
+
+
+def _compile_neg(e: ast.Neg) -> Compiled:
+    operand, span = _compile(e.operand), e.span
+    return lambda ev: _negate(operand(ev), span)
+
+
+_COMPILE: dict[type, Callable[[Any], Compiled]] = {
+    ast.Number: _compile_number, ast.Hex: _compile_hex, ast.String: _compile_string, ast.Ref: _compile_ref,
+    ast.Call: _compile_call, ast.ListExpr: functools.partial(_compile_items, ListVal),
+    ast.TupleExpr: functools.partial(_compile_items, TupleVal), ast.Range: _compile_range,
+    ast.BinOp: _compile_binop, ast.Neg: _compile_neg,
+}
+
+
 class Evaluator:
     """Evaluates expressions in one environment (parameters, loop variables, scope).
 
-    A template's body is evaluated once per instance, so the value of each
-    constant expression (``range = 0..4095``, ``2 s``) is remembered in `memo`,
-    which an evaluator shares with its children (values are immutable)."""
+    A template's body is evaluated once per instance, so each expression is
+    compiled once (:func:`_compile`) into `memo`, which an evaluator shares with
+    its children: by the expression's identity, its function and whether it is
+    a constant."""
 
     def __init__(self, env: Mapping[str, Binding], scope: str, parse_expr, memo: dict | None = None):
         self.env, self.scope, self.parse_expr = env, scope, parse_expr
-        self.memo: dict[int, tuple[ast.Expr, Any]] = {} if memo is None else memo
+        self.memo: dict[int, tuple[ast.Expr, Compiled, bool]] = {} if memo is None else memo
 
     def child(self, env: Mapping[str, Binding] | None = None, scope: str | None = None) -> Evaluator:
         return Evaluator({**self.env, **(env or {})}, self.scope if scope is None else scope, self.parse_expr, self.memo)
@@ -196,53 +275,19 @@ class Evaluator:
     def constant(self, e: ast.Expr) -> bool:
         """Whether `e`, evaluated before, has the same value wherever it is written."""
         entry = self.memo.get(id(e))
-        return entry is not None and entry[0] is e and entry[1] is not _VARIES
+        return entry is not None and entry[0] is e and entry[2]
 
     def eval(self, e: ast.Expr) -> Value:
         """The value of expression `e` here."""
         entry = self.memo.get(id(e))
-        if entry is not None and entry[0] is e and entry[1] is not _VARIES:
-            return entry[1]
-        value = _EVAL[type(e)](self, e)
         if entry is None or entry[0] is not e:
-            self.memo[id(e)] = (e, value if _constant(e) else _VARIES)
-        return value
+            entry = self.memo[id(e)] = (e, _compile(e), _constant(e))
+        return entry[1](self)
 
-    def _number(self, e: ast.Number) -> Value:
-        unit = units.lookup(e.unit)  # the parser let no unknown unit through
-        return _finite(Quantity(e.value, unit.symbol if unit is not None else None, e.span))
-
-    def _hex(self, e: ast.Hex) -> Value:
-        return Quantity(float(e.value), None, e.span)
-
-    def _string(self, e: ast.String) -> Value:
-        return Text(self.interpolate(e.value, e.span), e.span)
-
-    def _ref(self, e: ast.Ref) -> Value:
-        return self.ref(e.parts, e.span)
-
-    def _call(self, e: ast.Call) -> Value:
-        args = tuple(self.eval(a.value) for a in e.args if a.name is None)
-        kwargs = {a.name: self.eval(a.value) for a in e.args if a.name is not None}
-        return CallVal(e.name, args, kwargs, e.span)
-
-    def _list(self, e: ast.ListExpr) -> Value:
-        return ListVal(tuple(self.eval(x) for x in e.items), e.span)
-
-    def _tuple(self, e: ast.TupleExpr) -> Value:
-        return TupleVal(tuple(self.eval(x) for x in e.items), e.span)
-
-    def _range(self, e: ast.Range) -> Value:
-        return RangeVal(self.eval(e.lo), self.eval(e.hi), e.span)
-
-    def _binop(self, e: ast.BinOp) -> Value:
-        return _arith(e.op, self.eval(e.left), self.eval(e.right), e.span)
-
-    def _neg(self, e: ast.Neg) -> Value:
-        v = self.eval(e.operand)
-        if not isinstance(v, Quantity):
-            raise EvalError("'-' needs a number here.", "Negate only numbers.", e.span)
-        return Quantity(-v.value, v.unit, e.span)
+    def call(self, name: str, args: tuple[ast.Arg, ...], span: Span) -> CallVal:
+        """The value of a call written as a statement (``random(...)``), without an expression to keep."""
+        return CallVal(name, tuple(self.eval(a.value) for a in args if a.name is None),
+                       {a.name: self.eval(a.value) for a in args if a.name is not None}, span)
 
     def ref(self, parts: tuple[str, ...], span: Span) -> Value:
         """A name: a parameter's value (extended by the rest of the path) or an unbound name."""
@@ -258,11 +303,6 @@ class Evaluator:
             return RefVal(tuple(value.value.split(".")) + rest, bound.scope, span)
         raise EvalError(f"'{parts[0]}' is a value, so '{'.'.join(parts)}' names nothing.",
                         f"Pass a name for '{parts[0]}' to use it as a prefix.", span)
-
-
-_EVAL = {ast.Number: Evaluator._number, ast.Hex: Evaluator._hex, ast.String: Evaluator._string, ast.Ref: Evaluator._ref,
-         ast.Call: Evaluator._call, ast.ListExpr: Evaluator._list, ast.TupleExpr: Evaluator._tuple,
-         ast.Range: Evaluator._range, ast.BinOp: Evaluator._binop, ast.Neg: Evaluator._neg}
 
 
 def as_plain(v: Value) -> Any:
