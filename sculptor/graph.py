@@ -375,8 +375,13 @@ def _cbla_sets(nodes: tuple[Node, ...]) -> tuple[dict[str, dict[str, Any]], dict
     by_content: dict[tuple, str] = {}
     set_of: dict[str, str] = {}
     count: dict[str, int] = {}
+    by_identity: dict[tuple[str, int], str] = {}  # the compiler shares one dict among a template's nodes
     for n in nodes:
         if n.cbla is None:
+            continue
+        name = by_identity.get((n.kind, id(n.cbla)))
+        if name is not None:
+            set_of[n.name] = name
             continue
         key = (n.kind, tuple(sorted(n.cbla.items())))
         name = by_content.get(key)
@@ -385,7 +390,7 @@ def _cbla_sets(nodes: tuple[Node, ...]) -> tuple[dict[str, dict[str, Any]], dict
             name = n.kind if count[n.kind] == 1 else f"{n.kind}-{count[n.kind]}"
             by_content[key] = name
             sets[name] = n.cbla
-        set_of[n.name] = name
+        by_identity[(n.kind, id(n.cbla))] = set_of[n.name] = name
     return sets, set_of
 
 

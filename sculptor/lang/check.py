@@ -75,6 +75,7 @@ class Checker:
         # (option, value) -> its coerced value: the resolver shares a template's constant
         # values among its instances, so each is converted once (the value is kept for its identity)
         self.coerced: dict[tuple[int, int], tuple[Any, Any]] = {}
+        self.cbla_sets: dict[tuple, tuple[list, RSection | None, dict[str, Any]]] = {}  # see cbla()
 
     def err(self, code: str, message: str, hint: str, span: Span | None) -> None:
         self.diags.append(error(code, message, hint, span))
@@ -440,8 +441,24 @@ class Checker:
         return channel, driver
 
     def cbla(self, ent: Entity, kind: str, sec: RSection | None, profile: RSection | None) -> dict[str, Any] | None:
-        params = Params(kind)
+        """The node's CBLA parameters: its kind's defaults, its cbla block, the profile's settings.
+
+        Nodes of one template have the same block (the same values), so a clean
+        result is made once and shared by all of them (read, never changed); a
+        node whose parameters have a problem is checked on its own, to name it."""
         props: list[RProp] = list(sec.props.values()) if sec else []
+        key = (kind, id(profile), tuple((p.key, id(p.value)) for p in props))
+        hit = self.cbla_sets.get(key)
+        if hit is not None and hit[1] is profile and all(a is p.value for a, p in zip(hit[0], props)):
+            return hit[2]
+        values = self._cbla(ent, kind, sec, props, profile)
+        if values is not None:
+            self.cbla_sets[key] = ([p.value for p in props], profile, values)
+        return values
+
+    def _cbla(self, ent: Entity, kind: str, sec: RSection | None, props: list[RProp],
+              profile: RSection | None) -> dict[str, Any] | None:
+        params = Params(kind)
         bad = False
         for p in props:
             try:
