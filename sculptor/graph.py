@@ -291,16 +291,21 @@ class Graph:
         every distinct CBLA parameter set once in ``cbla_sets``, trailing newline."""
         sets, set_of = _cbla_sets(self.nodes)
 
+        spans: dict[int, str] = {}  # a template's spans are shared by all its instances: each written once
+
         def plain(value: Any) -> Any:
             """What the C encoder cannot write itself: a graph element as its fields."""
-            if type(value) is Span:
-                return value.text()
-            if _field_names(type(value)) is None:
-                raise TypeError(f"{type(value).__name__} is not part of a graph")
-            fields = value.__dict__
-            if type(value) is Node and value.cbla is not None:
-                return {**fields, "cbla": set_of[value.name]}
-            return fields
+            cls = type(value)
+            if cls is Span:
+                text = spans.get(id(value))
+                if text is None:
+                    text = spans[id(value)] = value.text()
+                return text
+            if cls is Node and value.cbla is not None:
+                return {**value.__dict__, "cbla": set_of[value.name]}
+            if _field_names(cls) is None:
+                raise TypeError(f"{cls.__name__} is not part of a graph")
+            return value.__dict__
 
         encode = _one_line_encoder(plain)
         top = {name: getattr(self, name) for name in _field_names(Graph)}
