@@ -27,7 +27,7 @@ from sculptor.lang.model import Entity, RProp, Resolved, RSection
 from sculptor.lang.names import NameTable, Target
 from sculptor.lang.options import Opt, OptionError, coerce
 from sculptor.lang.randomlinks import random_links
-from sculptor.lang.schemas import options_by_name
+from sculptor.lang.schemas import option_defaults, options_by_name
 from sculptor.lang.values import RefVal
 from sculptor.safety.ceilings import LANGUAGE_OPTIONS, MIN_COOL_RATIO, Ceilings, ms, permille
 
@@ -130,8 +130,9 @@ class Checker:
     def options(self, ent: Entity, kind: str) -> dict[str, Any]:
         """``ent``'s option values, checked against the options of declaration ``kind``, defaults filled in."""
         known = options_by_name(kind)
+        defaults, required = option_defaults(kind)
         coerced = self.coerced
-        values: dict[str, Any] = {}
+        values = dict(defaults)
         for key, p in ent.props.items():
             o = known.get(key)
             if o is None:
@@ -151,14 +152,10 @@ class Checker:
                 values[key] = _FAILED
             else:
                 coerced[(id(o), id(v))] = (v, x)
-        if len(values) < len(known):
-            for o in known.values():
-                if o.name not in values:
-                    if o.required:
-                        self.err("E310", f"'{o.name}' is required in {ent.kind} {ent.name}.", f"Add '{o.name} = ...' to it.", ent.name_span)
-                        values[o.name] = _FAILED
-                    else:
-                        values[o.name] = o.default
+        for o in required:
+            if o.name not in values:
+                self.err("E310", f"'{o.name}' is required in {ent.kind} {ent.name}.", f"Add '{o.name} = ...' to it.", ent.name_span)
+                values[o.name] = _FAILED
         return values
 
     def run(self, links: str | None, profile: str | None) -> Checked:

@@ -9,6 +9,7 @@ activity node (its Gaussian), the header.
 from __future__ import annotations
 
 import functools
+from typing import Any
 
 from sculptor import devices
 from sculptor.devices.base import Property
@@ -82,6 +83,13 @@ def schema(kind: str) -> tuple[Opt, ...]:
 def options_by_name(kind: str) -> dict[str, Opt]:
     """:func:`schema` of ``kind`` by option name (built once per kind; read, never changed)."""
     return {o.name: o for o in schema(kind)}
+
+
+@functools.lru_cache(maxsize=None)
+def option_defaults(kind: str) -> tuple[dict[str, Any], tuple[Opt, ...]]:
+    """The defaults of ``kind``'s optional options and its required options (built once per kind)."""
+    opts = schema(kind)
+    return {o.name: o.default for o in opts if not o.required}, tuple(o for o in opts if o.required)
 
 
 def declaration_kinds() -> tuple[str, ...]:
