@@ -56,7 +56,8 @@ prescribed thresholds)
   ``cbla`` (dict of the engine's constructor parameters with exactly the
   names of docs/contracts.md "CBLA engine", all present; or None),
   ``prescribed`` (:class:`Prescribed` or None), ``start_engine`` ("cbla" |
-  "prescribed"), ``position`` (x, y, z or None). The CBLA sensor vector is
+  "prescribed" | "hybrid": CBLA with the prescribed ``when`` rules as a
+  reflex, docs/cbla.md "Reflex"), ``position`` (x, y, z or None). The CBLA sensor vector is
   ``inputs + linked`` (:attr:`Node.sensors`).
 - ``ClusterActivity``, ``Prescribed``, ``Rule``, ``Trigger``, ``Compare``,
   ``Action``, ``RandomActivation``: exactly as docs/contracts.md
@@ -215,7 +216,7 @@ class Node:
     linked: tuple[str, ...]
     cbla: dict[str, Any] | None
     prescribed: Prescribed | None
-    start_engine: Literal["cbla", "prescribed"]
+    start_engine: Literal["cbla", "prescribed", "hybrid"]
     position: tuple[float, float, float] | None
     span: Span | None = None
 

@@ -103,13 +103,21 @@ class CBLAEngine:
         return self
 
     # -- public API ---------------------------------------------------------------------
-    def tick(self, sensors) -> TickResult:
+    def tick(self, sensors, taken=None) -> TickResult:
         """One step of Algorithm 1: learn from S(t+1), then choose M(t+1).
 
         Scores the pending prediction S'(t+1) against `sensors`, adds the
         exemplar [SM(t), S(t+1)] to its region, updates the region's model,
         KGA and action value, maybe splits, then selects the next action.
+
+        `taken`, when given, is the action M(t) the node actually performed
+        instead of the one this engine chose (a reflex took over): the
+        exemplar is [S(t), taken, S(t+1)], learnt in the region `taken` falls
+        in and scored against that region's prediction for it, so what
+        another engine did is an exemplar rather than a gap.
         """
+        if taken is not None and self.started_ and self.pending_region_ is not None:
+            self._retake(taken)
         if (self.started_ and type(sensors) is np.ndarray and sensors.dtype is _FLOAT
                 and sensors.shape == self._sensor_shape):  # the runtime's case, _sensors inline
             s = sensors.tolist()
@@ -334,24 +342,42 @@ class CBLAEngine:
                 x1.append(1.0)
         region = tree.regions[tree.leaf_ids[region_pos]]
         self.pending_x_ = x1  # [S(t+1), M(t+1), 1]
+        prediction, self.pending_pred_ = self._predict(region, x1)
+        self.pending_region_ = region.id
+        self.tick_ += 1
+        return TickResult(action, prediction, error, region.id, len(tree.leaf_ids),
+                          tree.leaf_ql[region_pos], best_action, eps, explored,
+                          rel, m_max, idle, scored)
+
+    def _predict(self, region, x1: list[float]) -> tuple[np.ndarray, list[float]]:
+        """S' for x1 = [S, M, 1] by the region's expert, as an array and as floats."""
         pred = region.sparse
         if pred is not None:
             # Every coefficient is zero, so [S, M, 1] W is exactly the intercepts (finite
             # x times zero adds only zeros); a zero intercept goes the general way (its sign).
             if 0.0 in pred:
                 prediction = np.dot(x1, region.W)
-                pred = prediction.tolist()
-            else:
-                prediction = np.array(pred)
-        else:
-            prediction = np.dot(x1, region.W) if tree.uses_stats else tree.predict(region, x1)
-            pred = prediction.tolist()
-        self.pending_pred_ = pred
+                return prediction, prediction.tolist()
+            return np.array(pred), pred
+        tree = self.tree_
+        prediction = np.dot(x1, region.W) if tree.uses_stats else tree.predict(region, x1)
+        return prediction, prediction.tolist()
+
+    def _retake(self, taken) -> None:
+        """Re-aim the pending exemplar at the action actually performed: its region and that region's prediction."""
+        a = np.asarray(taken, dtype=float).reshape(-1)
+        if a.shape != (self.n_actions,) or not np.isfinite(a).all():
+            raise ValueError(f"CBLA tick: 'taken' must be {self.n_actions} finite action value(s), got {taken!r}")
+        a = np.minimum(np.maximum(a, self.action_lo_), self.action_hi_)
+        s = self.pending_x_[:self.n_sensors]
+        tree = self.tree_
+        pos = tree.lookup(s, a[None, :])
+        region = tree.regions[tree.leaf_ids[pos if isinstance(pos, int) else int(pos[0])]]
+        x1 = s + a.tolist()
+        x1.append(1.0)
+        self.pending_x_ = x1
+        self.pending_pred_ = self._predict(region, x1)[1]
         self.pending_region_ = region.id
-        self.tick_ += 1
-        return TickResult(action, prediction, error, region.id, len(tree.leaf_ids),
-                          tree.leaf_ql[region_pos], best_action, eps, explored,
-                          rel, m_max, idle, scored)
 
     def _draw(self, m_max: float) -> np.ndarray:
         """One uniform sample of the action range under the output cap m_max (a new array)."""

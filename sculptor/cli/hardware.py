@@ -22,6 +22,7 @@ from sculptor.backends.teensy import protocol as p
 from sculptor.backends.teensy.discovery import BoardTarget, resolve_cli
 from sculptor.backends.teensy.errors import HardwareError
 from sculptor.backends.teensy.layout import BoardLayout, board_layouts
+from sculptor.contracts.switching import ENGINES
 from sculptor.backends.teensy.live import LiveState, run_on_boards
 from sculptor.backends.teensy.tools import BoardInfo, LayoutPlan, describe_layout, layout_for, list_boards, plan_layout
 from sculptor.backends.teensy.tools import poke as poke_board
@@ -325,7 +326,7 @@ def _live_view(state: LiveState) -> Group:
 @profile_option
 @seed_option
 @click.option("--duration", type=DURATION, help="How long to run, e.g. 15m (default: until Ctrl-C).")
-@click.option("--engine", type=click.Choice(["cbla", "prescribed"]), help="Start every node on this engine.")
+@click.option("--engine", type=click.Choice(ENGINES), help="Start every node on this engine.")
 @log_options
 @click.option("--live/--no-live", default=True, show_default=True, help="Show the live view on stderr.")
 def run(file: Path, links, profile, seed: int, duration, engine, log: Path | None, no_log: bool,

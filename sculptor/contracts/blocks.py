@@ -21,7 +21,6 @@ import numpy as np
 from sculptor.contracts.ticks import ENGINE_CODES, FIELDS, FLAG, INT, RESULT_FIELDS, ROW, ROW_FIELDS, TickRecord
 
 _ENGINE_NAMES = {code: name for name, code in ENGINE_CODES.items()}
-_CBLA, _PRESCRIBED = float(ENGINE_CODES["cbla"]), float(ENGINE_CODES["prescribed"])
 _NAN = float("nan")
 _NO_RESULT = SimpleNamespace(**dict.fromkeys(RESULT_FIELDS, _NAN))  # a prescribed tick's learner fields
 _INT_FIELDS = {f.name for f in FIELDS if f.kind is INT}
@@ -79,13 +78,14 @@ class TickBlock:
 
     @classmethod
     def pack(cls, time: float, layout: BlockLayout, levels: Iterable[float], results: Iterable[Any],
-             sensors: np.ndarray) -> TickBlock:
-        """The block of one group tick: each node's output level and its engine's tick result
-        (None for a prescribed tick; ``best_action`` becomes an output level like ``output``)."""
+             sensors: np.ndarray, engines: Iterable[float]) -> TickBlock:
+        """The block of one group tick: each node's output level, its engine's tick result (None when no
+        learner ticked; ``best_action`` becomes an output level like ``output``) and the code
+        (:data:`~sculptor.contracts.ticks.ENGINE_CODES`) of the engine that set the output."""
         rows, predictions, pack_row = [], [], _pack_row
-        for level, res, lo, scale in zip(levels, results, layout.action_lo, layout.action_scale):
+        for level, res, engine, lo, scale in zip(levels, results, engines, layout.action_lo, layout.action_scale):
             if res is None:
-                rows.append(pack_row(time=time, output=level, error=_NAN, best_action=_NAN, engine=_PRESCRIBED,
+                rows.append(pack_row(time=time, output=level, error=_NAN, best_action=_NAN, engine=engine,
                                      prediction_length=-1.0, result=_NO_RESULT))
                 continue
             prediction, best, error = res.prediction, res.best_action, res.error  # the engine's own arrays, inline:
@@ -94,7 +94,7 @@ class TickBlock:
             predictions.append(prediction)  # joined below through the buffer protocol, no bytes per node
             best = ((best.item(0) if type(best) is _ARRAY else _first(best)) - lo) * scale
             rows.append(pack_row(time=time, output=level, error=_NAN if error is None else error,
-                                 best_action=0.0 if best < 0.0 else 1.0 if best > 1.0 else best, engine=_CBLA,
+                                 best_action=0.0 if best < 0.0 else 1.0 if best > 1.0 else best, engine=engine,
                                  prediction_length=prediction.size, result=res))
         return cls(time, layout, b"".join(rows), _float64_bytes(sensors), _join_floats(predictions))
 
@@ -110,7 +110,7 @@ class TickBlock:
             fields = dict(zip(ROW_FIELDS, row))
             engine, length = _ENGINE_NAMES[int(fields.pop("engine"))], int(fields.pop("prediction_length"))
             seen, s = sensors[s:s + width], s + width
-            if engine == "prescribed":
+            if length < 0:  # no learner ticked
                 out.append(TickRecord(fields["time"], node, engine, seen, fields["output"]))
                 continue
             fields["prediction"], p = predictions[p:p + length], p + length

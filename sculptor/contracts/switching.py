@@ -15,9 +15,12 @@ from typing import TYPE_CHECKING, Literal
 if TYPE_CHECKING:
     from sculptor.graph import Graph
 
-#: Every engine a node may run, in the order of their codes in packed tick rows.
-ENGINES = ("cbla", "prescribed")
-EngineName = Literal["cbla", "prescribed"]
+#: Every engine a node may run: the learner, the rules, or the learner with a reflex (docs/cbla.md "Reflex").
+ENGINES = ("cbla", "prescribed", "hybrid")
+EngineName = Literal["cbla", "prescribed", "hybrid"]
+#: Who may set a node's output at a tick, in the order of their codes in packed tick rows (a tick record's
+#: ``engine``): a hybrid node's ticks are its learner's (``cbla``) or its reflex's (``reflex``).
+ACTORS = ("cbla", "prescribed", "reflex")
 #: The word for the whole sculpture where a scope is written out (a scenario's switch ``target``).
 ALL = "all"
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import struct
 from dataclasses import dataclass, field, make_dataclass
 
-from sculptor.contracts.switching import ENGINES
+from sculptor.contracts.switching import ACTORS
 
 
 @dataclass(frozen=True)
@@ -81,7 +81,8 @@ class TickField:
 FIELDS: tuple[TickField, ...] = (
     TickField("time", REAL, "run time in seconds", constraint="NOT NULL"),
     TickField("node", NAME, "the node that ticked", constraint="NOT NULL REFERENCES nodes(id)"),
-    TickField("engine", ENGINE, "the engine that ticked: `cbla` or `prescribed`"),
+    TickField("engine", ENGINE, "the engine that set the output: `cbla`, `prescribed` or, on a hybrid node, "
+                                 "`reflex` (a reflex row between the node's ticks has no learner fields)"),
     TickField("sensors", VECTOR, "the normalised (0..1) sensor vector the engine saw, the averages of the node's "
                                  "period"),
     TickField("output", REAL, "the node's output level 0..1 (a vector output is stored as its mean)"),
@@ -116,8 +117,8 @@ RESULT_FIELDS: tuple[str, ...] = tuple(f.name for f in FIELDS if f.from_result)
 ROW_FIELDS: tuple[str, ...] = (*(f.name for f in FIELDS if f.kind.packed == "row"), "engine", "prediction_length")
 #: One packed row, in the machine's byte order (a row goes from the run to its recorder's writer on this machine).
 ROW = struct.Struct(f"={len(ROW_FIELDS)}d")
-#: The engine codes of packed rows.
-ENGINE_CODES: dict[str, int] = {name: code for code, name in enumerate(ENGINES, 1)}
+#: The engine codes of packed rows: who set the output (:data:`~sculptor.contracts.switching.ACTORS`).
+ENGINE_CODES: dict[str, int] = {name: code for code, name in enumerate(ACTORS, 1)}
 
 
 def table_columns(version: int, vector_type: str) -> list[str]:

@@ -385,6 +385,13 @@ class Checker:
         if start == "prescribed" and "prescribed" not in ent.sections:
             self.err("E310", f"Node {ent.name} starts with prescribed but has no 'prescribed {{ }}' block.",
                      "Add its rules in 'prescribed { }' or write start = cbla.", _span_of(ent, "start"))
+        if start == "hybrid" and (cbla is None or "prescribed" not in ent.sections
+                                  or not ent.sections["prescribed"].rules):
+            self.err("E310", f"Node {ent.name} starts with hybrid but has no "
+                             + ("'cbla { }' block." if cbla is None and "prescribed" in ent.sections
+                                else "'when' rule in a 'prescribed { }' block to react with."),
+                     "A hybrid node runs CBLA with its prescribed 'when' rules as a reflex: give it 'cbla { }' "
+                     "and at least one 'when' rule in 'prescribed { }', or write start = cbla.", _span_of(ent, "start"))
         if out is None or None in inputs or _FAILED in (o["inputs"], o["period"], o["samples"]):
             return
         self.out.nodes[ent.name] = CheckedNode(ent, kind, out[0], out[1], inputs, cbla, pres, start)

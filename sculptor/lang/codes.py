@@ -61,7 +61,7 @@ CODES: dict[str, Code] = {c.code: c for c in (
     Code("E307", "out of range", "a value out of range (0 < b < 1, eps_min <= eps_max, windows >= 1, zoom_candidates > 3, ...)"),
     Code("E308", "wrong unit", "a unit of the wrong dimension (a time where a level is expected, ...)"),
     Code("E309", "impossible links", "a random link request that cannot be met"),
-    Code("E310", "missing", "something required is missing (an option, a board, a node's inputs, a pulse's times, a ramp's rate, a cbla block for `start = cbla`)"),
+    Code("E310", "missing", "something required is missing (an option, a board, a node's inputs, a pulse's times, a ramp's rate, a cbla block for `start = cbla`, a `when` rule for `start = hybrid`)"),
     Code("E311", "malformed value", "a malformed value (a string where a name is expected, sigmoid with both k and (c, d), ...)"),
     Code("E312", "self-link", "a link from a node to itself"),
     Code("E313", "looser than the board", "an SMA wire's limits looser than its board's ceilings (a longer `max_on_time` than "

@@ -12,6 +12,7 @@ import functools
 
 from sculptor import devices
 from sculptor.devices.base import Property
+from sculptor.contracts.switching import ENGINES
 from sculptor.devices.drivers import DRIVERS
 from sculptor.graph import BOARD_PROTOCOL
 from sculptor.lang.options import REQUIRED, Opt
@@ -49,7 +50,7 @@ SCHEMAS: dict[str, tuple[Opt, ...]] = {
         Opt("inputs", "refs", ()),
         Opt("period", "period", None, lo=0, lo_open=True),
         Opt("samples", "int", None, lo=1),
-        Opt("start", "choice", None, choices=("cbla", "prescribed")),
+        Opt("start", "choice", None, choices=ENGINES),
         Opt("position", "position"),
     ),
     "activity": (

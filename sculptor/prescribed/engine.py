@@ -165,6 +165,15 @@ class PrescribedEngine:
         if level is not None:
             self.output_ = min(max(float(level), 0.0), 1.0)
 
+    @property
+    def acting(self) -> bool:
+        """True while one of the rules (not `otherwise`, not a random activation) set the last tick's level."""
+        return self.source_ is not None and self.source_ != RANDOM
+
+    def follow(self, level: float) -> None:
+        """The output is at `level`, set by another engine (a reflex's CBLA): ramps and holds start from it."""
+        self.output_ = min(max(float(level), 0.0), 1.0)
+
     def _winner(self, t: float, inputs: Mapping[str, float]) -> tuple[int | None, Action]:
         """Update every trigger, then the first rule in force and not vetoed by `unless`."""
         winner: tuple[int | None, Action] = (None, self.spec.otherwise)

@@ -20,15 +20,17 @@ from sculptor.contracts.blocks import BlockLayout, TickBlock
 from sculptor.contracts.events import Event
 from sculptor.contracts.sink import Sink
 from sculptor.contracts.switching import EngineName
+from sculptor.contracts.ticks import ENGINE_CODES
 from sculptor.runtime.plan import NodePlan
 
-_LEVEL, _RESULT = attrgetter("level"), attrgetter("result")  # what a group's block packs of each runner
+_LEVEL, _RESULT, _CODE = attrgetter("level"), attrgetter("result"), attrgetter("code")  # what a block packs of each runner
+_CBLA, _PRESCRIBED, _REFLEX = (float(ENGINE_CODES[e]) for e in ("cbla", "prescribed", "reflex"))
 
 
 class Learner(Protocol):
     """The CBLA engine as the runtime uses it (docs/contracts.md "CBLA engine")."""
 
-    def tick(self, sensors: np.ndarray) -> Any: ...
+    def tick(self, sensors: np.ndarray, taken: np.ndarray | None = None) -> Any: ...
 
     def resume(self, sensors: np.ndarray) -> Any: ...
 
@@ -36,9 +38,13 @@ class Learner(Protocol):
 class RuleEngine(Protocol):
     """The prescribed engine as the runtime uses it: raw inputs in, a level 0..1 out."""
 
+    acting: bool
+
     def tick(self, t: float, inputs: Mapping[str, float]) -> float: ...
 
     def resume(self, level: float | None = None) -> None: ...
+
+    def follow(self, level: float) -> None: ...
 
 
 class ValueView(Mapping[str, float]):
@@ -67,22 +73,29 @@ class NodeRunner:
         The node's slots in the run's vectors.
     cbla, prescribed : engine or None
         At least one is given.
-    engine : {"cbla", "prescribed"}
+    engine : {"cbla", "prescribed", "hybrid"}
         The engine that runs first.
+    reflex : RuleEngine or None
+        The node's prescribed ``when`` rules alone, for hybrid mode: checked
+        every I/O cycle by :class:`Reflexes`, while CBLA chooses at the node's
+        ticks everything the rules leave alone (docs/cbla.md "Reflex").
     """
 
     __slots__ = (
-        "name", "cluster", "plan", "cbla", "prescribed", "engine", "resume_pending",
-        "action_lo", "action_scale", "output_index", "virtual_index", "idle", "ticks", "level", "result",
+        "name", "cluster", "plan", "cbla", "prescribed", "reflex", "engine", "resume_pending",
+        "action_lo", "action_scale", "output_index", "virtual_index", "idle", "ticks", "level", "result", "code",
+        "_reflexed", "_level_sum", "_cycles",
     )
 
-    def __init__(self, plan: NodePlan, cbla: Learner | None, prescribed: RuleEngine | None, engine: EngineName):
+    def __init__(self, plan: NodePlan, cbla: Learner | None, prescribed: RuleEngine | None, engine: EngineName,
+                 reflex: RuleEngine | None = None):
         node = plan.node
         self.name = node.name
         self.cluster = node.cluster
         self.plan = plan
         self.cbla = cbla
         self.prescribed = prescribed
+        self.reflex = reflex if cbla is not None else None
         self.engine: EngineName = engine
         self.resume_pending = False
         lo, hi = _action_bounds(node.cbla)
@@ -93,18 +106,23 @@ class NodeRunner:
         self.ticks = 0
         self.level = 0.0
         self.result: Any = None  # the CBLA engine's last tick result; None after a prescribed tick
+        self.code = _CBLA if engine != "prescribed" else _PRESCRIBED  # ENGINE_CODES of who set the output last
+        self._reflexed = False  # the reflex set the output since the last tick
+        self._level_sum, self._cycles = 0.0, 0  # output levels the exchanges carried since the last tick
 
     def has(self, engine: EngineName) -> bool:
+        if engine == "hybrid":
+            return self.reflex is not None
         return (self.cbla if engine == "cbla" else self.prescribed) is not None
 
     def switch(self, engine: EngineName) -> bool:
         """Run ``engine`` from the next tick on; False when the node lacks it or already runs it."""
         if engine == self.engine or not self.has(engine):
             return False
-        if engine == "cbla":
-            self.resume_pending = True  # the pending prediction is stale after a pause
-        else:
+        if engine == "prescribed":
             self.prescribed.resume(self.level)  # ramps and holds continue from the output now
+        elif self.engine == "prescribed":
+            self.resume_pending = True  # the pending prediction is stale after a pause
         self.engine = engine
         self.idle = False
         return True
@@ -112,24 +130,54 @@ class NodeRunner:
     def tick(self, t: float, sensors: np.ndarray, raw: ValueView) -> float:
         """One node tick: returns the output level 0..1 for the node's channel."""
         self.ticks += 1
-        if self.engine == "cbla":
-            if self.resume_pending:
-                self.resume_pending = False
-                res = self.cbla.resume(sensors)
-            else:
-                res = self.cbla.tick(sensors)
-            level = (float(res.action[0]) - self.action_lo) * self.action_scale
-            level = 0.0 if level < 0.0 else 1.0 if level > 1.0 else level
-            self.idle = bool(res.idle)
+        if self.engine == "prescribed":
+            level = float(self.prescribed.tick(t, raw))
+            level = 0.0 if not level > 0.0 else 1.0 if level > 1.0 else level
+            self.idle = level == 0.0
             self.level = level
-            self.result = res
+            self.result = None
+            self.code = _PRESCRIBED
             return level
-        level = float(self.prescribed.tick(t, raw))
-        level = 0.0 if not level > 0.0 else 1.0 if level > 1.0 else level
-        self.idle = level == 0.0
+        if self.resume_pending:
+            self.resume_pending = False
+            res = self.cbla.resume(sensors)
+        elif self._reflexed:  # what the outputs carried over the period is the exemplar's action
+            res = self.cbla.tick(sensors, np.array([self.action_lo + self._level_sum / (self._cycles * self.action_scale)]))
+        else:
+            res = self.cbla.tick(sensors)
+        self._reflexed, self._level_sum, self._cycles = False, 0.0, 0
+        self.result = res
+        self.idle = bool(res.idle)
+        if self.engine == "hybrid" and self.reflex.acting:  # the reflex keeps the output it set
+            self.code = _REFLEX
+            return self.level
+        level = (float(res.action[0]) - self.action_lo) * self.action_scale
+        level = 0.0 if level < 0.0 else 1.0 if level > 1.0 else level
         self.level = level
-        self.result = None
+        self.code = _CBLA
         return level
+
+    def react(self, t: float, raw: ValueView) -> bool:
+        """One I/O cycle of the reflex; True when it changed the output (now :attr:`level`).
+
+        The level the cycle's exchange carried is added to the period's sum
+        first, so the next CBLA tick learns the mean output of its period.
+        Once the rules let go, the reflex's last level stays until CBLA's next tick.
+        """
+        current = self.level
+        self._level_sum += current
+        self._cycles += 1
+        reflex = self.reflex
+        reflex.follow(current)
+        level = float(reflex.tick(t, raw))
+        if not reflex.acting:
+            return False
+        self._reflexed = True
+        level = 0.0 if not level > 0.0 else 1.0 if level > 1.0 else level
+        if level == current:
+            return False
+        self.level, self.result, self.code, self.idle = level, None, _REFLEX, level == 0.0
+        return True
 
 
 def _action_bounds(cbla: Mapping[str, Any] | None) -> tuple[float, float]:
@@ -214,7 +262,38 @@ class RateGroup:
         self._skip = True
         if self.sink is not None:
             runners = self.runners
-            self.sink.ticks(TickBlock.pack(t, self.layout, map(_LEVEL, runners), map(_RESULT, runners), norm))
+            self.sink.ticks(TickBlock.pack(t, self.layout, map(_LEVEL, runners), map(_RESULT, runners), norm,
+                                           map(_CODE, runners)))
+
+
+class Reflexes:
+    """Every hybrid node's reflex, once per I/O cycle, right after the exchange (docs/cbla.md "Reflex").
+
+    A rule that comes into force sets the node's output target at once, so
+    the next exchange carries it: the answer to a trigger takes one I/O
+    cycle, not a node period. Each change is recorded as a ``reflex`` tick
+    row at the cycle's time (the sensors as read then, no learner fields).
+    """
+
+    def __init__(self, runners: list[NodeRunner], values: np.ndarray, lo: np.ndarray, span: np.ndarray,
+                 targets: np.ndarray, raw: ValueView):
+        self.runners = [r for r in runners if r.reflex is not None]
+        self.values, self.targets, self.raw = values, targets, raw
+        self.sink: Sink | None = None
+        self._lo = {r.name: lo[r.plan.sensor_index] for r in self.runners}
+        self._span = {r.name: span[r.plan.sensor_index] for r in self.runners}
+        self._layouts = {r.name: BlockLayout((r.name,), (len(r.plan.sensor_index),), (r.action_lo,), (r.action_scale,))
+                         for r in self.runners}
+
+    def tick(self, t: float) -> None:
+        targets, values, raw = self.targets, self.values, self.raw
+        for r in self.runners:
+            if r.engine == "hybrid" and r.react(t, raw):
+                targets[r.output_index] = r.level
+                values[r.virtual_index] = r.level
+                if self.sink is not None:
+                    seen = np.clip((values[r.plan.sensor_index] - self._lo[r.name]) / self._span[r.name], 0.0, 1.0)
+                    self.sink.ticks(TickBlock.pack(t, self._layouts[r.name], (r.level,), (None,), seen, (_REFLEX,)))
 
 
 class Samples:

@@ -25,11 +25,11 @@ from sculptor.graph import Graph, Node
 from sculptor.runtime.activity import Activities
 from sculptor.runtime.clock import Clock
 from sculptor.runtime.iocycle import IoCycle, io_period_for
-from sculptor.runtime.nodes import Learner, NodeRunner, RateGroup, RuleEngine, Samples, ValueView, switch_event
+from sculptor.runtime.nodes import Learner, NodeRunner, RateGroup, Reflexes, RuleEngine, Samples, ValueView, switch_event
 from sculptor.runtime.plan import PlanError, plan as make_plan
 from sculptor.runtime.scheduler import Scheduler, Task
 
-IO_PRIORITY, ACTIVITY_PRIORITY, NODE_PRIORITY = 0, 1, 2
+IO_PRIORITY, ACTIVITY_PRIORITY, REFLEX_PRIORITY, NODE_PRIORITY = 0, 1, 2, 3
 
 
 def node_seeds(seed: int, n: int) -> list[int]:
@@ -78,6 +78,18 @@ def prescribed_engine(node: Node, seed: int, activity: str | None) -> RuleEngine
     return PrescribedEngine(node.prescribed, seed, activity=activity, name=node.name)
 
 
+def reflex_engine(node: Node, seed: int) -> RuleEngine | None:
+    """A node's reflex for hybrid mode: its prescribed ``when`` rules alone (no ``otherwise``, no random
+    activation: CBLA chooses everything else); None without rules or without a CBLA engine."""
+    from sculptor.graph import Action, Prescribed
+    from sculptor.prescribed import PrescribedEngine
+
+    if node.cbla is None or node.prescribed is None or not node.prescribed.rules:
+        return None
+    return PrescribedEngine(Prescribed(node.prescribed.rules, Action("set", 0.0), None), seed,
+                            name=f"{node.name} (reflex)")
+
+
 class Runtime:
     """Runs a graph against a backend; single-threaded, deterministic on a virtual clock.
 
@@ -93,7 +105,7 @@ class Runtime:
         Receives one TickRecord per node tick and every event.
     io_period : float, optional
         Seconds per I/O cycle; default :func:`io_period_for`.
-    engine : {"cbla", "prescribed"}, optional
+    engine : {"cbla", "prescribed", "hybrid"}, optional
         Start every node that has it on this engine instead of its ``start_engine``.
     switches : iterable of Switch
         Engine switches at given run times (a scenario's).
@@ -166,10 +178,11 @@ class Runtime:
                 )
             if cbla is None and rules is None:
                 raise ValueError(f"node {node.name!r} has neither a CBLA nor a prescribed engine")
+            reflex = reflex_engine(node, seed)
             first = check_engine(engine) if engine else node.start_engine
-            if (cbla if first == "cbla" else rules) is None:
+            if {"cbla": cbla, "prescribed": rules, "hybrid": reflex}[first] is None:
                 first = "prescribed" if cbla is None else "cbla"
-            runner = NodeRunner(np_, cbla, rules, first)
+            runner = NodeRunner(np_, cbla, rules, first, reflex)
             # a restored engine's pending prediction belongs to the run that saved it
             runner.resume_pending = node.name in learners
             runners.append(runner)
@@ -188,6 +201,9 @@ class Runtime:
         for g in groups:
             g.sink = self.sink
         self.io.on_sample.append(Samples(groups, self.values))  # every group's sample() in one pass
+        self.reflexes = Reflexes(self.runners, self.values, self.plan.value_lo, self.plan.value_span,
+                                 self.io.targets, raw)
+        self.reflexes.sink = self.sink
         return groups
 
     # -- running ---------------------------------------------------------
@@ -202,6 +218,8 @@ class Runtime:
         if self.activities.nodes:
             self.scheduler.add("activity", self.activities.period(), lambda t: self.activities.update(),
                                priority=ACTIVITY_PRIORITY)
+        if self.reflexes.runners:
+            self.scheduler.add("reflex", self.io_period, self.reflexes.tick, priority=REFLEX_PRIORITY)
         for g in self.groups:
             self.scheduler.add(f"nodes@{g.period:g}s", g.period, g.tick, priority=NODE_PRIORITY)
         self.started = True

@@ -176,7 +176,7 @@ def simulate(
         Run length in seconds, or in ticks of the slowest node.
     seed : int
         Seeds engines and physics; same graph, scenario and seed give the same trace.
-    engine : {"cbla", "prescribed"}, optional
+    engine : {"cbla", "prescribed", "hybrid"}, optional
         Start every node on this engine.
     learners : mapping, optional
         Node name -> CBLA engine to continue with (restored by ``--resume``).

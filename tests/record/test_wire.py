@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from sculptor.contracts.switching import ENGINES
+from sculptor.contracts.switching import ACTORS
 from sculptor.contracts.ticks import ENGINE, FIELDS, FLAG, INT, NAME, REAL, TICK_FIELDS, VECTOR
 from sculptor.record import encode, wire
 from sculptor.record.recorder import _new_file, _open_for_writing
@@ -25,7 +25,7 @@ vector = maybe(st.lists(finite, max_size=5))
 
 #: A value of each kind of tick field (the node's name from the two of the test log).
 _BY_KIND = {REAL: maybe(finite), INT: maybe(st.integers(0, 1000)), FLAG: maybe(st.booleans()), VECTOR: vector,
-            NAME: st.sampled_from(["a", "b.c"]), ENGINE: maybe(st.sampled_from([*ENGINES]))}
+            NAME: st.sampled_from(["a", "b.c"]), ENGINE: maybe(st.sampled_from([*ACTORS]))}
 record = st.fixed_dictionaries({f.name: finite if f.kind is REAL and "NOT NULL" in f.constraint else _BY_KIND[f.kind]
                                 for f in FIELDS})
 COLUMNS = TICK_FIELDS

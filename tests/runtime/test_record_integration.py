@@ -13,7 +13,7 @@ from sculptor.prescribed import activation_probability
 from sculptor.record import Recorder, SessionInfo
 from sculptor.runtime import ListSink, Runtime, Switch, VirtualClock, simulate
 from sculptor.contracts.blocks import BlockLayout, TickBlock
-from sculptor.contracts.ticks import TickRecord
+from sculptor.contracts.ticks import ENGINE_CODES, TickRecord
 from sculptor.runtime.records import Fanout
 from sculptor.backends.sim import Scenario, SimBackend
 from sculptor.backends.sim.scenario import PlacedObject
@@ -99,7 +99,7 @@ def test_records_and_blocks_given_in_turn_are_stored_in_that_order(tmp_path):
     simulate(g, SimBackend(), duration=3.0, seed=1, sink=sink)
     first, *rest = sink.records
     block = TickBlock.pack(5.0, BlockLayout(("c1.l0.light",), (len(first.sensors),), (0.0,), (1.0,)),
-                           [0.5], [None], np.array(first.sensors))
+                           [0.5], [None], np.array(first.sensors), [ENGINE_CODES["prescribed"]])
     with Recorder.create(tmp_path / "mixed.sqlite", SessionInfo(graph=g, backend="sim")) as rec:
         rec.tick(first)
         rec.ticks(block)
