@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sculptor.analysis import metrics
+from sculptor.analysis.behaviour import Latency, Variety, latency, variety
 from sculptor.analysis.binning import LOOKBACK, Binned, binned_levels, session_span
 from sculptor.analysis.errors import AnalysisError
 from sculptor.analysis.ratings import Sample
@@ -51,6 +52,8 @@ class Report:
     series: dict[str, np.ndarray]
     samples: list[SampleResult] = field(default_factory=list)
     correlation: dict[str, dict[str, float]] = field(default_factory=dict)
+    latency: Latency | None = None
+    variety: Variety | None = None
 
     def to_dict(self) -> dict:
         """Plain JSON-able form (NaN as None)."""
@@ -59,6 +62,8 @@ class Report:
             "total": _num(self.total), "clusters": {k: _num(v) for k, v in self.clusters.items()},
             "samples": [{k: _num(v) for k, v in vars(s).items()} for s in self.samples],
             "correlation": {k: {m: _num(x) for m, x in v.items()} for k, v in self.correlation.items()},
+            "latency": None if self.latency is None else vars(self.latency),
+            "variety": None if self.variety is None else vars(self.variety),
         }
 
 
@@ -66,7 +71,8 @@ def analyze(path: str | os.PathLike, *, session: int | None = None, start: float
             end: float | None = None, width: float = 1.0, select: str | None = None,
             samples: Sequence[Sample] = (), visitor: Sequence[float] | None = None,
             positions: Mapping[str, Sequence[float]] | None = None) -> Report:
-    """Compute the activation metrics of a session between ``start`` and ``end`` (run seconds).
+    """Compute the activation metrics of a session between ``start`` and ``end`` (run seconds), with its
+    response latency and variety (:mod:`sculptor.analysis.behaviour`).
 
     Parameters
     ----------
@@ -97,6 +103,8 @@ def analyze(path: str | os.PathLike, *, session: int | None = None, start: float
         _check_window(s.id, lo, hi, span)
         window = _levels(log, s.id, lo, hi, width, select)
         report = _window_report(s.id, lo, hi, window)
+        report.latency = latency(log, s.id, lo, hi)
+        report.variety = variety(log, s.id, lo, hi)
         if samples:
             for x in samples:
                 _check_sample(s.id, x, span, width)

@@ -59,11 +59,12 @@ def _image(ctx: click.Context, param: click.Parameter, value: str) -> str:
               help="Visitor position for the proximal metrics (eq. 5.7, 5.8): x,y on the floor or x,y,z.")
 @click.option("--format", "fmt", type=click.Choice(["table", "json", "csv"]), default="table", show_default=True)
 def analyze(file, session, start, end, trigger, window, width, select, sample_times, ratings, visitor, fmt):
-    """Activation metrics of a logged run (thesis equations 5.1-5.8).
+    """Activation metrics of a logged run (thesis equations 5.1-5.8), response latency and variety.
 
     The table and JSON give the window's average total activation and per-cluster
-    activation (plus sample metrics and correlations when asked); CSV gives the
-    per-bin series.
+    activation (plus sample metrics and correlations when asked), the latency
+    from cone entries to the first output change and the action entropy and
+    repetition rate (docs/cbla.md "Reflex"); CSV gives the per-bin series.
     """
     if trigger is not None:
         if start is not None or end is not None:
@@ -108,6 +109,11 @@ def _table(report: Report) -> Table:
                 table.add_row(f"sample {s['time']:g} s {key.replace('_', ' ')} (eq. {label})", _fmt(s[key]))
     for metric, c in d["correlation"].items():
         table.add_row(f"Pearson r, {metric.replace('_', ' ')} vs rating (n={c['n']})", f"{_fmt(c['r'])} (p {_fmt(c['p'])})")
+    lat, var = report.latency, report.variety
+    table.add_row(f"response latency, median s ({lat.answered} of {lat.entries} cone entries)", _fmt(lat.median))
+    table.add_row("response latency, p95 s", _fmt(lat.p95))
+    table.add_row(f"action entropy, bits per 10 s window ({var.windows} windows)", _fmt(var.entropy))
+    table.add_row("repetition rate", _fmt(var.repetition))
     return table
 
 

@@ -48,3 +48,19 @@ def sculpture_name(graph_json: str | None) -> str | None:
     graph = json.loads(graph_json) if graph_json else None
     name = graph.get("sculpture") if isinstance(graph, dict) else None
     return name if isinstance(name, str) and name else None
+
+
+def channel_readers(graph_json: str | None) -> dict[str, set[str]]:
+    """Input channel -> the nodes that read it: as a CBLA sensor or in a prescribed rule's comparison
+    (the nodes whose output may answer what the channel sees)."""
+    out: dict[str, set[str]] = {}
+    for name, node in _nodes(graph_json):
+        read = list(node.get("inputs") or ())
+        for rule in (node.get("prescribed") or {}).get("rules") or ():
+            trigger = rule.get("trigger") or {}
+            for c in [*(trigger.get("on") or ()), *(trigger.get("off") or ()), *(rule.get("unless") or ())]:
+                read.append(c.get("input"))
+        for channel in read:
+            if isinstance(channel, str):
+                out.setdefault(channel, set()).add(name)
+    return out

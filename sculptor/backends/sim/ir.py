@@ -61,6 +61,8 @@ class IrSensors:
         """Sensors only a frond took off the background in the last call (None: unknown, rewrite all)."""
         self.signal = np.zeros(self.size) if signal is None else signal
         self.sigma = np.zeros(self.size) if sigma is None else sigma
+        self.seen = np.zeros(self.size, dtype=bool)
+        """Sensors with a visitor or object (not a frond) in their cone at the last call."""
 
     def distance(self, targets: np.ndarray, radii: np.ndarray) -> np.ndarray:
         """Metres from each sensor to the nearest target surface in its beam, or the background.
@@ -93,6 +95,7 @@ class IrSensors:
         """
         signal, sigma = self.signal, self.sigma
         if len(targets) == 0:
+            self.seen[:] = False
             # only what the last call set apart from the background needs writing back
             if not self._clear:
                 if self._fronds is not None:
@@ -109,6 +112,7 @@ class IrSensors:
             return
         self._fronds = None
         d = self.distance(targets, radii)
+        np.less(d, self.c.background, out=self.seen)
         if fronds is not None and fronds.size:
             d[fronds] = np.minimum(d[fronds], self.c.frond_distance)
         signal[:] = ir_counts(d, self.c)

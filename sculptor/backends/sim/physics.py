@@ -117,6 +117,9 @@ class SculpturePhysics:
         self._frond_flutter = np.full(len(self._frond_sensor), float(self._flutter))
         self._frond_seen = np.zeros(len(self._frond_sensor), dtype=bool)
         self.boards = self._slots(sculpture.boards, als + ir, acc, i, leds, motors, wires)
+        self._ir_names = [d.channels[0] for d in ir]
+        self._ir_board = [d.board for d in ir]
+        self._in_cone = np.zeros(len(ir), dtype=bool)
 
     def _slots(self, boards: tuple[str, ...], counted: tuple[SimDevice, ...], acc: tuple[SimDevice, ...],
                first_acc: int, leds: tuple[SimDevice, ...], motors: tuple[SimDevice, ...],
@@ -158,6 +161,8 @@ class SculpturePhysics:
             self.light.write(self.led, now.lux)
         if self.ir.size:
             self.ir.write(now.targets, now.radii, self._fronds_in_beam())
+            if len(now.targets) or self._in_cone.any():
+                self._cones(t)
         if self.fins.size:
             self.fins.write(self.wires.bend, self.motor, self._touch(now.touches))
         # reading = round((signal + sigma * N(0, 1)) / lsb) * lsb, clipped to the device's range
@@ -191,6 +196,15 @@ class SculpturePhysics:
             if k is not None:
                 strength[k] += s
         return strength
+
+    def _cones(self, t: float) -> None:
+        """A ``cone`` event when a visitor or object comes into an IR sensor's cone (``entered`` true) or leaves
+        it: the moments a response latency is measured from (docs/simulation.md)."""
+        seen = self.ir.seen
+        for k in np.flatnonzero(seen != self._in_cone):
+            self.boards[self._ir_board[k]].events.append(Event(t, "cone", self._ir_names[k], {"entered": bool(seen[k])}))
+            self.events_pending = True
+        self._in_cone[:] = seen
 
     def _check_heat(self, t: float) -> None:
         """One ``fault`` event when a wire passes its limit, one more when it is back under."""
