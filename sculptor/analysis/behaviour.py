@@ -60,7 +60,7 @@ def latency(log: LogReader, session: int, start: float, end: float, max_wait: fl
     s = log.session(session)
     readers = channel_readers(s.graph)
     ids = {name: nid for name, (nid, _) in log.nodes().items()}
-    node_ids, times, outputs = log.outputs(session, start - max_wait, end + max_wait)
+    node_ids, times, outputs = _by_time(*log.outputs(session, start - max_wait, end + max_wait))
     events = log.query("SELECT time, source, data FROM events WHERE session = ? AND kind = 'cone' AND time < ? "
                        "ORDER BY time", (session, end))
     left: dict[str, list[float]] = {}
@@ -83,18 +83,25 @@ def latency(log: LogReader, session: int, start: float, end: float, max_wait: fl
     return Latency(entries, len(found), float(np.median(found)), float(np.percentile(found, 95)), found)
 
 
+def _by_time(node_ids: np.ndarray, times: np.ndarray, outputs: np.ndarray) -> tuple[np.ndarray, ...]:
+    order = np.argsort(times, kind="stable")
+    return node_ids[order], times[order], outputs[order]
+
+
 def _first_change(times: np.ndarray, outputs: np.ndarray, t: float) -> float:
-    """Time of the first output after ``t`` that differs from the output in force at ``t`` (inf: none)."""
-    before = np.flatnonzero(times <= t)
+    """Time of the first output decided at or after ``t`` that differs from the one in force before (inf: none).
+
+    A decision goes out with the next exchange, one I/O cycle later, whichever engine made it."""
+    before = np.flatnonzero(times < t)
     level = outputs[before[-1]] if before.size else 0.0
-    after = np.flatnonzero((times > t) & (outputs != level))
+    after = np.flatnonzero((times >= t) & (outputs != level))
     return float(times[after[0]]) if after.size else np.inf
 
 
 def variety(log: LogReader, session: int, start: float, end: float, window: float = WINDOW,
             bins: int = BINS) -> Variety:
     """Action entropy over ``window`` s windows and repetition rate of every node's actions in [start, end)."""
-    node_ids, times, outputs = log.outputs(session, start, end)
+    node_ids, times, outputs = _by_time(*log.outputs(session, start, end))
     binned = np.minimum((outputs * bins).astype(np.int64), bins - 1)
     entropies, repeats, actions = [], 0, 0
     for n in np.unique(node_ids):

@@ -238,3 +238,21 @@ def test_an_unclosed_string_says_so():
             (d,) = exc.diagnostics
         assert (d.code, d.span.line, d.span.col) == ("E103", 1, src.index('"') + 1), src
         assert d.message == "This string is not closed before the end of its line."
+
+
+def test_start_hybrid_needs_cbla_and_a_when_rule_and_names_the_place():
+    from sculptor.lang import compile_source
+
+    src = ('board b { }\nir_proximity ir { pin = "A0" range = 0..4095 }\nled l { pin = "pwm0" }\nled k { pin = "pwm1" }\n'
+           'node n : generic {\n    output = l\n    inputs = [ir]\n    start = hybrid\n}\n'
+           'node m : generic {\n    output = k\n    inputs = [ir]\n    start = hybrid\n    prescribed { otherwise { off } }\n}\n')
+    found = [(d.code, d.span.line, d.span.col, d.message) for d in compile_source(src, "h.sculpt").diagnostics]
+    assert found == [
+        ("E310", 8, 13, "Node n starts with hybrid but has no 'when' rule in a 'prescribed { }' block to react with."),
+        ("E310", 13, 13, "Node m starts with hybrid but has no 'cbla { }' block."),
+    ]
+    ok = src.replace("    start = hybrid\n}", "    start = hybrid\n    prescribed { when ir > 1000 { on } }\n}", 1)
+    ok = ok.replace("    start = hybrid\n    prescribed { otherwise { off } }", "    start = hybrid\n    cbla { }\n"
+                    "    prescribed { when ir > 900 { set 50 % } }")
+    result = compile_source(ok, "h.sculpt")
+    assert not result.diagnostics and {n.start_engine for n in result.graph.nodes} == {"hybrid"}
