@@ -251,7 +251,7 @@ def test_start_hybrid_needs_cbla_and_a_when_rule_and_names_the_place():
         ("E310", 8, 13, "Node n starts with hybrid but has no 'when' rule in a 'prescribed { }' block to react with."),
         ("E310", 13, 13, "Node m starts with hybrid but has no 'cbla { }' block."),
     ]
-    ok = src.replace("    start = hybrid\n}", "    start = hybrid\n    prescribed { when ir > 1000 { on } }\n}", 1)
+    ok = src.replace("    start = hybrid\n}", "    start = hybrid\n    cbla { }\n    prescribed { when ir > 1000 { set 100 % } }\n}", 1)
     ok = ok.replace("    start = hybrid\n    prescribed { otherwise { off } }", "    start = hybrid\n    cbla { }\n"
                     "    prescribed { when ir > 900 { set 50 % } }")
     result = compile_source(ok, "h.sculpt")
