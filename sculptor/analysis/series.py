@@ -85,6 +85,8 @@ def run_time(log: LogReader, session: int) -> float | None:
 
 
 def events(log: LogReader, session: int) -> list[Mark]:
-    """The session's events in time order."""
-    rows = log.query("SELECT time, kind, source, data FROM events WHERE session = ? ORDER BY time, rowid", (session,))
+    """The session's events in time order, but its ``cone`` events: a visitor's walk is shaded already, and a
+    cone event per sensor passed would bury the figure's other marks (they serve the latency measure)."""
+    rows = log.query("SELECT time, kind, source, data FROM events WHERE session = ? AND kind != 'cone' "
+                     "ORDER BY time, rowid", (session,))
     return [Mark(t, kind, source, json.loads(data or "{}")) for t, kind, source, data in rows]

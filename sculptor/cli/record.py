@@ -59,7 +59,9 @@ def _image(ctx: click.Context, param: click.Parameter, value: str) -> str:
               help="Visitor position for the proximal metrics (eq. 5.7, 5.8): x,y on the floor or x,y,z.")
 @click.option("--format", "fmt", type=click.Choice(["table", "json", "csv"]), default="table", show_default=True)
 def analyze(file, session, start, end, trigger, window, width, select, sample_times, ratings, visitor, fmt):
-    """Activation metrics of a logged run (thesis equations 5.1-5.8), response latency and variety.
+    """Activation, latency and variety of a logged run.
+
+    Activation follows thesis equations 5.1-5.8.
 
     The table and JSON give the window's average total activation and per-cluster
     activation (plus sample metrics and correlations when asked), the latency

@@ -79,7 +79,7 @@ def test_graph_refuses_an_output_it_cannot_draw(run, tmp_path):
 
 def test_the_top_level_help_keeps_each_first_sentence_whole(run):
     text = run("--help").stdout
-    assert "analyze   Activation metrics of a logged run (thesis equations 5.1-5.8)." in text
+    assert "analyze   Activation, latency and variety of a logged run." in text
 
 
 @pytest.mark.parametrize("command", [["validate"], ["compile", "-o", "{tmp}/g.json"], ["fmt", "--check"]])

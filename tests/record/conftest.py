@@ -7,6 +7,7 @@ import pytest
 
 from sculptor.cbla.engine import TickResult
 from sculptor.contracts.blocks import BlockLayout, TickBlock
+from sculptor.contracts.ticks import ENGINE_CODES
 
 #: A group of 6 nodes with two sensors each, actions 0..1.
 GROUP = BlockLayout(tuple(f"c1.n{i}" for i in range(6)), (2,) * 6, (0.0,) * 6, (1.0,) * 6)
@@ -33,7 +34,7 @@ def block(t: float, output: float) -> TickBlock:
     """One tick of :data:`GROUP`, every node learning, every output ``output``."""
     result = TickResult(np.array([output]), np.array([0.1, 0.25]), 0.05, 0, 1, 0.01, np.array([output]), 0.3,
                         False, 1.0, 1.0, False, 0)
-    return TickBlock.pack(t, GROUP, [output] * 6, [result] * 6, np.full(12, 0.5))
+    return TickBlock.pack(t, GROUP, [output] * 6, [result] * 6, np.full(12, 0.5), [ENGINE_CODES["cbla"]] * 6)
 
 
 @pytest.fixture(params=["records", "blocks"])

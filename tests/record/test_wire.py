@@ -33,7 +33,7 @@ VECTORS = [f.name for f in FIELDS if f.kind is VECTOR]
 
 #: The names frame of the test log: nodes 'a' (id 1) and 'b.c' (id 2), and the engine codes.
 NAMES = wire.encode_json({"nodes": [[1, "a", None], [2, "b.c", None]],
-                          "engines": [[1, "cbla"], [2, "prescribed"], [3, None]]})
+                          "engines": [[1, "cbla"], [2, "prescribed"], [3, "reflex"], [4, None]]})
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +56,7 @@ def _store(log, records):
     conn, writer = log
     cols = encode.batch_columns(records)
     node_ids = [{"a": 1, "b.c": 2}[n] for n in cols[1]]
-    engine_ids = [{"cbla": 1, "prescribed": 2, None: 3}[e] for e in cols[2]]
+    engine_ids = [{"cbla": 1, "prescribed": 2, "reflex": 3, None: 4}[e] for e in cols[2]]
     conn.execute("BEGIN")
     conn.execute("DELETE FROM ticks")
     conn.execute("DELETE FROM tick_blocks")

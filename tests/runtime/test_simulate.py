@@ -77,7 +77,10 @@ def test_a_prescribed_trigger_is_answered_within_one_node_period():
     # and it lets go after the object left (set 1.0 hold 3 s, then off)
     assert all(level == 0.0 for t, level in light if t >= 24.0)
     # the scenario's object is recorded as a trigger at its time (plots mark it)
-    assert [(e.time, e.kind, e.source) for e in sink.events] == [(10.3, "trigger", "c1.l0.ir")]
+    assert [(e.time, e.kind, e.source) for e in sink.events if e.kind != "cone"] == [(10.3, "trigger", "c1.l0.ir")]
+    # and the sensor's cone reports it coming and going, at the first readings that see it and that do not
+    cones = [(e.source, e.detail["entered"]) for e in sink.events if e.kind == "cone"]
+    assert cones == [("c1.l0.ir", True), ("c1.l0.ir", False)]
 
 
 def test_scenario_switches_are_applied_at_their_time():

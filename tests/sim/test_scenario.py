@@ -104,7 +104,7 @@ def test_every_problem_is_reported_at_once():
     assert any("give either 'duration' or 'steps'" in l for l in lines)
     assert any("visitor[1].path: path points are not in time order" in l for l in lines)
     assert any("visitor[2].path[1]: a path point needs x and y, or near" in l for l in lines)
-    assert any("switch[1].engine: 'cbl' is not one of cbla, prescribed. did you mean 'cbla'?" in l for l in lines)
+    assert any("switch[1].engine: 'cbl' is not one of cbla, prescribed, hybrid. did you mean 'cbla'?" in l for l in lines)
     assert any("ambient.lux: expected a number, got a string" in l for l in lines)
 
 
