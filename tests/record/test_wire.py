@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from sculptor.contracts.switching import ENGINES
+from sculptor.contracts.switching import ACTORS
 from sculptor.contracts.ticks import ENGINE, FIELDS, FLAG, INT, NAME, REAL, TICK_FIELDS, VECTOR
 from sculptor.record import encode, wire
 from sculptor.record.recorder import _new_file, _open_for_writing
@@ -25,7 +25,7 @@ vector = maybe(st.lists(finite, max_size=5))
 
 #: A value of each kind of tick field (the node's name from the two of the test log).
 _BY_KIND = {REAL: maybe(finite), INT: maybe(st.integers(0, 1000)), FLAG: maybe(st.booleans()), VECTOR: vector,
-            NAME: st.sampled_from(["a", "b.c"]), ENGINE: maybe(st.sampled_from([*ENGINES]))}
+            NAME: st.sampled_from(["a", "b.c"]), ENGINE: maybe(st.sampled_from([*ACTORS]))}
 record = st.fixed_dictionaries({f.name: finite if f.kind is REAL and "NOT NULL" in f.constraint else _BY_KIND[f.kind]
                                 for f in FIELDS})
 COLUMNS = TICK_FIELDS
@@ -33,7 +33,7 @@ VECTORS = [f.name for f in FIELDS if f.kind is VECTOR]
 
 #: The names frame of the test log: nodes 'a' (id 1) and 'b.c' (id 2), and the engine codes.
 NAMES = wire.encode_json({"nodes": [[1, "a", None], [2, "b.c", None]],
-                          "engines": [[1, "cbla"], [2, "prescribed"], [3, None]]})
+                          "engines": [[1, "cbla"], [2, "prescribed"], [3, "reflex"], [4, None]]})
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +56,7 @@ def _store(log, records):
     conn, writer = log
     cols = encode.batch_columns(records)
     node_ids = [{"a": 1, "b.c": 2}[n] for n in cols[1]]
-    engine_ids = [{"cbla": 1, "prescribed": 2, None: 3}[e] for e in cols[2]]
+    engine_ids = [{"cbla": 1, "prescribed": 2, "reflex": 3, None: 4}[e] for e in cols[2]]
     conn.execute("BEGIN")
     conn.execute("DELETE FROM ticks")
     conn.execute("DELETE FROM tick_blocks")
