@@ -23,7 +23,8 @@ from sculptor.cbla.tree import RegionTree
 #: Learning ticks between scans for sibling regions whose models became equivalent.
 MERGE_INTERVAL = 100
 _FLOAT = np.dtype(float)
-STATE_VERSION = 2  # 2: the pending exemplar is saved as pending_x ([S, M, 1])
+STATE_VERSION = 3  # 2: the pending exemplar is saved as pending_x ([S, M, 1]); 3: each KGA saves its value q
+                   # and each region its quality decay
 
 
 @dataclass(slots=True)
@@ -39,7 +40,7 @@ class TickResult:
     best_action: np.ndarray         # the candidate with the highest action value
     epsilon: float                  # exploration probability used (eq. 3.1)
     explored: bool                  # True when a random candidate was taken
-    relative_action_value: float    # eq. 3.9 of the latest knowledge-gain estimate
+    relative_action_value: float    # eq. 3.9 of the value that set this tick's cap (`cap_value`)
     m_max: float                    # output cap (eq. 3.6); 1.0 unless activation is "sigmoid"
     idle: bool                      # True while in threshold Idle Mode
     error_region: int | None = None  # id of the region whose prediction `error` scores (None with error)
@@ -211,6 +212,7 @@ class CBLAEngine:
         self._sigmoid = activation == "sigmoid"
         self._idle_on = activation == "idle"
         self._cap_b = p["sigmoid_b"]
+        self._cap_from_best = p["cap_value"] == "best"
         self._adaptive = p["exploration"] == "adaptive"
         self._epsilon = p["epsilon"]
         self._eps_min, self._eps_max = p["eps_min"], p["eps_max"]
@@ -263,7 +265,8 @@ class CBLAEngine:
         """Activation, candidate scoring, epsilon-greedy choice and the next prediction."""
         rng = self.rng_
         if q is not None:
-            self.last_rel_ = self.rel_.update(q)  # eq. 3.7-3.9
+            if not self._cap_from_best:
+                self.last_rel_ = self.rel_.update(q)  # eq. 3.7-3.9 of the value just learnt
             if self._idle_on:
                 self.idle_mode_.update(self.idle_rel_.update(q))
         rel = self.last_rel_
@@ -300,6 +303,8 @@ class CBLAEngine:
                     best = int(values.argmax())
                 q_best = float(values[best])
             best_action = C[best].copy()
+        if self._cap_from_best:  # eq. 3.7-3.9 of the best candidate's value: the next tick's cap
+            self.last_rel_ = self.rel_.update(q_best)
         if self._adaptive:  # eq. 3.1
             eps = adaptive_epsilon(q_best, self._eps_min, self._eps_max, self._q_min, self._q_max)
         else:

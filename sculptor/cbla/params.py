@@ -247,8 +247,14 @@ PARAMETERS: tuple[Param, ...] = (
           "a split is kept only if its quality, 1 - relative variance, reaches this", lo=0, equation="3.5",
           why="above 1 no split is ever kept, which the engine runs"),
     Param("split_quality_decay", "number", PerKind(0.9, 0.9, 0.9, 1.0), "split",
-          "the children's quality threshold is the quality their split reached times this", lo=0, hi=1,
+          "the children's quality threshold is the quality their split reached times the decay of their "
+          "parent's level; the root's level has this decay", lo=0, hi=1,
           why="0 lets children split at any quality, which the engine runs"),
+    Param("quality_decay_rule", "choice", "compounding", "split",
+          "how the decay changes from level to level: `compounding`, the 2016 original's (each level's decay "
+          "is the parent level's d times (2 - d): 0.9, 0.99, 0.9999, ..., cbla_expert.py:212), or `constant` "
+          "(sculptor's former rule: every level decays by split_quality_decay)",
+          choices=("compounding", "constant")),
     Param("split_lock_count", "int", PerKind(20, 3, 20, 1), "split",
           "after a retracted split, appends before splitting is tried again", lo=0, unit="appends"),
     Param("zoom_candidates", "int", 5, "split",
@@ -263,8 +269,30 @@ PARAMETERS: tuple[Param, ...] = (
     Param("kga_offset", "int", PerKind(4, 2, 5, 30), "kga",
           "how far back metaM's window <e(t+1-tau)> lies; reward = <e(t+1-tau)> - <e(t+1)>", lo=0,
           unit="errors", symbol="tau", equation="Figure 3.3", aliases=("tau",)),
-    Param("reward_smoothing", "int", PerKind(3, 1, 10, 1), "kga", "rewards averaged into the action value q", lo=1,
-          unit="rewards"),
+    Param("initial_error", "number", 1.0, "kga",
+          "the error a root region's history starts filled with (children copy their parent's errors): 1.0 in "
+          "the 2016 original (cbla_expert.py:29), 0.0 in the 2015 engine (RegionsManager.py:37)", lo=0,
+          unit="normalised sensor units (0..1)"),
+    Param("reward_rounding", "number", None, "kga",
+          "rewards are rounded to the nearest multiple of this before they enter the action value (the 2015 "
+          "engine rounded to 0.01 counts, RegionsManager.py:398)", lo=0, lo_open=True, optional=True,
+          optional_means="not rounded", unit="normalised sensor units (0..1)",
+          why="a step of 0 has no multiples to round to"),
+    Param("action_value", "choice", "mean", "kga",
+          "the rule that turns rewards into a region's action value q (Algorithm 1, line 10): `mean`, the mean "
+          "of the last reward_smoothing rewards (the 2016 original, cbla_expert.py:275-279), or `cumulative`, "
+          "q += value_rate x reward per exemplar (the 2015 engine of the thesis' 5.1 run, "
+          "RegionsManager.py:217-218)", choices=("mean", "cumulative"), equation="Algorithm 1"),
+    Param("reward_smoothing", "int", PerKind(3, 1, 10, 1), "kga",
+          "rewards averaged into the action value q by the `mean` rule", lo=1, unit="rewards"),
+    Param("value_rate", "number", 0.25, "kga",
+          "the rate of the `cumulative` rule, q += value_rate x reward (0.25 in the 2015 engine)", lo=0,
+          why="a negative rate would value most the regions whose error grows"),
+    Param("child_value", "choice", "zero", "split",
+          "the action value a split's children start with: `zero`, as both originals (2015 "
+          "RegionsManager.py:41, 2016 cbla_expert.py:30, 65: children copy errors, rewards and counts, not "
+          "the value), or `inherit` the parent's (sculptor's former rule)", choices=("zero", "inherit"),
+          equation="Figure 3.4"),
     # -- exploration (thesis eq. 3.1)
     Param("exploration", "choice", "adaptive", "exploration",
           "epsilon-greedy action selection, `adaptive` or `fixed`; the original ran a fixed 0.3, its adaptive "
@@ -325,9 +353,15 @@ PARAMETERS: tuple[Param, ...] = (
           "the floor of the mean squared action value in the relative action value's denominator (the thesis' "
           "low and high sensitivity runs used 0.00025 and 0.00015)", lo=0, lo_open=True, symbol="nu",
           equation="3.9", aliases=("nu",), why="the relative value divides by it before any value was seen"),
+    Param("cap_value", "choice", "best", "sigmoid",
+          "the action value that drives the output cap through eq. 3.7-3.9: `best`, the best candidate's, as "
+          "the 2016 original (cbla_learner.py:73, the cap then limits the next tick's candidates), or "
+          "`learnt`, the value the learning region's KGA just produced (sculptor's former rule)",
+          choices=("best", "learnt"), equation="3.6-3.9"),
     # -- sculptor's additions for long runs (thesis 6.1)
     Param("merge_tolerance", "number", 0.01, "long runs",
-          "sibling regions whose models agree within this are merged back", lo=0),
+          "sibling regions whose models agree within this are merged back (sculptor's own: neither original "
+          "merges; 0 never merges)", lo=0),
     Param("max_regions", "int", 32, "long runs", "the most leaf regions a node keeps, so months of running keep "
                                                  "bounded memory", lo=1, unit="regions"),
 )
@@ -341,6 +375,8 @@ ALIASES: dict[str, str] = {alias: p.name for p in PARAMETERS for alias in p.alia
 FORMS: tuple[Form, ...] = (
     Form("model", "linear"),
     Form("model", "lasso", (("alpha", "lasso_alpha"),)),
+    Form("action_value", "mean", (("rewards", "reward_smoothing"),)),
+    Form("action_value", "cumulative", (("rate", "value_rate"),)),
     Form("exploration", "fixed", (("epsilon", "epsilon"),)),
     Form("exploration", "adaptive", (("eps_min", "eps_min"), ("eps_max", "eps_max"), ("q_min", "q_min"),
                                      ("q_max", "q_max"))),

@@ -28,6 +28,7 @@ class Region:
     hi: np.ndarray                # upper bounds in SM space (exclusive)
     split_threshold: float        # tau1 of this region (eq. 3.3)
     quality_threshold: float      # split quality a split of this region must reach
+    quality_decay: float          # the decay of this region's level: its children's threshold is quality x this
     kga: KGA
     capacity: int
     n_sensors: int
@@ -131,6 +132,7 @@ class Region:
         meta = {
             "id": self.id, "parent": self.parent, "depth": self.depth,
             "split_threshold": self.split_threshold, "quality_threshold": self.quality_threshold,
+            "quality_decay": self.quality_decay,
             "kga": self.kga.to_state(), "lock": self.lock, "left": self.left, "right": self.right,
             "cut_dim": self.cut_dim, "cut_value": self.cut_value, "count": self.count,
             "head": self.head, "appends": self.appends,
@@ -148,7 +150,7 @@ class Region:
             id=int(meta["id"]), parent=meta["parent"], depth=int(meta["depth"]),
             lo=np.array(arrays["lo"], dtype=float), hi=np.array(arrays["hi"], dtype=float),
             split_threshold=float(meta["split_threshold"]),
-            quality_threshold=float(meta["quality_threshold"]), kga=kga,
+            quality_threshold=float(meta["quality_threshold"]), quality_decay=float(meta["quality_decay"]), kga=kga,
             capacity=capacity, n_sensors=n_sensors, lock=int(meta["lock"]),
             left=meta["left"], right=meta["right"], cut_dim=int(meta["cut_dim"]),
             cut_value=float(meta["cut_value"]), count=int(meta["count"]),

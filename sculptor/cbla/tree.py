@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from sculptor.cbla.kga import KGA
+from sculptor.cbla.kga import KGA, ValueRule
 from sculptor.cbla.models import LASSO_FULL_EVERY
 from sculptor.cbla.region import Region
 from sculptor.cbla.split import find_cut
@@ -33,19 +33,22 @@ class RegionTree:
         self.merges = 0
         self.uses_stats = model.uses_stats
         self.mean_error_threshold = p["mean_error_threshold"]
+        self.rule = ValueRule.from_params(p)
         root = self.new_region(0, None, 0, np.full(self.d, -np.inf), np.full(self.d, np.inf),
-                               p["split_threshold"], p["split_quality"], self.new_kga())
+                               p["split_threshold"], p["split_quality"], p["split_quality_decay"], KGA(self.rule))
         self.regions: dict[int, Region] = {0: root}
         self.rebuild_leaves()
 
-    def new_kga(self) -> KGA:
-        p = self.p
-        return KGA(p["kga_window"], p["kga_offset"], p["reward_smoothing"])
-
-    def new_region(self, rid, parent, depth, lo, hi, tau1, quality, kga) -> Region:
+    def new_region(self, rid, parent, depth, lo, hi, tau1, quality, decay, kga) -> Region:
         return Region(id=rid, parent=parent, depth=depth, lo=lo, hi=hi, split_threshold=float(tau1),
-                      quality_threshold=float(quality), kga=kga, capacity=self.p["max_exemplars"],
-                      n_sensors=self.n_sensors)
+                      quality_threshold=float(quality), quality_decay=float(decay), kga=kga,
+                      capacity=self.p["max_exemplars"], n_sensors=self.n_sensors)
+
+    def child_decay(self, region: Region) -> float:
+        """The quality decay of `region`'s children's level: d (2 - d) compounding (the 2016 original,
+        cbla_expert.py:212), or d again (constant)."""
+        d = region.quality_decay
+        return d * (2.0 - d) if self.p["quality_decay_rule"] == "compounding" else d
 
     def set_value(self, region: Region, q: float) -> None:
         """Record the leaf's new action value q in the flat array candidates are scored from."""
@@ -103,6 +106,7 @@ class RegionTree:
             return
         left_mask = X[:, cut.dim] < cut.value
         children = []
+        keep_value = p["child_value"] == "inherit"
         for mask, side in ((left_mask, "left"), (~left_mask, "right")):
             lo, hi = region.lo.copy(), region.hi.copy()
             if side == "left":
@@ -111,7 +115,8 @@ class RegionTree:
                 lo[cut.dim] = cut.value
             child = self.new_region(self.next_id, region.id, region.depth + 1, lo, hi,
                                      region.split_threshold * p["split_threshold_growth"],
-                                     cut.quality * p["split_quality_decay"], region.kga.copy())
+                                     cut.quality * region.quality_decay, self.child_decay(region),
+                                     region.kga.copy(keep_value))
             self.next_id += 1
             child.fill(X[mask], Y[mask], T[mask])
             child.W[...] = region.W  # warm start
@@ -180,7 +185,7 @@ class RegionTree:
         busier = a if a.count >= b.count else b
         merged = self.new_region(parent.id, parent.parent, parent.depth, parent.lo, parent.hi,
                                   max(a.split_threshold, b.split_threshold), parent.quality_threshold,
-                                  busier.kga.copy())
+                                  parent.quality_decay, busier.kga.copy())
         merged.fill(np.concatenate([Xa, Xb])[order], np.concatenate([Ya, Yb])[order], T[order])
         merged.W[...] = busier.W
         merged.lock = self.p["split_lock_count"]
@@ -272,7 +277,7 @@ class RegionTree:
             rid = rm["id"]
             prefix = f"region.{rid}."
             arrs = {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}
-            kga = KGA.from_state(p["kga_window"], p["kga_offset"], p["reward_smoothing"], rm["kga"])
+            kga = KGA.from_state(self.rule, rm["kga"])
             region = Region.from_state(rm, arrs, kga, p["max_exemplars"], self.n_sensors)
             if region.is_leaf and not self.model.uses_stats:
                 X, Y, _ = region.exemplars()

@@ -40,7 +40,7 @@ for _form in FORMS:
 STRUCTURED = (*_FORMS, "actions")
 
 #: How the language writes the candidate actions (the docs' tables say it so).
-SYNTAX = {"actions": "`[a, b, ..]`, `lo..hi`, `range(lo, hi, count = n)`",
+SYNTAX = {"actions": "`[a, b, ..]`, `lo..hi`, `range(lo, hi, count = n)`, `range(lo, hi, step = s)` (the grid lo, lo + s, .., hi)",
           "action_range": "`actions = lo..hi` or `actions = range(lo, hi)`",
           "n_candidates": "`count` in `actions = range(..)`"}
 
@@ -152,9 +152,18 @@ class Params:
             if len(v.args) != 2:
                 raise OptionError("E311", "range() needs a low and a high value.", "Write actions = range(0, 1, count = 100).", v.span)
             for k, x in v.kwargs.items():
-                if k != "count":
-                    raise OptionError("E209", f"range() has no option '{k}'.", "Its only option is count." + did_you_mean(k, ["count"]), x.span)
-                self.set("n_candidates", self._read("n_candidates", x), x.span)
+                if k not in ("count", "step"):
+                    raise OptionError("E209", f"range() has no option '{k}'.", "Its options are count and step."
+                                      + did_you_mean(k, ["count", "step"]), x.span)
+            if len(v.kwargs) > 1:
+                raise OptionError("E311", "range() takes either count or step, not both.",
+                                  "Give count = n to sample n actions each tick, or step = s for the fixed grid lo, lo + s, .., hi.",
+                                  v.span)
+            if "step" in v.kwargs:
+                self._grid(RangeVal(*v.args, v.span), v.kwargs["step"])
+                return
+            if "count" in v.kwargs:
+                self.set("n_candidates", self._read("n_candidates", v.kwargs["count"]), v.kwargs["count"].span)
             v = RangeVal(*v.args, v.span)
         if isinstance(v, RangeVal):
             self.set("actions", None, v.span)
@@ -162,6 +171,17 @@ class Params:
             return
         raise OptionError("E311", "'actions' must be a list of levels or range(lo, hi, count = n).",
                           "Write actions = [0, 0.5, 1] or actions = range(0, 1, count = 100).", v.span)
+
+    def _grid(self, bounds: RangeVal, step: Value) -> None:
+        """``actions = range(lo, hi, step = s)``: the discrete actions lo, lo + s, .., hi (hi - lo a whole
+        number of steps, as the 2015 engine's 101 duties 0..100 are)."""
+        lo, hi = coerce(Opt("actions", "range"), bounds)
+        s = coerce(_ACTION, step)
+        n = round((hi - lo) / s) if s > 0 else 0
+        if n < 1 or abs(n * s - (hi - lo)) > 1e-9 * (hi - lo):
+            raise OptionError("E307", f"range() step {s:g} does not divide {lo:g}..{hi:g} into whole steps.",
+                              "Choose a step that fits a whole number of times, e.g. step = 0.01 for 0..1.", step.span)
+        self.set("actions", tuple(lo + (hi - lo) * i / n for i in range(n + 1)), bounds.span)
 
     def cross_check(self) -> list[OptionError]:
         """The table's rules between parameters (eq. 3.1, 3.6, idle mode)."""

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sculptor.cbla.activation import IdleMode, RelativeValue, adaptive_epsilon, output_cap
-from sculptor.cbla.kga import KGA
+from sculptor.cbla.kga import KGA, ValueRule
 from sculptor.cbla.params import DEFAULTS, sigmoid_k
 from sculptor.cbla.split import SortedDimension
 
@@ -59,7 +59,7 @@ def test_relative_action_value_eq_3_7_to_3_9():
 
 
 def test_kga_mean_error_meta_error_reward_action_value():
-    kga = KGA(window=2, offset=3, smoothing=2)
+    kga = KGA(ValueRule(window=2, offset=3, smoothing=2))
     assert kga.errors == [1.0] * 5
     # errors ring after add(0.5): [1, 1, 1, 1, 0.5]; mean of last 2 = 0.75;
     # metaM = mean of errors[-5:-3] = [1, 1] -> 1.0; reward 0.25

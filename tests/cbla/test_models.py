@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from sklearn.linear_model import Lasso, LinearRegression
 
-from sculptor.cbla.kga import KGA
+from sculptor.cbla.kga import KGA, ValueRule
 from sculptor.cbla.models import LASSO_FULL_EVERY, LassoModel, LinearModel, SklearnModel
 from sculptor.cbla.params import ParameterError
 from sculptor.cbla.region import Region
@@ -18,7 +18,7 @@ from sculptor.cbla.region import Region
 
 def _region(d, ns, capacity):
     return Region(id=0, parent=None, depth=0, lo=np.full(d, -np.inf), hi=np.full(d, np.inf),
-                  split_threshold=40, quality_threshold=0.0, kga=KGA(2, 2, 1), capacity=capacity,
+                  split_threshold=40, quality_threshold=0.0, quality_decay=0.9, kga=KGA(ValueRule(2, 2, 1)), capacity=capacity,
                   n_sensors=ns)
 
 

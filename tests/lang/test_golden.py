@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parents[2]
 GOLDEN = ROOT / "tests" / "golden"
 CASES = [
     ("single_light", None, None),
+    ("single_light", None, "thesis_2015"),
     ("multi_node", None, None),
     ("prescribed", None, None),
     ("testbed", None, None),
