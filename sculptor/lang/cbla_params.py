@@ -175,8 +175,8 @@ class Params:
     def _grid(self, bounds: RangeVal, step: Value) -> None:
         """``actions = range(lo, hi, step = s)``: the discrete actions lo, lo + s, .., hi (hi - lo a whole
         number of steps, as the 2015 engine's 101 duties 0..100 are)."""
-        lo, hi = coerce(Opt("actions", "range"), bounds)
-        s = coerce(_ACTION, step)
+        lo, hi = self._read("action_range", bounds)
+        s = coerce(Opt("step", "number"), step)
         n = round((hi - lo) / s) if s > 0 else 0
         if n < 1 or abs(n * s - (hi - lo)) > 1e-9 * (hi - lo):
             raise OptionError("E307", f"range() step {s:g} does not divide {lo:g}..{hi:g} into whole steps.",

@@ -157,3 +157,39 @@ def test_sensitivity_zero_is_refused_by_the_compiler_the_engine_and_the_runtime(
                                                     for n in graph.nodes))
     with pytest.raises(PlanError, match="'sensitivity'"):
         Runtime(broken, SimBackend())
+
+
+def test_the_action_value_rule_and_the_original_engines_options():
+    p = node_cbla("action_value = cumulative(rate = 0.5)  child_value = inherit  quality_decay_rule = constant  "
+                  "cap_value = learnt  initial_error = 0  reward_rounding = 0.01 / 4095")
+    assert (p["action_value"], p["value_rate"], p["child_value"]) == ("cumulative", 0.5, "inherit")
+    assert (p["quality_decay_rule"], p["cap_value"], p["initial_error"]) == ("constant", "learnt", 0)
+    assert p["reward_rounding"] == pytest.approx(0.01 / 4095)
+    p = node_cbla("action_value = mean(5)")
+    assert (p["action_value"], p["reward_smoothing"]) == ("mean", 5)
+    defaults = node_cbla("")
+    assert (defaults["action_value"], defaults["child_value"], defaults["quality_decay_rule"],
+            defaults["cap_value"], defaults["reward_rounding"]) == ("mean", "zero", "compounding", "best", None)
+
+
+def test_range_with_a_step_is_the_discrete_grid():
+    p = node_cbla("actions = range(0, 1, step = 0.01)")
+    assert len(p["actions"]) == 101 and p["actions"][:3] == (0.0, 0.01, 0.02) and p["actions"][-1] == 1.0
+    assert node_cbla("actions = range(0.2, 1, step = 0.2)")["actions"] == pytest.approx((0.2, 0.4, 0.6, 0.8, 1.0))
+
+
+@pytest.mark.parametrize("body, col, message", [
+    ("action_value = cumulative(rate = -1)", 43, "'value_rate' must be at least 0"),
+    ("action_value = mean(0)", 30, "'reward_smoothing' must be at least 1"),
+    ("action_value = sum(3)", 25, "'action_value' must be one of mean, cumulative"),
+    ("child_value = half", 24, "'child_value' must be one of zero, inherit"),
+    ("reward_rounding = 0", 28, "'reward_rounding' must be greater than 0"),
+    ("actions = range(0, 1, step = 0.3)", 39, "step 0.3 does not divide 0..1"),
+    ("actions = range(0, 1, count = 5, step = 0.25)", 20, "either count or step"),
+])
+def test_bad_rules_and_grids_are_refused_at_their_position(body, col, message):
+    src = HEAD + "node n : light { output = drv  inputs = [als]\n  cbla { " + body + " } }\n"
+    result = compile_source(src, "t.sculpt")
+    errors = [d for d in result.diagnostics if d.is_error]
+    assert len(errors) == 1 and message in errors[0].message, [d.message for d in errors]
+    assert (errors[0].span.line, errors[0].span.col) == (7, col)
