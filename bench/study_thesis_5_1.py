@@ -1,65 +1,78 @@
-"""Does the engine explore the bright, noisy part of thesis 5.1 *later*? A reproducible study.
+"""Does the engine explore the bright, noisy part of thesis 5.1 *later*? The study, with the two real engines.
 
-Runs the single Light node of thesis 5.1 (`LightPlant`, Light defaults, least
-squares, no activation limit) for 2,500 ticks on several seeds and prints,
-per variant, the share of bright actions (m > 0.6) in ticks 250-1000 and
-1500-2500 and their ratio. A later bright phase would show as a ratio well
-above 1 on every seed; random actions give about 1.
+Runs the single Light node of thesis 5.1 for 2,500 ticks on 10 seeds, in the
+configurations of examples/single_light.sculpt: its `thesis_2015` profile
+(the Feb-2015 engine of the thesis' run: cumulative action value, children
+at q = 0, the count-era thresholds), its `thesis_2016` profile (the latest
+original: mean of the last 3 rewards, Lasso, fixed epsilon 0.3), sculptor's
+own defaults (the example without a profile) and random actions. Each runs
+on `LightPlant` (sculptor.cbla.thesis_5_1) and, with --sim, on the simulated
+sculpture (`sculptor simulate`'s physics). Per configuration it prints the
+measures of `sculptor.cbla.thesis_5_1.Pattern` over the seeds; the thesis'
+pattern is a late/early ratio above 1.3 (a later bright phase) after a dim
+focus (a low bright share just after the first split). See docs/cbla.md,
+"Behaviour: the single-node experiment".
 
-The variants are the faithful engine on sculptor's 0..1 readings, and the
-literal replication in the thesis' own units: readings in 12-bit counts
-(x 4095), so tau2, q_min, q_max and the initial error 1.0 mean what they
-meant there, with adaptive epsilon (eq. 3.1) or the original's fixed 0.3.
-See docs/cbla.md, "Behaviour: the single-node experiment".
-
-    python bench/study_thesis_5_1.py [--seeds 10]
+    python bench/study_thesis_5_1.py [--seeds 10] [--sim]
 """
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import numpy as np
 
-from sculptor.cbla import DEFAULTS_BY_KIND, CBLAEngine
-from sculptor.cbla.toy_plants import LightPlant
+from sculptor.backends.sim import SimBackend
+from sculptor.cbla.thesis_5_1 import TICKS, Pattern, Trace, pattern, run_light
+from sculptor.lang import compile_file
+from sculptor.runtime import ListSink, simulate
 
-BASE = {**DEFAULTS_BY_KIND["light"], "model": "linear", "activation": "none"}
-COUNTS = 4095.0
-#: name -> (engine parameters over BASE, reading scale)
-VARIANTS = {
-    "faithful, 0..1 readings": ({}, 1.0),
-    "thesis units (counts), adaptive epsilon": ({}, COUNTS),
-    "thesis units (counts), fixed epsilon 0.3": ({"exploration": "fixed", "epsilon": 0.3}, COUNTS),
-    "random actions": ({"exploration": "fixed", "epsilon": 1.0}, 1.0),
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "single_light.sculpt"
+#: name -> (profile of the example, parameters over it)
+CONFIGURATIONS = {
+    "2015 engine (thesis_2015)": ("thesis_2015", {}),
+    "2016 engine (thesis_2016)": ("thesis_2016", {}),
+    "sculptor defaults (no profile)": (None, {}),
+    "random actions (thesis_2015, epsilon 1)": ("thesis_2015", {"exploration": "fixed", "epsilon": 1.0}),
 }
-TICKS = 2500
 
 
-def bright_shares(seed: int, params: dict, scale: float) -> tuple[float, float]:
-    """Share of actions m > 0.6 in ticks 250-1000 and 1500-2500 of one seeded run."""
-    engine = CBLAEngine(n_sensors=1, n_actions=1, seed=seed, **{**BASE, **params})
-    plant = LightPlant(seed=100 + seed)
-    s = plant.initial() * scale
-    actions = np.empty(TICKS)
-    for t in range(TICKS):
-        r = engine.tick(s)
-        actions[t] = r.action[0]
-        s = plant.step(r.action) * scale
-    return float(np.mean(actions[250:1000] > 0.6)), float(np.mean(actions[1500:] > 0.6))
+def sim_trace(profile: str | None, params: dict, seed: int) -> Trace:
+    """One run of the example in the simulator, its CBLA parameters overridden by ``params``."""
+    graph = compile_file(str(EXAMPLE), profile=profile).graph
+    graph.node("light").cbla.update(params)
+    sink = ListSink()
+    simulate(graph, SimBackend(), steps=TICKS, seed=seed, sink=sink)
+    rec = sink.records
+    return Trace(np.array([r.output for r in rec]), np.array([np.nan if r.error is None else r.error for r in rec]),
+                 np.array([r.regions for r in rec]))
+
+
+def row(name: str, patterns: list[Pattern]) -> str:
+    ratio = np.array([p.late_over_early for p in patterns])
+    after = np.array([p.after_split_bright for p in patterns])
+    regions = [p.regions for p in patterns]
+    return (f"| {name} | {min(regions)}-{max(regions)} | {np.nanmedian(after):.2f} "
+            f"| {np.mean([p.bright_early for p in patterns]):.3f} | {np.mean([p.bright_late for p in patterns]):.3f} "
+            f"| {int((ratio > 1.3).sum())} / {len(ratio)} | {np.median(ratio):.2f} ({ratio.min():.2f}-{ratio.max():.2f}) "
+            f"| {np.median([p.error_ratio for p in patterns]):.1f} |")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--sim", action="store_true", help="also run each configuration in the simulator")
     args = parser.parse_args()
-    print("| variant | bright share, ticks 250-1000 | ticks 1500-2500 | late/early, lowest | median |")
-    print("|---|---|---|---|---|")
-    for name, (params, scale) in VARIANTS.items():
-        shares = np.array([bright_shares(seed, params, scale) for seed in range(args.seeds)])
-        ratio = shares[:, 1] / np.maximum(shares[:, 0], 1e-9)
-        print(f"| {name} | {shares[:, 0].mean():.3f} | {shares[:, 1].mean():.3f} "
-              f"| {ratio.min():.2f} | {np.median(ratio):.2f} |")
+    print("| configuration, plant | regions | bright share, 200 ticks after the 1st split (median) "
+          "| bright 500-1000 | bright 1000-2500 | seeds late/early > 1.3 | late/early, median (range) "
+          "| error falls (x, median) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, (profile, params) in CONFIGURATIONS.items():
+        base = {**compile_file(str(EXAMPLE), profile=profile).graph.node("light").cbla, **params}
+        print(row(f"{name}, LightPlant", [pattern(run_light(base, seed)) for seed in range(args.seeds)]))
+        if args.sim:
+            print(row(f"{name}, simulator", [pattern(sim_trace(profile, params, seed)) for seed in range(args.seeds)]))
 
 
 if __name__ == "__main__":
