@@ -13,16 +13,29 @@ Thresholds (measured over seeds 0-7 when they were last set, CBLA / random):
   learning region's mean action value ticks 1-60 over ticks 2000-2500 > 10  (27-51 / 9.8-13)
   share of bright actions (m > 0.6) in ticks 1250-2500 >= 0.02  (0.041-0.063 / 0.38-0.41)
 The random-action baseline (epsilon fixed at 1) fails the dim-first threshold.
-The thesis' later *phase* of bright actions is not asserted: it appears in no
-seed, neither here nor in the thesis' own units (bench/study_thesis_5_1.py,
-docs/cbla.md).
+
+The full pattern of thesis 5.1.3 with examples/single_light.sculpt's
+`thesis_2015` profile (the 2015 engine's cumulative action value, children at
+q = 0, count-era thresholds), over seeds 0-9 (sculptor.cbla.thesis_5_1):
+  every seed ends with >= 2 regions and its error falls >= 1.5 fold (ticks 1-400 over 2000-2500);
+  dim first: bright share (m > 0.6) <= 0.1 in the 200 ticks after the first split, in >= 6 of 10 seeds;
+  then bright episodes: bright share of ticks 1000-2500 over 500-1000 > 1.3 in >= 6 of 10 seeds.
+Measured (2026-12-22): regions 3-6 and error falls 1.8-10.1 fold, but dim first in
+1 of 10 seeds (after-split bright share 0.07-0.99, median 0.40) and the ratio
+above 1.3 in 1 of 10 (0.16-7.67, median 0.63), so that test is an expected
+failure (strict: it fails the suite the day it passes). Random actions fail it
+too (dim first 0 of 10, after-split bright share 0.34-0.44; ratio 0.96-1.07). docs/cbla.md says why.
 """
+
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from sculptor.cbla import DEFAULTS_BY_KIND, CBLAEngine
+from sculptor.cbla.thesis_5_1 import Pattern, pattern, run_light
 from sculptor.cbla.toy_plants import LightPlant
+from sculptor.lang import compile_file
 
 PARAMS = {**DEFAULTS_BY_KIND["light"], "model": "linear", "activation": "none"}
 TICKS = 2500
@@ -70,3 +83,43 @@ def test_cbla_splits_explores_dim_first_and_learns(seed):
 def test_random_actions_fail_the_thresholds(seed):
     m = _run(seed, {**PARAMS, "exploration": "fixed", "epsilon": 1.0})
     assert m["dim_first"] < 0.55
+
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "single_light.sculpt"
+THESIS_2015 = compile_file(str(EXAMPLE), profile="thesis_2015").graph.node("light").cbla
+SEEDS = range(10)
+
+
+def thesis_pattern_problems(patterns: list[Pattern]) -> list[str]:
+    """What keeps the runs from showing thesis 5.1.3's pattern (thresholds in the module docstring)."""
+    problems = []
+    if any(p.regions < 2 or p.error_ratio < 1.5 for p in patterns):
+        problems.append("some seed did not split or its error did not fall")
+    dim_first = sum(p.after_split_bright <= 0.1 for p in patterns)
+    if dim_first < 6:
+        problems.append(f"dim first after the first split in {dim_first} of {len(patterns)} seeds")
+    later = sum(p.late_over_early > 1.3 for p in patterns)
+    if later < 6:
+        problems.append(f"later bright episodes in {later} of {len(patterns)} seeds")
+    return problems
+
+
+@pytest.fixture(scope="module")
+def runs_2015() -> list[Pattern]:
+    return [pattern(run_light(THESIS_2015, seed)) for seed in SEEDS]
+
+
+@pytest.mark.xfail(strict=True, reason="measured: dim first in 1 of 10 seeds, later bright episodes in 1 of 10 "
+                                       "(docs/cbla.md, 'Behaviour: the single-node experiment')")
+def test_the_2015_profile_shows_the_thesis_pattern(runs_2015):
+    assert thesis_pattern_problems(runs_2015) == []
+
+
+def test_the_2015_profile_splits_and_its_error_falls(runs_2015):
+    assert all(p.regions >= 2 and p.error_ratio >= 1.5 for p in runs_2015)
+
+
+def test_random_actions_fail_the_thesis_pattern():
+    random = [pattern(run_light({**THESIS_2015, "exploration": "fixed", "epsilon": 1.0}, seed)) for seed in SEEDS]
+    problems = thesis_pattern_problems(random)
+    assert any(p.startswith("dim first") for p in problems) and any(p.startswith("later bright") for p in problems)
