@@ -94,8 +94,9 @@ FIELDS: tuple[TickField, ...] = (
                              "so it belongs to the previous row's `region` (`sculptor plot --kind error` groups it "
                              "so)", learner=True, from_result=True),
     TickField("regions", INT, "number of leaf regions", learner=True, from_result=True),
-    TickField("action_value", REAL, "action value of the region of the chosen action: the KGA's smoothed reward, "
-                                    "the knowledge gained (thesis Figure 3.3, IAC steps 6-10; docs/cbla.md)",
+    TickField("action_value", REAL, "action value q of the region of the chosen action, made from the KGA's "
+                                    "rewards by the `action_value` rule (thesis Figure 3.3, IAC steps 6-10; "
+                                    "docs/cbla.md)",
               learner=True, from_result=True),
     TickField("best_action", REAL, "the action with the highest value in this state, as an output level 0..1 like "
                                    "`output`", learner=True),

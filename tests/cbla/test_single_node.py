@@ -6,12 +6,13 @@ ambient-light reading S = 0.1 + 0.8 m^2 + noise with standard deviation
 is noisy. Engine: the Light node's defaults
 with least squares and no activation limit, as in the thesis' run.
 
-Thresholds (measured over seeds 0-7 when they were last set, CBLA / random):
-  regions at the end >= 3                        (4-6 / -)
-  share of actions m < 0.3 in ticks 250-1250 >= 0.55   (0.68-0.87 / 0.28-0.32)
-  mean error ticks 1-250 over ticks 2000-2500 >= 2.5   (5.0-8.8 / 1.8-2.4)
-  learning region's mean action value ticks 1-60 over ticks 2000-2500 > 10  (27-51 / 9.8-13)
-  share of bright actions (m > 0.6) in ticks 1250-2500 >= 0.02  (0.041-0.063 / 0.38-0.41)
+Thresholds (measured over seeds 0-7, CBLA / random; last measured 2026-12-22 with
+issue 19's defaults, children at q = 0 and the compounding quality decay):
+  regions at the end >= 3                        (4-5 / -)
+  share of actions m < 0.3 in ticks 250-1250 >= 0.55   (0.72-0.84 / 0.28-0.32)
+  mean error ticks 1-250 over ticks 2000-2500 >= 2.5   (4.2-7.1 / 1.7-2.4)
+  learning region's mean action value ticks 1-60 over ticks 2000-2500 > 10  (21-46 / 9.0-13)
+  share of bright actions (m > 0.6) in ticks 1250-2500 >= 0.02  (0.038-0.073 / 0.38-0.41)
 The random-action baseline (epsilon fixed at 1) fails the dim-first threshold.
 
 The full pattern of thesis 5.1.3 with examples/single_light.sculpt's
