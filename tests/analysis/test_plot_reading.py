@@ -62,8 +62,9 @@ def _simulate(folder: Path, sculpt: str, *args: str) -> Path:
 
 @pytest.fixture(scope="module")
 def light_log(tmp_path_factory):
-    """Thesis 5.1's single Light node, 3000 ticks of 50 ms: it splits into many regions, five live at the end."""
-    return _simulate(tmp_path_factory.mktemp("light"), "single_light.sculpt", "--steps", "3000")
+    """Thesis 5.1's single Light node, 2500 ticks of 50 ms (the thesis' run): it splits into many regions, five
+    live at the end (after 3000 ticks seven would, more than the legend keys, since children start at q = 0)."""
+    return _simulate(tmp_path_factory.mktemp("light"), "single_light.sculpt", "--steps", "2500")
 
 
 @pytest.fixture(scope="module")

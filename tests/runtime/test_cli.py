@@ -217,7 +217,8 @@ def test_run_refuses_another_sculptures_log_before_touching_boards(tmp_path):
 def test_resume_names_the_nodes_that_start_fresh(tmp_path):
     log = _light_log(tmp_path)
     text = LIGHT.read_text()
-    second = text[text.index("node light :"):].replace("node light :", "node light2 :")
+    start = text.index("node light :")
+    second = text[start:text.index("\n}\n", start) + 3].replace("node light :", "node light2 :")
     more = _renamed(tmp_path, text.replace("high_power_led led {", 'high_power_led led2 { pin = "pwm1" }\n'
                                             "high_power_led led {") + second.replace("output = led", "output = led2"))
     r = _run(str(more), "--steps", "5", "--resume", str(log))
