@@ -14,9 +14,12 @@ step before the one that would overrun a limit, so the simulator's cut can
 come up to one I/O period earlier than the board's, never later.
 
 Each port keeps its own clock reading, so any subset of ports can be
-stepped (one board's, at its exchange). A port that is off and asked to
-stay off need not be stepped at all: its next step counts the whole gap,
-with exactly the result of every step in between.
+stepped (one board's, at its exchange). A step counts the whole gap since a
+port's previous one exactly, but it also judges the value asked for over
+that gap (the look-ahead to the next step): a port left unstepped while off
+would have its first request after a long rest charged for the whole rest
+and refused, which the board (stepped every loop) never does. So every port
+is stepped at every exchange (sculptor/backends/sim/board_limits.py).
 """
 
 from __future__ import annotations

@@ -61,9 +61,9 @@ class BoardLimits:
         bank = self.bank
         levels = self.levels[: len(self._all)] if rows is None else self.levels[rows]
         requested = np.rint(np.multiply(levels, FULL, out=self._scaled[: len(levels)])).astype(np.int64)  # 0..1 already
-        driven = bank.driven if rows is None else bank.driven[rows]
-        if not (np.count_nonzero(requested) or np.count_nonzero(driven)):  # wires off and asked to stay off need no step
-            return
+        # Every exchange steps the limiter, idle wires too: a step judges the value asked for over the
+        # gap since the previous step, so after skipped idle exchanges the first request would be
+        # charged for the whole idle time and refused, as the firmware (stepped every loop) never does.
         allowed = bank.step(requested, int(t * 1000 + 1e-6), rows)
         levels *= allowed > 0
         if rows is not None:
