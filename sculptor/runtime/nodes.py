@@ -9,6 +9,8 @@ engine's own.
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Iterator, Mapping
 from operator import attrgetter
 from typing import Any, Protocol
@@ -79,16 +81,22 @@ class NodeRunner:
         The node's prescribed ``when`` rules alone, for hybrid mode: checked
         every I/O cycle by :class:`Reflexes`, while CBLA chooses at the node's
         ticks everything the rules leave alone (docs/cbla.md "Reflex").
+    reflex_gap : float
+        The shortest time from any change of the output to one the reflex
+        makes: an SMA wire's ``min_period``, which the compiler holds its
+        node's period to (E304), so a reflex (a flapping sensor, a pulse, an
+        answer right after a CBLA tick) cannot cycle the wire faster; 0 for
+        any other output.
     """
 
     __slots__ = (
         "name", "cluster", "plan", "cbla", "prescribed", "reflex", "engine", "resume_pending",
         "action_lo", "action_scale", "output_index", "virtual_index", "idle", "ticks", "level", "result", "code",
-        "_reflexed", "_level_sum", "_cycles",
+        "_reflexed", "_level_sum", "_cycles", "reflex_gap", "_changed_at",
     )
 
     def __init__(self, plan: NodePlan, cbla: Learner | None, prescribed: RuleEngine | None, engine: EngineName,
-                 reflex: RuleEngine | None = None):
+                 reflex: RuleEngine | None = None, reflex_gap: float = 0.0):
         node = plan.node
         self.name = node.name
         self.cluster = node.cluster
@@ -109,6 +117,8 @@ class NodeRunner:
         self.code = _CBLA if engine != "prescribed" else _PRESCRIBED  # ENGINE_CODES of who set the output last
         self._reflexed = False  # the reflex set the output since the last tick
         self._level_sum, self._cycles = 0.0, 0  # output levels the exchanges carried since the last tick
+        self.reflex_gap = reflex_gap
+        self._changed_at = -math.inf  # when the output level last changed, by any engine
 
     def has(self, engine: EngineName) -> bool:
         if engine == "hybrid":
@@ -134,7 +144,7 @@ class NodeRunner:
             level = float(self.prescribed.tick(t, raw))
             level = 0.0 if not level > 0.0 else 1.0 if level > 1.0 else level
             self.idle = level == 0.0
-            self.level = level
+            self._set(t, level)
             self.result = None
             self.code = _PRESCRIBED
             return level
@@ -153,9 +163,14 @@ class NodeRunner:
             return self.level
         level = (float(res.action[0]) - self.action_lo) * self.action_scale
         level = 0.0 if level < 0.0 else 1.0 if level > 1.0 else level
-        self.level = level
+        self._set(t, level)
         self.code = _CBLA
         return level
+
+    def _set(self, t: float, level: float) -> None:
+        if level != self.level:
+            self._changed_at = t
+        self.level = level
 
     def react(self, t: float, raw: ValueView) -> bool:
         """One I/O cycle of the reflex; True when it changed the output (now :attr:`level`).
@@ -174,9 +189,10 @@ class NodeRunner:
             return False
         self._reflexed = True
         level = 0.0 if not level > 0.0 else 1.0 if level > 1.0 else level
-        if level == current:
-            return False
-        self.level, self.result, self.code, self.idle = level, None, _REFLEX, level == 0.0
+        if level == current or t - self._changed_at < self.reflex_gap:
+            return False  # an SMA wire keeps its level for its min_period after any change
+        self._set(t, level)
+        self.result, self.code, self.idle = None, _REFLEX, level == 0.0
         return True
 
 

@@ -159,6 +159,7 @@ class Runtime:
     def _runners(self, engine: str | None, learners: Mapping[str, Learner]) -> list[NodeRunner]:
         seeds = node_seeds(self.seed, len(self.plan.nodes))
         activity = {c.name: c.activity for c in self.graph.clusters}
+        wires = {d.name: d.sma for d in self.graph.devices if d.sma is not None}
         slots = set(self.plan.values)
         runners = []
         for np_, seed in zip(self.plan.nodes, seeds):
@@ -182,7 +183,8 @@ class Runtime:
             first = check_engine(engine) if engine else node.start_engine
             if {"cbla": cbla, "prescribed": rules, "hybrid": reflex}[first] is None:
                 first = "prescribed" if cbla is None else "cbla"
-            runner = NodeRunner(np_, cbla, rules, first, reflex)
+            wire = wires.get(node.output)
+            runner = NodeRunner(np_, cbla, rules, first, reflex, wire.min_period if wire is not None else 0.0)
             # a restored engine's pending prediction belongs to the run that saved it
             runner.resume_pending = node.name in learners
             runners.append(runner)

@@ -106,3 +106,28 @@ def test_a_hybrid_run_resumes_from_its_learners(tmp_path):
     rt.run(10.0, VirtualClock())
     assert rt.by_name[LIGHT].cbla is learners[LIGHT] and learners[LIGHT].tick_ > ticks_before
     assert [r.time for r in sink.records if r.engine == "reflex"][0] == pytest.approx(np.ceil(8.3 / rt.io_period) * rt.io_period)
+
+
+FIN, WIRE = "c1.f0.half_fin", "c1.f0.sma"
+
+
+def _wire_changes(gap: float | None) -> list[float]:
+    """Times the Half-Fin's wire target changed (by CBLA or the reflex), its node ticking every 0.5 s and
+    its IR flapping across the threshold every 0.1 s for 6 s (``gap`` None: the wire's own min_period)."""
+    flapping = [("c1.f0.ir_f", t, t + 0.1) for t in np.arange(1.0, 7.0, 0.2)]
+    sink = ListSink()
+    rt = Runtime(small_graph(lights=0, fins=1, fin_period=0.5), Loopback(flapping), seed=3, sink=sink,
+                 engine="hybrid")
+    if gap is not None:
+        rt.by_name[FIN].reflex_gap = gap
+    rt.run(8.0, VirtualClock())
+    rows = [(r.time, r.output) for r in sink.records if r.node == FIN]
+    return [t for (t, out), (_, before) in zip(rows[1:], rows) if out != before]
+
+
+def test_the_reflex_changes_an_sma_wire_at_most_once_per_its_min_period():
+    # the test graph's wire has min_period 0.5 s (tests/runtime/graphs.py SMA), the node's period too
+    paced = _wire_changes(None)
+    assert len(paced) >= 5 and min(np.diff(paced)) >= 0.5 - 1e-9
+    unpaced = _wire_changes(0.0)  # control: without the gap the reflex answers right after CBLA's ticks
+    assert min(np.diff(unpaced)) < 0.5
