@@ -311,11 +311,14 @@ class Graph:
         encode = _one_line_encoder(plain)
         top = {name: getattr(self, name) for name in _field_names(Graph)}
         top["cbla_sets"] = sets
-        parts = []
+        # pieces joined once at the end: a 10,000-node graph is 22 MB, each copy of it costs
+        chunks = ["{\n"]
         with paused_gc():
-            for name in sorted(top):
-                parts.append(f"  {encode(name)}: {_layout(name, top[name], encode)}")
-        return "{\n" + ",\n".join(parts) + "\n}\n"
+            for i, name in enumerate(sorted(top)):
+                chunks.append((",\n  " if i else "  ") + f"{encode(name)}: ")
+                _layout(name, top[name], encode, chunks)
+        chunks.append("\n}\n")
+        return "".join(chunks)
 
     @classmethod
     def from_json(cls, text: str) -> Graph:
@@ -361,16 +364,17 @@ def _one_line_encoder(default: Callable[[Any], Any]) -> Callable[[Any], str]:
     return lambda value: "".join(c_encode(value, 0))
 
 
-def _layout(name: str, value: Any, encode: Callable[[Any], str]) -> str:
-    """One top-level value of the canonical JSON: a list one element per line,
+def _layout(name: str, value: Any, encode: Callable[[Any], str], out: list[str]) -> None:
+    """One top-level value of the canonical JSON, appended to ``out``: a list one element per line,
     the CBLA sets one parameter per line, anything else on its line."""
     if isinstance(value, tuple) and value:
-        return "[\n    " + ",\n    ".join(map(encode, value)) + "\n  ]"
-    if name == "cbla_sets" and value:
-        return "{\n" + ",\n".join(
+        out += ("[\n    ", ",\n    ".join(map(encode, value)), "\n  ]")
+    elif name == "cbla_sets" and value:
+        out.append("{\n" + ",\n".join(
             f"    {encode(k)}: {{\n" + ",\n".join(f"      {encode(p)}: {encode(v)}" for p, v in sorted(params.items())) + "\n    }"
-            for k, params in sorted(value.items())) + "\n  }"
-    return encode(value)
+            for k, params in sorted(value.items())) + "\n  }")
+    else:
+        out.append(encode(value))
 
 
 def _cbla_sets(nodes: tuple[Node, ...]) -> tuple[dict[str, dict[str, Any]], dict[str, str]]:
