@@ -4,6 +4,8 @@ thesis' Random Mode generated here from its seed)."""
 
 from __future__ import annotations
 
+from operator import attrgetter
+
 from sculptor import devices as kinds
 from sculptor import graph as g
 from sculptor.devices.drivers import DRIVERS
@@ -71,7 +73,7 @@ def lower(c: Checked) -> g.Graph:
             clusters.append(g.Cluster(e.name, tuple(sorted(in_boards)), tuple(in_nodes), act[0] if act else None, e.span))
 
     def by_name(items):
-        return tuple(sorted(items, key=lambda x: x.name))
+        return tuple(sorted(items, key=attrgetter("name")))
 
     return g.Graph(
         sculpture=r.sculpture,
@@ -81,7 +83,7 @@ def lower(c: Checked) -> g.Graph:
         drivers=by_name(drivers),
         nodes=tuple(nodes),
         activities=by_name(activities),
-        links=tuple(sorted(links, key=lambda lk: (lk.destination, lk.source))),
+        links=tuple(sorted(links, key=attrgetter("destination", "source"))),
         clusters=by_name(clusters),
         link_set=c.link_set,
         link_sets=tuple(r.link_sets),
