@@ -201,15 +201,22 @@ def test_a_configure_must_answer_the_latest_identify(build_dir):
         assert board.request(p.Configure(fresh, 5000, 0, ())) == p.Error(p.ERR_BAD_CHALLENGE, 0, board.seq)
 
 
+def _switch_off_with_failing_writes(board, port: int) -> p.Message:
+    """Drive ``port`` and PCA9685 port 13 at full power, then switch ``port`` off while its next 3 writes
+    fail; the reply to that WRITE."""
+    board.connect(config(p.PortConfig(port, p.KIND_LED), p.PortConfig(13, p.KIND_LED)))
+    board.request(p.Write((FULL, FULL)))
+    board.tick(5)
+    board.command(f"outfail {port} 3")
+    reply = board.request(p.Write((0, FULL)))
+    board.tick(5)
+    return reply
+
+
 def test_a_failed_write_is_retried_reported_and_switches_the_outputs_off(build_dir):
     # defect 11: a lost "off" over I2C was never retried
     with fake_board(build_dir) as board:
-        board.connect(config(p.PortConfig(12, p.KIND_LED), p.PortConfig(13, p.KIND_LED)))
-        board.request(p.Write((FULL, FULL)))
-        board.tick(5)
-        board.command("outfail 12 3")
-        reply = board.request(p.Write((0, FULL)))
-        board.tick(5)
+        reply = _switch_off_with_failing_writes(board, 12)
         assert board.output(12) == 0 and board.output(13) == FULL
         events = board.events()
         assert "output_fault 12" in events and "outputs_disabled 12" in events and "outputs_enabled 0" in events
@@ -261,12 +268,7 @@ def test_a_layout_changes_only_with_the_challenge_of_the_latest_identify_once(bu
 def test_a_failed_write_on_a_port_the_output_enable_does_not_switch_leaves_it_enabled(build_dir):
     # review 17: the simulated output-enable claimed to switch the native ports too
     with fake_board(build_dir) as board:
-        board.connect(config(p.PortConfig(3, p.KIND_LED), p.PortConfig(13, p.KIND_LED)))
-        board.request(p.Write((FULL, FULL)))
-        board.tick(5)
-        board.command("outfail 3 3")
-        board.request(p.Write((0, FULL)))
-        board.tick(5)
+        _switch_off_with_failing_writes(board, 3)
         assert board.output(3) == 0 and "output_fault 3" in board.events()
         assert not [e for e in board.events() if e.startswith("outputs_disabled")]
         assert board.outputs(13)[-1][1] == FULL and len(board.outputs(13)) == 2  # never switched off
