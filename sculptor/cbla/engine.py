@@ -206,7 +206,7 @@ class CBLAEngine:
         self.last_rel_ = 0.0
         self.tick_ = 0
         self.learned_ = 0
-        self.tree_ = RegionTree(p, self.model_, ns, na)
+        self.tree_ = RegionTree(p, self.model_, ns, na, self.rng_)
         self.pending_x_ = [0.0] * self.d_ + [1.0]  # [S(t), M(t), 1] of the pending prediction
         self.pending_pred_ = [0.0] * ns  # S'(t+1) as floats, for the next tick's error
         self.pending_region_ = None

@@ -263,6 +263,12 @@ PARAMETERS: tuple[Param, ...] = (
           why="with k = 1 the best probe's neighbours are the range's own ends, so a zoom never narrows it"),
     Param("zoom_rounds", "int", 4, "split", "zoom rounds at most before the final step evaluates every candidate "
                                            "left", lo=1),
+    Param("cut_search", "choice", "divide_and_zoom", "split",
+          "how a split's cut is found: `divide_and_zoom`, the thesis' search for the lowest relative variance "
+          "(eq. 3.5, Figure 3.6; the 2016 original), or `random`, the Feb-2015 engine's (Oudeyer's): 50 cut "
+          "values per SM dimension drawn at random from 100 points over the exemplars' span, the lowest sum "
+          "over both sides of size x label variance / mean square label wins (RegionSplitter.py:116-176 at "
+          "f0feabc of the original)", choices=("divide_and_zoom", "random"), equation="3.5"),
     # -- knowledge gain assessor (thesis Figure 3.3)
     Param("kga_window", "int", PerKind(2, 1, 2, 10), "kga", "errors averaged into the mean error <e(t+1)>", lo=1,
           unit="errors", symbol="delta", equation="Figure 3.3", aliases=("delta",)),

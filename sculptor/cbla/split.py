@@ -5,6 +5,7 @@ S(t+1) (thesis 3.1.5). Sorting the exemplars once along a dimension and
 keeping prefix sums makes every candidate cut an O(1) evaluation; the
 search picks its cut and counts its evaluations exactly as the thesis
 describes (it does not take the global minimum), while costing little.
+:func:`random_cut` is the Feb-2015 engine's cut instead (``cut_search = random``).
 """
 
 from __future__ import annotations
@@ -133,3 +134,53 @@ def find_cut(X: np.ndarray, Y: np.ndarray, k: int, rounds: int, min_child: int) 
     if best is None:
         return None
     return Cut(best.dim, best.value, best.relative_variance, evaluations)
+
+
+#: The floor of a group's mean square label in :func:`random_cut`: one 12-bit count squared, in the
+#: normalised units the engine sees (the 2015 engine, in counts, floored it at 1, RegionSplitter.py:154).
+MEAN_SQUARE_FLOOR = (1.0 / 4095.0) ** 2
+#: Random cut values tried per SM dimension, and the grid over the exemplars' span they are drawn from.
+RANDOM_CUTS, RANDOM_GRID = 50, 100
+
+
+def normalised_variance(Y: np.ndarray) -> float:
+    """The 2015 engine's score of one group of labels: its size times the mean, over label
+    dimensions, of the squared deviations from the mean summed and divided by the mean square
+    (floored at :data:`MEAN_SQUARE_FLOOR`)."""
+    ms = np.maximum(np.mean(Y * Y, axis=0), MEAN_SQUARE_FLOOR)
+    return len(Y) * float(np.mean(np.sum((Y - Y.mean(axis=0)) ** 2, axis=0) / ms))
+
+
+def random_cut(X: np.ndarray, Y: np.ndarray, min_child: int, rng: np.random.Generator) -> Cut | None:
+    """The cut of the Feb-2015 engine (Oudeyer's; RegionSplitter.py:116-176 at f0feabc of the original).
+
+    Per SM dimension, RANDOM_CUTS values drawn at random from RANDOM_GRID evenly
+    spaced points over the exemplars' span; each splits the exemplars into
+    x <= value and x > value and is scored by the sum of both groups'
+    :func:`normalised_variance`; the lowest score over every dimension wins
+    (ties: the first found). A cut that leaves a side fewer than
+    `min_child` exemplars is skipped (the original skipped only empty sides;
+    sculptor's regions need enough exemplars for their linear model). The
+    returned cut's relative variance is eq. 3.5's for that cut, so
+    `split_quality` applies as with the divide-and-zoom search.
+    """
+    best = None
+    for dim in range(X.shape[1]):
+        x = X[:, dim]
+        grid = np.linspace(x.min(), x.max(), RANDOM_GRID)
+        for value in grid[rng.integers(RANDOM_GRID, size=RANDOM_CUTS)]:
+            left = x <= value
+            n_left = int(left.sum())
+            if n_left < min_child or len(x) - n_left < min_child:
+                continue
+            score = normalised_variance(Y[left]) + normalised_variance(Y[~left])
+            if best is None or score < best[0]:
+                best = (score, dim, float(value), left)
+    if best is None:
+        return None
+    _, dim, value, left = best
+    z = principal_labels(Y)
+    total = float(np.sum((z - z.mean()) ** 2))
+    within = sum(float(np.sum((g - g.mean()) ** 2)) for g in (z[left], z[~left]))
+    # the engine's regions hold x < cut on the left: the next float above the value keeps x <= value there
+    return Cut(dim, float(np.nextafter(value, np.inf)), within / total if total > 0.0 else 1.0, 2 * RANDOM_CUTS)

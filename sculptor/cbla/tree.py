@@ -15,14 +15,15 @@ import numpy as np
 from sculptor.cbla.kga import KGA, ValueRule
 from sculptor.cbla.models import LASSO_FULL_EVERY
 from sculptor.cbla.region import Region
-from sculptor.cbla.split import find_cut
+from sculptor.cbla.split import find_cut, random_cut
 
 
 class RegionTree:
     """Regions by id (the root is 0), the leaves' action values, split and merge counters."""
 
-    def __init__(self, p: dict, model, n_sensors: int, n_actions: int) -> None:
+    def __init__(self, p: dict, model, n_sensors: int, n_actions: int, rng: np.random.Generator | None = None) -> None:
         self.p = p
+        self.rng = rng if rng is not None else np.random.default_rng()  # the engine's: `cut_search = random` draws
         self.model = model
         self.n_sensors = n_sensors
         self.n_actions = n_actions
@@ -99,7 +100,10 @@ class RegionTree:
         enough or no room can be made under the region cap."""
         p = self.p
         X, Y, T = region.exemplars()
-        cut = find_cut(X, Y, p["zoom_candidates"], p["zoom_rounds"], self.min_child)
+        if p["cut_search"] == "random":  # the 2015 engine's
+            cut = random_cut(X, Y, self.min_child, self.rng)
+        else:
+            cut = find_cut(X, Y, p["zoom_candidates"], p["zoom_rounds"], self.min_child)
         if (cut is None or cut.quality < region.quality_threshold  # retract, wait before retrying
                 or (len(self.leaf_ids) >= p["max_regions"] and not self._merge_closest(exclude=region.id))):
             region.lock = p["split_lock_count"]

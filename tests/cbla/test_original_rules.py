@@ -5,7 +5,8 @@ q += rate x reward or the 2016 original's mean of the last rewards; reward
 rounding; split children at q = 0 or inheriting; the split-quality decay
 compounding per level, d (2 - d), or constant; and the output cap (eq.
 3.6-3.9) driven by the best candidate's value (the next tick's cap) or by the
-value just learnt (this tick's). See docs/cbla.md, "Where sculptor differs".
+value just learnt (this tick's); the 2015 engine's random cut search. See
+docs/cbla.md, "Where sculptor differs".
 """
 
 import math
@@ -18,6 +19,7 @@ from sculptor.cbla import tree as tree_module
 from sculptor.cbla.activation import RelativeValue, output_cap
 from sculptor.cbla.kga import KGA, ValueRule
 from sculptor.cbla.params import sigmoid_k
+from sculptor.cbla.split import normalised_variance, random_cut
 
 
 def test_cumulative_action_value_by_hand():
@@ -152,3 +154,50 @@ def test_the_learnt_cap_follows_the_value_just_learnt_on_the_same_tick():
     caps, best, learnt = _trace_cap("learnt")
     assert caps == pytest.approx(_expected_caps(learnt, lag=0))
     assert caps != pytest.approx(_expected_caps(best, lag=1))
+
+
+def test_the_2015_score_of_a_group_by_hand():
+    # labels 3, 5: mean 4, squared deviations 1 + 1 = 2, mean square (9 + 25) / 2 = 17; times the size 2
+    assert normalised_variance(np.array([[3.0], [5.0]])) == pytest.approx(2 * 2 / 17)
+    # two label dimensions are averaged: (2 / 17 + 0 / 1) / 2, times 2
+    assert normalised_variance(np.array([[3.0, 1.0], [5.0, 1.0]])) == pytest.approx(2 * (2 / 17) / 2)
+    assert normalised_variance(np.zeros((3, 1))) == 0.0  # the mean-square floor: no division by zero
+
+
+def test_the_2015_random_cut_by_hand():
+    # x = 0, 1, 2, 3 with labels 1, 1, 3, 5. The three possible cuts score
+    #   {0} | {1, 2, 3}: 0 + 3 x 8 / (35 / 3) = 72 / 35 = 2.06
+    #   {0, 1} | {2, 3}: 0 + 2 x 2 / 17 = 0.235      <- lowest
+    #   {0, 1, 2} | {3}: 3 x (8 / 3) / (11 / 3) + 0 = 24 / 11 = 2.18
+    # 50 draws of the 100-point grid over 0..3 miss its 33 points in [1, 2) with probability 0.67^50 ~ 2e-9.
+    X = np.array([[0.0], [1.0], [2.0], [3.0]])
+    Y = np.array([[1.0], [1.0], [3.0], [5.0]])
+    cut = random_cut(X, Y, min_child=1, rng=np.random.default_rng(0))
+    assert cut.dim == 0 and 1.0 < cut.value <= 2.0
+    # eq. 3.5 of that cut: within-group squares 0 + 2 over the total 11 (labels about their mean 2.5)
+    assert cut.relative_variance == pytest.approx(2 / 11)
+    # a side must keep min_child exemplars: with 2, only the middle cut is allowed; with 3, none
+    assert random_cut(X, Y, min_child=2, rng=np.random.default_rng(1)).relative_variance == pytest.approx(2 / 11)
+    assert random_cut(X, Y, min_child=3, rng=np.random.default_rng(1)) is None
+
+
+def test_the_engine_cuts_the_2015_way_when_asked(monkeypatch):
+    calls = []
+    real = tree_module.random_cut
+
+    def recorded(*args):
+        cut = real(*args)
+        calls.append(cut)
+        return cut
+
+    monkeypatch.setattr(tree_module, "random_cut", recorded)
+    engine = CBLAEngine(n_sensors=1, n_actions=1, seed=0, model="linear", split_threshold=40, split_quality=0.0,
+                        cut_search="random", activation="none")
+    rng = np.random.default_rng(0)
+    s = np.array([0.1])
+    for _ in range(200):
+        m = float(engine.tick(s).action[0])
+        s = np.array([0.1 + (0.6 if m > 0.5 else 0.0) + 0.01 * rng.normal()])
+    assert calls and engine.splits_ >= 1
+    # the step at m = 0.5 is where the cut goes
+    assert any(c.dim == 1 and abs(c.value - 0.5) < 0.05 for c in calls)

@@ -35,7 +35,8 @@ def _same(a, b):
     ("half_fin", 3, {"model": "linear"}),
     ("generic", 2, {"actions": [0.0, 0.5, 1.0], "activation": "idle", "max_regions": 4}),
     ("light", 1, {"action_value": "cumulative", "value_rate": 0.25, "reward_rounding": 1e-4, "initial_error": 0.0,
-                  "quality_decay_rule": "constant", "child_value": "inherit", "cap_value": "learnt"}),
+                  "quality_decay_rule": "constant", "child_value": "inherit", "cap_value": "learnt",
+                  "cut_search": "random"}),
 ])
 def test_round_trip_continues_bit_for_bit(kind, ns, extra):
     params = {**DEFAULTS_BY_KIND[kind], **extra}
