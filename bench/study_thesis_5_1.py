@@ -3,9 +3,10 @@
 Runs the single Light node of thesis 5.1 for 2,500 ticks on 10 seeds, in the
 configurations of examples/single_light.sculpt: its `thesis_2015` profile
 (the Feb-2015 engine of the thesis' run: cumulative action value, children
-at q = 0, the count-era thresholds), its `thesis_2016` profile (the latest
-original: mean of the last 3 rewards, Lasso, fixed epsilon 0.3), sculptor's
-own defaults (the example without a profile) and random actions. Each runs
+at q = 0, its random cut search, the count-era thresholds), its
+`thesis_2016` profile (the latest original: mean of the last 3 rewards,
+Lasso, fixed epsilon 0.3), sculptor's own defaults (the example without a
+profile) and random actions. Each runs
 on `LightPlant` (sculptor.cbla.thesis_5_1) and, with --sim, on the simulated
 sculpture (`sculptor simulate`'s physics). Per configuration it prints the
 measures of `sculptor.cbla.thesis_5_1.Pattern` over the seeds; the thesis'
@@ -54,8 +55,10 @@ def row(name: str, patterns: list[Pattern]) -> str:
     after = np.array([p.after_split_bright for p in patterns])
     regions = [p.regions for p in patterns]
     return (f"| {name} | {min(regions)}-{max(regions)} | {np.nanmedian(after):.2f} "
+            f"| {int((after <= 0.1).sum())} / {len(after)} "
             f"| {np.mean([p.bright_early for p in patterns]):.3f} | {np.mean([p.bright_late for p in patterns]):.3f} "
-            f"| {int((ratio > 1.3).sum())} / {len(ratio)} | {np.median(ratio):.2f} ({ratio.min():.2f}-{ratio.max():.2f}) "
+            f"| {int((ratio > 1.3).sum())} / {len(ratio)} "
+            f"| {np.median(ratio):.2f} ({ratio.min():.2f}-{ratio.max():.2f}) "
             f"| {np.median([p.error_ratio for p in patterns]):.1f} |")
 
 
@@ -65,9 +68,9 @@ def main() -> None:
     parser.add_argument("--sim", action="store_true", help="also run each configuration in the simulator")
     args = parser.parse_args()
     print("| configuration, plant | regions | bright share, 200 ticks after the 1st split (median) "
-          "| bright 500-1000 | bright 1000-2500 | seeds late/early > 1.3 | late/early, median (range) "
-          "| error falls (x, median) |")
-    print("|---|---|---|---|---|---|---|---|")
+          "| seeds dim first (that share <= 0.1) | bright 500-1000 | bright 1000-2500 | seeds late/early > 1.3 "
+          "| late/early, median (range) | error falls (x, median) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name, (profile, params) in CONFIGURATIONS.items():
         base = {**compile_file(str(EXAMPLE), profile=profile).graph.node("light").cbla, **params}
         print(row(f"{name}, LightPlant", [pattern(run_light(base, seed)) for seed in range(args.seeds)]))

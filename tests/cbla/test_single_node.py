@@ -17,15 +17,20 @@ The random-action baseline (epsilon fixed at 1) fails the dim-first threshold.
 
 The full pattern of thesis 5.1.3 with examples/single_light.sculpt's
 `thesis_2015` profile (the 2015 engine's cumulative action value, children at
-q = 0, count-era thresholds), over seeds 0-9 (sculptor.cbla.thesis_5_1):
+q = 0, its random cut search, count-era thresholds), over seeds 0-9
+(sculptor.cbla.thesis_5_1):
   every seed ends with >= 2 regions and its error falls >= 1.5 fold (ticks 1-400 over 2000-2500);
   dim first: bright share (m > 0.6) <= 0.1 in the 200 ticks after the first split, in >= 6 of 10 seeds;
   then bright episodes: bright share of ticks 1000-2500 over 500-1000 > 1.3 in >= 6 of 10 seeds.
-Measured (2026-12-22): regions 3-6 and error falls 1.8-10.1 fold, but dim first in
-1 of 10 seeds (after-split bright share 0.07-0.99, median 0.40) and the ratio
-above 1.3 in 1 of 10 (0.16-7.67, median 0.63), so that test is an expected
-failure (strict: it fails the suite the day it passes). Random actions fail it
-too (dim first 0 of 10, after-split bright share 0.34-0.44; ratio 0.96-1.07). docs/cbla.md says why.
+Measured (2026-12-22): regions 4-7 and error falls 3.0-33.7 fold; dim first in
+5 of 10 seeds (after-split bright share 0.01-0.82, median 0.16; 26 of seeds
+0-39) and the ratio above 1.3 in 1 of 10 (0.13-3.79, median 0.47; 7 of seeds
+0-39), so that test is an expected failure (strict: it fails the suite the
+day it passes). Random actions fail it too (dim first 0 of 10, ratio
+0.91-1.12). No setting of the profile, and no re-implementation of the 2015
+engine's rules, gives the later bright phase on this plant in more than
+about 3 seeds of 10 on average: docs/cbla.md, "Behaviour: the single-node
+experiment", has the bisection.
 """
 
 from pathlib import Path
@@ -110,7 +115,7 @@ def runs_2015() -> list[Pattern]:
     return [pattern(run_light(THESIS_2015, seed)) for seed in SEEDS]
 
 
-@pytest.mark.xfail(strict=True, reason="measured: dim first in 1 of 10 seeds, later bright episodes in 1 of 10 "
+@pytest.mark.xfail(strict=True, reason="measured: dim first in 5 of 10 seeds, later bright episodes in 1 of 10 "
                                        "(docs/cbla.md, 'Behaviour: the single-node experiment')")
 def test_the_2015_profile_shows_the_thesis_pattern(runs_2015):
     assert thesis_pattern_problems(runs_2015) == []
