@@ -2,12 +2,25 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from sculptor.cbla.engine import TickResult
 from sculptor.contracts.blocks import BlockLayout, TickBlock
 from sculptor.contracts.ticks import ENGINE_CODES
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(autouse=True)
+def _children_import_this_checkout(monkeypatch):
+    """The ``sculptor`` command and child scripts these tests start import this checkout's sculptor, not
+    whichever one the environment installed (from a git worktree, the main checkout's)."""
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
+
 
 #: A group of 6 nodes with two sensors each, actions 0..1.
 GROUP = BlockLayout(tuple(f"c1.n{i}" for i in range(6)), (2,) * 6, (0.0,) * 6, (1.0,) * 6)
