@@ -111,7 +111,7 @@ def testbed(arm: str, graph, path: Path) -> Run:
     elif arm.startswith("recording"):
         sink = Recorder.create(path, SessionInfo(graph=graph, seed=0, backend="sim"))
         if arm.endswith("snapshots"):
-            snapshot = sink.snapshot  # (node, meta, arrays, t): the runtime's snapshot handler
+            snapshot = sink.snapshot_round  # (t, states): the runtime's snapshot handler
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
     steal, start, cpu = steal_seconds(), time.perf_counter(), time.process_time()
     summary = simulate(graph, SimBackend(), duration=900.0, seed=0, sink=sink, snapshot=snapshot)

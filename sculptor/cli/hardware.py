@@ -346,7 +346,7 @@ def run(file: Path, links, profile, seed: int, duration, engine, log: Path | Non
 def _run(graph, backend, duration, seed, engine, recorder, learners, live: bool):
     """The run, recorded with engine snapshots when there is a recorder, the live view on stderr if asked."""
     options = dict(duration=duration, seed=seed, engine=engine, sink=recorder, learners=learners,
-                   snapshot=None if recorder is None else recorder.snapshot)
+                   snapshot=None if recorder is None else recorder.snapshot_round)
     if not live:
         seen: set[str] = set()
 

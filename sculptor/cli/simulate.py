@@ -76,7 +76,7 @@ def _run(graph, backend, scenario, duration, steps, seed, engine, speed, recorde
 
         return run_simulation(graph, backend, scenario, duration=duration, steps=steps, seed=seed, engine=engine,
                               speed=speed, sink=recorder, learners=learners, progress=progress,
-                              snapshot=None if recorder is None else recorder.snapshot)
+                              snapshot=None if recorder is None else recorder.snapshot_round)
 
 
 def _print_summary(s: RunSummary, recorder) -> None:

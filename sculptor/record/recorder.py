@@ -22,7 +22,7 @@ import sys
 import tempfile
 import threading
 import time as _time
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -37,7 +37,7 @@ from sculptor.record.check import corrupted, header_version, open_readonly
 from sculptor.record.errors import LogFileError
 from sculptor.record.graphinfo import node_clusters
 from sculptor.record.session import SessionInfo
-from sculptor.record.snapshots import Snapshot, read_latest_snapshots
+from sculptor.record.snapshots import Snapshot, no_state, read_latest_snapshots
 from sculptor.record.writer import FAILURE
 
 #: Rows per batch of tick blocks: packed bytes, nothing for the garbage collector, so batches are as
@@ -154,8 +154,7 @@ class Recorder:
             raise corrupted(path, exc) from None
         if not snaps:
             conn.close()
-            raise LogFileError(path, "holds no engine snapshots to resume from",
-                               "Resume from a log of a run that ran long enough to save state (or ended cleanly).")
+            raise no_state(path)
         resumed = max(s.session for s in snaps.values())
         return cls._start(path, conn, info, snaps, resumed,
                           Pacing(batch_size, batch_age, commit_interval, wal_restart))
@@ -214,16 +213,34 @@ class Recorder:
             self._send_batch()
             self._send(wire.EVENT, wire.encode_json([float(time), kind, source, dict(data or {})]))
 
+    def snapshot_round(self, time: float,
+                       states: Iterable[tuple[str, Mapping[str, Any], Mapping[str, np.ndarray]]]) -> int:
+        """Record one snapshot round: ``(node, meta, arrays)`` for each node, all taken at run ``time``.
+
+        The round is stored all or nothing: the writer keeps it in one transaction of
+        its own and commits it only once its last state has arrived, so a round cut
+        short (the disk fills, the run is killed) leaves every node's previous snapshot
+        in place (docs/data.md). Each state replaces that node's previous snapshot in
+        this session, and is encoded as it comes (JSON + ``.npy`` bytes), so ``states``
+        may be a generator calling ``get_state()`` and the engines may change afterwards.
+        Returns the number of states recorded.
+        """
+        t = float(time)
+        count = 0
+        with self._lock:  # nothing else goes down the pipe until the round is complete
+            self._send_batch()
+            self._send(wire.ROUND, wire.encode_json({"time": t}))
+            for node, meta, arrays in states:
+                self._send(wire.SNAPSHOT, encode.encode_snapshot(node, t, dict(meta), arrays))
+                count += 1
+            self._send(wire.ROUND_END, wire.encode_json({"time": t, "nodes": count}))
+        return count
+
     def snapshot(self, node: str, meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray],
                  time: float) -> None:
-        """Record a node's engine state (replaces that node's previous snapshot in this session).
-
-        Encoded at once (JSON + ``.npy`` bytes), so the engine may go on changing its arrays.
-        """
-        payload = encode.encode_snapshot(node, float(time), dict(meta), arrays)
-        with self._lock:
-            self._send_batch()
-            self._send(wire.SNAPSHOT, payload)
+        """Record a node's engine state (replaces that node's previous snapshot in this session):
+        a round of one node (:meth:`snapshot_round`)."""
+        self.snapshot_round(time, [(node, meta, arrays)])
 
     def flush(self) -> None:
         """Block until everything recorded so far is committed."""

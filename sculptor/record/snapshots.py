@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from sculptor.record.arrays import from_npy
+from sculptor.record.errors import LogFileError
 
 
 @dataclass
@@ -57,3 +58,18 @@ def read_latest_snapshots(conn: sqlite3.Connection, session: int | None = None,
         }
         out[name] = Snapshot(json.loads(meta), arrays, time, sess)
     return out
+
+
+def no_state(path: object) -> LogFileError:
+    """The refusal of ``--resume`` for a log that holds no engine state at all, and what to do instead.
+
+    Every run saves its new engines when it starts, so only a log whose runs had no
+    CBLA node, were killed in their first moments, or were written by an older
+    sculptor has none; nothing in it can be continued.
+    """
+    return LogFileError(
+        path, "holds no engine state to resume from: no run in it saved a snapshot (a run saves its engines "
+              "as it starts, every 120 s of run time and at its end; this one has no CBLA node, or was stopped "
+              "before its first snapshot was committed, or was written by an older sculptor)",
+        f"There is nothing to continue: drop --resume and run with --log {path} instead, which appends a new "
+        f"session with new engines (or resume from another log).")

@@ -29,6 +29,9 @@ _HEAD = struct.Struct("<cI")
 _IOV_MAX = os.sysconf("SC_IOV_MAX") if "SC_IOV_MAX" in getattr(os, "sysconf_names", {}) else 16
 
 TICKS, NAMES, EVENT, SNAPSHOT, FLUSH, END = b"T", b"N", b"E", b"S", b"F", b"X"
+#: A snapshot round's first and last frames: between them only SNAPSHOT frames, which the writer
+#: stores in one transaction of their own, committed at ROUND_END or not at all (docs/data.md).
+ROUND, ROUND_END = b"B", b"R"
 
 
 class TickBatch(NamedTuple):

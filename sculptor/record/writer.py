@@ -7,7 +7,8 @@ process for the same reason, appendix B.2). It commits at least every
 INTERVAL seconds while frames arrive, lets the WAL start afresh every
 RESTART seconds (:func:`_backfill`), commits and answers on stdout for a
 flush frame, and commits everything at the end of stdin, also when the
-recorder's process was killed.
+recorder's process was killed, except a snapshot round cut short: each
+round is one transaction of its own, committed only when it is complete.
 """
 
 from __future__ import annotations
@@ -178,6 +179,7 @@ def run(path: str, session: int, interval: float, restart: float) -> None:
     conn.execute("BEGIN")
     last = restarted = time.monotonic()
     dirty = False
+    in_round = False  # between a ROUND and its ROUND_END frame: the open transaction holds that round only
     while True:
         try:
             item = frames.get(timeout=interval)
@@ -194,15 +196,24 @@ def run(path: str, session: int, interval: float, restart: float) -> None:
                 sys.stdout.write(payload.decode() + "\n")
                 sys.stdout.flush()
                 continue
+            if kind in (wire.ROUND, wire.ROUND_END):
+                # A snapshot round is all or nothing: what came before it is committed first, then the
+                # round is one transaction, committed when its last frame has arrived. A round cut short
+                # (the disk fills, the run is killed) is never committed, so a reader or --resume sees
+                # the previous round of every node, never a mix (docs/data.md, "snapshots").
+                conn.execute("COMMIT")
+                conn.execute("BEGIN")
+                in_round, last, dirty = kind == wire.ROUND, time.monotonic(), False
+                continue
             writer.apply(kind, payload)
             dirty = True
-        if dirty and time.monotonic() - last >= interval:
+        if dirty and not in_round and time.monotonic() - last >= interval:
             conn.execute("COMMIT")
             last, dirty = time.monotonic(), False
             if last - restarted >= restart and _backfill(conn):
                 restarted = last
             conn.execute("BEGIN")
-    conn.execute("COMMIT")
+    conn.execute("ROLLBACK" if in_round else "COMMIT")  # the recorder died in the middle of a round
     checkpointer.close()
     _leave_wal(conn)
     conn.close()

@@ -19,7 +19,7 @@ from sculptor.record.errors import LogFileError
 from sculptor.record.reader import LogReader
 from sculptor.record.recorder import Recorder
 from sculptor.record.session import SessionInfo
-from sculptor.record.snapshots import Snapshot
+from sculptor.record.snapshots import Snapshot, no_state
 from sculptor.runtime.nodes import Learner
 
 
@@ -88,11 +88,12 @@ def _resume(info: SessionInfo, graph: Graph, path: Path) -> Recording:
         snapshots = log.latest_snapshots()
     names = {n.name for n in graph.nodes}
     matched = {name: snap for name, snap in snapshots.items() if name in names}
+    if not snapshots:
+        raise no_state(path)
     if not matched:
-        problem = ("holds no engine snapshots to resume from" if not snapshots else
-                   f"holds engine snapshots of {_some(sorted(snapshots))} but of no node of sculpture "
-                   f"{graph.sculpture!r}")
-        raise LogFileError(path, problem, "Resume from a log of this sculpture, or record a new one with --log.")
+        raise LogFileError(path, f"holds engine snapshots of {_some(sorted(snapshots))} but of no node of "
+                                 f"sculpture {graph.sculpture!r}",
+                           "Resume from a log of this sculpture, or record a new one with --log.")
     learners = {name: _engine(path, name, snap) for name, snap in matched.items()}
     recorder = Recorder.resume(path, info)
     return Recording(recorder, learners,

@@ -148,6 +148,8 @@ class Runtime:
             scope_nodes(graph, s.scope)
         check_cbla(n for n in graph.nodes if n.name not in (learners or {}))
         self.runners = self._runners(engine, learners or {})
+        #: Nodes whose CBLA engine was handed in (restored from a log), not made new.
+        self.restored = frozenset(learners or ())
         self.by_name = {r.name: r for r in self.runners}
         self.groups = self._groups()
         self.scheduler = Scheduler(on_overrun=self._overrun)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import re
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,7 +25,9 @@ from sculptor.runtime.interrupts import stop_between_tasks
 from sculptor.runtime.nodes import Learner
 from sculptor.runtime.runtime import Runtime
 
-SnapshotHandler = Callable[[str, dict, dict, float], None]
+#: ``handler(t, states)``: one snapshot round, every state taken at run time ``t``; ``states`` yields
+#: ``(node, meta, arrays)`` as it is iterated (``Recorder.snapshot_round``, which stores a round all or nothing).
+SnapshotHandler = Callable[[float, Iterator[tuple[str, dict, dict]]], None]
 
 DEFAULT_DURATION = 900.0
 """Seconds simulated when neither the caller nor the scenario says (the thesis' 5.3 runs)."""
@@ -190,10 +192,11 @@ def simulate(
         Called with a :class:`Progress` after every ``chunk`` simulated seconds
         (default: 10 s on the virtual clock, about one wall second otherwise).
     snapshot : callable, optional
-        ``snapshot(node, meta, arrays, t)`` with every CBLA engine's state
-        every ``snapshot_every`` seconds and once at the end (``--resume``
-        continues from the newest), but not again within ``snapshot_wall``
-        wall seconds.
+        ``snapshot(t, states)`` with one round of CBLA engine states
+        (``(node, meta, arrays)``): the new engines' at the start, every
+        engine's every ``snapshot_every`` seconds, but not again within
+        ``snapshot_wall`` wall seconds, and once at the end (``--resume``
+        continues from the newest); see :func:`drive`.
 
     Returns
     -------
@@ -247,9 +250,12 @@ def drive(
 
     The one run loop of `simulate` and `sculptor run`: it runs in chunks of
     ``chunk`` seconds, calls ``after_chunk(t, wall_seconds)`` after each,
-    hands every engine's state to ``snapshot`` every ``snapshot_every``
-    seconds (skipping a round that comes within ``snapshot_wall`` wall
-    seconds of the last) and once at the end (also after Ctrl-C), and always
+    hands ``snapshot`` a round of engine states: at the start every engine
+    the run did not restore from a log (so a run killed at any moment can be
+    resumed; a restored engine's state is in the log already), every
+    engine's every ``snapshot_every`` seconds (skipping a round that comes
+    within ``snapshot_wall`` wall seconds of the last) and once at the end
+    (also after Ctrl-C), and always
     closes the runtime, which puts every output in its safe state. Ctrl-C
     stops the run between two tasks (:mod:`sculptor.runtime.interrupts`), so
     the summary counts exactly the ticks the sink was given.
@@ -269,6 +275,7 @@ def drive(
         try:
             rt.start()
             if snapshot is not None:
+                snapshot_engines(rt, snapshot, rt.time, new_only=True)
                 rt.scheduler.add("snapshot", snapshot_every, periodic_snapshot, phase=snapshot_every, priority=2)
             clock.start()
             t = 0.0
@@ -291,11 +298,16 @@ def drive(
     return summarise(rt, wall, interrupted or interrupts.requested)
 
 
-def snapshot_engines(rt: Runtime, handler: SnapshotHandler, t: float) -> None:
-    """Hand every CBLA engine's plain-data state to ``handler``."""
-    for name, engine in rt.engines().items():
-        meta, arrays = engine.get_state()
-        handler(name, meta, arrays, t)
+def snapshot_engines(rt: Runtime, handler: SnapshotHandler, t: float, *, new_only: bool = False) -> None:
+    """Hand ``handler`` one round of CBLA engine states taken at ``t``: every engine's, or with
+    ``new_only`` those the runtime did not restore from a log (no round when that leaves none).
+
+    The states are made as the handler iterates them, so a round never holds every
+    engine's arrays at once.
+    """
+    engines = [(name, e) for name, e in rt.engines().items() if not (new_only and name in rt.restored)]
+    if engines:
+        handler(t, ((name, *engine.get_state()) for name, engine in engines))
 
 
 def summarise(rt: Runtime, wall: float, interrupted: bool = False) -> RunSummary:

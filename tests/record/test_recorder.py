@@ -95,7 +95,7 @@ def test_resume_without_snapshots_is_refused(tmp_path, make_tick):
     path = tmp_path / "run.sqlite"
     with Recorder.create(path, SessionInfo()) as rec:
         rec.tick(make_tick(0.0, "c1.n", 0.5))
-    with pytest.raises(LogFileError, match="no engine snapshots"):
+    with pytest.raises(LogFileError, match="holds no engine state to resume from"):
         Recorder.resume(path, SessionInfo())
 
 

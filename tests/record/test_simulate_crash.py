@@ -196,3 +196,37 @@ def test_after_ctrl_c_the_summary_counts_the_ticks_the_log_holds(tmp_path, seed)
         assert reader.session(1).ended is not None
         stored = reader.query("SELECT count(*) FROM ticks WHERE session = 1")[0][0]
     assert int(reported.group(1).replace(",", "")) == stored, f"SIGINT {delay:.2f} s after the first commit"
+
+
+def test_a_run_killed_before_its_first_periodic_snapshot_can_be_resumed(tmp_path):
+    """kill -9 of the test bed long before its first periodic round (120 s of run time, 12 wall seconds
+    at x10): the start round holds every engine as it began, so --resume continues from it (issue 20:
+    such a log could not be resumed)."""
+    log = tmp_path / "run.sqlite"
+    proc = subprocess.Popen([str(SCULPTOR), "simulate", str(TESTBED), "--log", str(log), "--speed", "x10",
+                             "--duration", "100000s"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not (log.exists() and _committed(log)):
+            time.sleep(0.02)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)  # the run and its writer
+        proc.wait()
+    learners = sorted(n.name for n in compile_file(str(TESTBED)).graph.nodes if n.cbla is not None)
+    with LogReader(log) as reader:
+        assert reader.session(1).ended is None
+        (top,), = reader.query("SELECT max(time) FROM ticks")
+        assert 0 < top < 120.0  # killed before any periodic round
+        snaps = reader.latest_snapshots()
+    assert sorted(snaps) == learners and {(s.time, s.session) for s in snaps.values()} == {(0.0, 1)}
+    resumed = subprocess.run([str(SCULPTOR), "simulate", str(TESTBED), "--resume", str(log), "--duration", "2s"],
+                             capture_output=True, text=True, timeout=120)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "session 2" in resumed.stdout and "start with new engines" not in resumed.stderr
+    with LogReader(log) as reader:
+        assert reader.session(2).resumed_from == 1
+        # the resumed session saves no start round of its own (its engines' state is session 1's),
+        # and its end round holds every engine
+        assert {(s.time, s.session) for s in reader.latest_snapshots().values()} == {(2.0, 2)}
+        assert reader.query("SELECT count(*) FROM snapshots WHERE session = 2") == [(len(learners),)]

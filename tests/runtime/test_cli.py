@@ -234,3 +234,23 @@ def test_sessions_store_the_link_set_and_profile_compiled_with(tmp_path):
     assert _run(testbed, "--duration", "0.5s", "--log", str(log), "--links", "random_mode",
                 "--profile", "low_sensitivity").exit_code == 0
     assert [s[1:3] for s in _sessions(log)] == [("spatial", None), ("random_mode", "low_sensitivity")]
+
+
+def test_resuming_a_log_that_holds_no_engine_state_says_what_to_do_instead(tmp_path):
+    """A log with a session but no snapshot at all (its run killed before anything was committed, or
+    written by a sculptor that saved no start state) has nothing to continue: the hint says to drop
+    --resume and record into the same file with --log (issue 20: it said "resume from a log of this sculpture")."""
+    from sculptor.record import Recorder, SessionInfo
+
+    log = tmp_path / "empty.sqlite"
+    Recorder.create(log, SessionInfo(source=LIGHT.read_text())).close()
+    before = log.read_bytes()
+    r = _run(str(LIGHT), "--steps", "5", "--resume", str(log))
+    assert r.exit_code == 1, r.stdout
+    assert f"error: {log}: holds no engine state to resume from: no run in it saved a snapshot" in r.stderr
+    assert f"hint: There is nothing to continue: drop --resume and run with --log {log} instead" in r.stderr
+    assert "Resume from a log of this sculpture" not in r.stderr and "Traceback" not in r.stderr
+    assert log.read_bytes() == before
+    again = _run(str(LIGHT), "--steps", "5", "--log", str(log))  # the hint's command works
+    assert again.exit_code == 0, again.stderr
+    assert [s[3] for s in _sessions(log)] == [None, None]

@@ -24,9 +24,10 @@ def test_resume_continues_from_the_snapshots_of_the_last_run(tmp_path):
     rec = Recorder.create(log, SessionInfo(graph=g, seed=1, backend="sim"))
     saved = {}
 
-    def snapshot(node, meta, arrays, t):
-        saved[node] = (t, meta)
-        rec.snapshot(node, meta, arrays, time=t)
+    def snapshot(t, states):
+        states = list(states)
+        saved.update((node, (t, meta)) for node, meta, _ in states)
+        rec.snapshot_round(t, states)
 
     first = simulate(g, SimBackend(), duration=60.0, seed=1, sink=rec, snapshot=snapshot, snapshot_every=20.0)
     assert first.node_ticks == 2 * (60 + 12)
@@ -113,8 +114,9 @@ def test_a_fast_simulation_does_not_repeat_its_periodic_snapshots_within_the_wal
     rounds = {}
     for wall in (0.0, 1e9):
         times = []
-        simulate(g, SimBackend(), duration=60.0, seed=1, snapshot=lambda node, meta, arrays, t: times.append(t),
+        simulate(g, SimBackend(), duration=60.0, seed=1, snapshot=lambda t, states: times.append(t),
                  snapshot_every=10.0, snapshot_wall=wall)
-        rounds[wall] = sorted(set(times))
-    assert rounds[0.0] == [10.0, 20.0, 30.0, 40.0, 50.0, 60.0]
-    assert rounds[1e9] == [10.0, 60.0]  # the first periodic round, then only the one at the end
+        rounds[wall] = times
+    # the start round (the new engines), every 10 s, the end
+    assert rounds[0.0] == [0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0]
+    assert rounds[1e9] == [0.0, 10.0, 60.0]  # the start, the first periodic round, then only the one at the end

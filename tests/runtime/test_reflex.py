@@ -98,7 +98,7 @@ def test_a_hybrid_run_resumes_from_its_learners(tmp_path):
     g = small_graph(fins=0)
     saved = {}
     simulate(g, Loopback([("c1.l0.ir", 2.3, 4.0)]), duration=6.0, seed=1, engine="hybrid",
-             snapshot=lambda node, meta, arrays, t: saved.__setitem__(node, (meta, arrays)))
+             snapshot=lambda t, states: saved.update((node, (meta, arrays)) for node, meta, arrays in states))
     learners = {n: CBLAEngine.from_state(*state) for n, state in saved.items()}
     ticks_before = learners[LIGHT].tick_
     sink = ListSink()

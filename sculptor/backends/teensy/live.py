@@ -109,9 +109,10 @@ def run_on_boards(
 ) -> RunSummary:
     """Run ``graph`` on the boards in real time until ``duration`` (None: until Ctrl-C).
 
-    ``learners`` continue CBLA engines of an earlier run; ``snapshot(node,
-    meta, arrays, t)`` receives every engine's state every ``snapshot_every``
-    seconds and at the end, so a later run can resume (an exhibition
+    ``learners`` continue CBLA engines of an earlier run; ``snapshot(t,
+    states)`` receives rounds of engine states (the new engines' at the start,
+    every engine's every ``snapshot_every`` seconds and at the end; see
+    :func:`~sculptor.runtime.simulate.drive`), so a later run can resume (an exhibition
     restarted each morning keeps what it learnt). Returns the run's summary;
     ``interrupted`` is True when Ctrl-C ended it. A
     :class:`~sculptor.backends.teensy.errors.HardwareError` from connecting
