@@ -12,7 +12,7 @@ import sqlite3
 import struct
 from pathlib import Path
 
-from sculptor.record.errors import LogFileError
+from sculptor.record.errors import LogFileError, damaged, integrity_problems, sqlite_failure
 from sculptor.record.schema import APPLICATION_ID, SCHEMA_VERSION
 
 _MAGIC = b"SQLite format 3\x00"
@@ -69,35 +69,42 @@ def _checked_version(path: Path, head: bytes) -> int:
     return user_version
 
 
-def open_readonly(path: Path, *, integrity: bool = True) -> sqlite3.Connection:
+def open_readonly(path: Path, *, integrity: bool = True, appending: bool = False) -> sqlite3.Connection:
     """Open a checked log read-only; optionally run ``PRAGMA quick_check``.
 
     A file in WAL mode with no ``-wal`` file beside it has no writer (a WAL
     connection keeps that file while open) and nothing to replay, so it is
     opened immutable: SQLite then creates no ``-wal``/``-shm`` files for it.
+    Any SQLite failure becomes a :class:`LogFileError` (:func:`sqlite_failure`;
+    ``appending``: the file is opened to add a session to it, which the hints say).
     """
     head = _head(path)
     _checked_version(path, head)
     # WAL mode (header bytes 18-19) with no -wal file beside it
     wal_without_journal = head[18:20] == b"\x02\x02" and not Path(f"{path}-wal").exists()
     mode = "ro&immutable=1" if wal_without_journal else "ro"
+    conn = None
     try:
         conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode={mode}", uri=True, isolation_level=None)
         if integrity:
-            problems = [row[0] for row in conn.execute("PRAGMA quick_check(5)")]
+            problems = [row[0] for row in conn.execute(f"PRAGMA quick_check({_PROBLEMS})")]
             if problems != ["ok"]:
-                raise LogFileError(path, "is corrupted: " + "; ".join(problems), "Restore it from a backup; the file was left untouched.")
+                raise damaged(path, integrity_problems(problems, _PROBLEMS), appending=appending)
         row = conn.execute("SELECT value FROM meta WHERE key = 'program'").fetchone()
-    except sqlite3.DatabaseError as exc:
-        raise corrupted(path, exc) from None
+    except (sqlite3.Error, LogFileError) as exc:
+        if conn is not None:
+            conn.close()
+        if isinstance(exc, LogFileError):
+            raise
+        raise sqlite_failure(path, exc, appending=appending) from None
     if row is None or row[0] != "sculptor":
+        conn.close()
         raise LogFileError(path, "has sculptor's header but no sculptor meta table", "Record a new log; the file was left untouched.")
     return conn
 
 
-def corrupted(path: Path, exc: sqlite3.DatabaseError) -> LogFileError:
-    """The error for a file SQLite could not read."""
-    return LogFileError(path, f"is corrupted or unreadable ({exc})", "Restore it from a backup; the file was left untouched.")
+#: Problems ``PRAGMA quick_check`` lists at most (the message names the first).
+_PROBLEMS = 5
 
 
 def _signed(value: int) -> int:

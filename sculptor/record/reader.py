@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from sculptor.record.check import corrupted, header_version, open_readonly
-from sculptor.record.errors import LogFileError
+from sculptor.record.check import header_version, open_readonly
+from sculptor.record.errors import LogFileError, sqlite_failure
 from sculptor.record.schema import read_block
 from sculptor.record.snapshots import Snapshot, read_latest_snapshots
 
@@ -40,28 +40,39 @@ class Session:
 
 
 class LogReader:
-    """A checked, read-only view of a log file; never modifies it."""
+    """A checked, read-only view of a log file; never modifies it.
 
-    def __init__(self, path: str | os.PathLike, *, integrity: bool = True) -> None:
+    ``integrity``: run ``PRAGMA quick_check`` first, so a damaged file is refused
+    whatever part of it a caller reads (``analyze``, ``plot`` and ``export`` all
+    do). ``appending``: the caller reads it to add a session to it (``--resume``),
+    which the hints of its errors say. Every SQLite failure, on opening or on any
+    read, is a :class:`LogFileError` (:func:`~sculptor.record.errors.sqlite_failure`).
+    """
+
+    def __init__(self, path: str | os.PathLike, *, integrity: bool = True, appending: bool = False) -> None:
         self.path = Path(path)
+        self.appending = appending
         self.version = header_version(self.path)
-        self.conn = open_readonly(self.path, integrity=integrity)
+        self.conn = open_readonly(self.path, integrity=integrity, appending=appending)
+
+    def _failure(self, exc: sqlite3.Error) -> LogFileError:
+        return sqlite_failure(self.path, exc, appending=self.appending)
 
     def query(self, sql: str, params: Any = ()) -> list[tuple]:
-        """Run one read query; SQLite damage becomes a :class:`LogFileError`."""
+        """Run one read query; an SQLite failure becomes a :class:`LogFileError`."""
         try:
             return self.conn.execute(sql, params).fetchall()
-        except sqlite3.DatabaseError as exc:
-            raise corrupted(self.path, exc) from None
+        except sqlite3.Error as exc:
+            raise self._failure(exc) from None
 
     def rows(self, sql: str, params: Any = (), size: int = 10_000) -> Iterator[list[tuple]]:
-        """Stream a read query in chunks of ``size`` rows; damage becomes a :class:`LogFileError`."""
+        """Stream a read query in chunks of ``size`` rows; an SQLite failure becomes a :class:`LogFileError`."""
         try:
             cur = self.conn.execute(sql, params)
             while chunk := cur.fetchmany(size):
                 yield chunk
-        except sqlite3.DatabaseError as exc:
-            raise corrupted(self.path, exc) from None
+        except sqlite3.Error as exc:
+            raise self._failure(exc) from None
 
     def array(self, sql: str, params: Any, columns: int) -> np.ndarray:
         """A numeric query's result as an (n, columns) float array, without per-row lists.
@@ -70,8 +81,8 @@ class LogReader:
         """
         try:
             flat = np.fromiter(chain.from_iterable(self.conn.execute(sql, params)), dtype=float)
-        except sqlite3.DatabaseError as exc:
-            raise corrupted(self.path, exc) from None
+        except sqlite3.Error as exc:
+            raise self._failure(exc) from None
         return flat.reshape(-1, columns)
 
     def outputs(self, session: int, start: float, end: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -120,8 +131,8 @@ class LogReader:
         """Node name -> its newest snapshot (within ``session`` when given; only ``node``'s when given)."""
         try:
             return read_latest_snapshots(self.conn, session, node)
-        except sqlite3.DatabaseError as exc:
-            raise corrupted(self.path, exc) from None
+        except sqlite3.Error as exc:
+            raise self._failure(exc) from None
 
     def close(self) -> None:
         """Release the file."""

@@ -33,8 +33,8 @@ from sculptor import __version__
 from sculptor.contracts.blocks import BlockLayout, TickBlock
 from sculptor.contracts.ticks import ENGINE_CODES
 from sculptor.record import encode, schema, wire
-from sculptor.record.check import corrupted, header_version, open_readonly
-from sculptor.record.errors import LogFileError
+from sculptor.record.check import header_version, open_readonly
+from sculptor.record.errors import RUN_HINTS, LogFileError, failure_kind, sqlite_failure
 from sculptor.record.graphinfo import node_clusters
 from sculptor.record.session import SessionInfo
 from sculptor.record.snapshots import Snapshot, read_latest_snapshots
@@ -149,9 +149,9 @@ class Recorder:
         conn = _open_for_writing(path)
         try:
             snaps = read_latest_snapshots(conn)
-        except sqlite3.DatabaseError as exc:
+        except sqlite3.Error as exc:
             conn.close()
-            raise corrupted(path, exc) from None
+            raise sqlite_failure(path, exc, appending=True) from None
         if not snaps:
             conn.close()
             raise LogFileError(path, "holds no engine snapshots to resume from",
@@ -170,8 +170,8 @@ class Recorder:
                  info.links, info.profile, __version__, info.backend, resumed, json.dumps(info.extra)),
             )
             nodes = dict(conn.execute("SELECT name, id FROM nodes"))
-        except sqlite3.DatabaseError as exc:
-            raise corrupted(path, exc) from None
+        except sqlite3.Error as exc:  # a full disk is met here: the session row is the first write
+            raise sqlite_failure(path, exc, appending=True) from None
         finally:
             conn.close()
         return cls(path, cur.lastrowid, info, snaps, resumed, nodes, pacing)
@@ -333,18 +333,8 @@ class Recorder:
         reason = reasons[-1] if reasons else f"the writer process stopped (exit status {self._proc.returncode})"
         if not reasons and detail:  # it died before it could say why (an import failed, say)
             reason += f": {detail[-1].strip()}"
-        for symptom, hint in _HINTS.items():
-            if symptom in reason:
-                return f"{reason} ({hint})"
-        return reason
-
-
-#: What to do about the writer's commonest failures (SQLite's messages, as the writer reports them).
-_HINTS = {
-    "database or disk is full": "free some space on the log's disk, or record elsewhere with --log",
-    "disk I/O error": "the disk may be full, removed or failing, or the file larger than this system allows;"
-                      " free some space or record elsewhere with --log",
-}
+        hint = RUN_HINTS.get(failure_kind(reason))
+        return f"{reason} ({hint})" if hint else reason
 
 
 def _ids(names: tuple, ids: dict, new: list, required: str | None) -> list[int]:
@@ -377,11 +367,15 @@ def _new_file(path: Path) -> None:
     """Create an empty log atomically: built beside ``path``, then linked into place."""
     if not path.parent.is_dir():
         raise LogFileError(path, "cannot be created: its folder does not exist", "Create the folder or choose another path.")
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".new", dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".new", dir=path.parent)
+    except OSError as exc:  # a folder that may not be written, a full disk
+        raise sqlite_failure(path, exc, appending=True) from None
     os.close(fd)
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a log is an ordinary file
+    conn = None
     try:
         conn = sqlite3.connect(tmp, isolation_level=None)
         schema.create(conn)
@@ -390,24 +384,31 @@ def _new_file(path: Path) -> None:
         os.link(tmp, path)
     except FileExistsError:
         pass  # someone created it meanwhile: it is checked like any existing file
-    except OSError as exc:
-        raise LogFileError(path, f"cannot be created ({exc.strerror})", "Choose a writable path.") from None
+    except (OSError, sqlite3.Error) as exc:  # a full disk, a folder that may not be written ...
+        if conn is not None:
+            conn.close()
+        raise sqlite_failure(path, exc, appending=True) from None
     finally:
         os.unlink(tmp)
 
 
 def _open_for_writing(path: Path) -> sqlite3.Connection:
-    """Check an existing log read-only, then open it for appending (migrating it forward)."""
+    """Check an existing log read-only, then open it for appending (migrating it forward).
+
+    Every SQLite failure is a :class:`LogFileError` saying what it is (a full
+    disk, a lock, permissions, damage) and what to do: :func:`sqlite_failure`.
+    """
     version = header_version(path)
-    open_readonly(path, integrity=True).close()
+    open_readonly(path, integrity=True, appending=True).close()
+    conn = None
     try:
         conn = sqlite3.connect(path, isolation_level=None, check_same_thread=False)
         conn.execute("PRAGMA busy_timeout = 5000")
         conn.execute("PRAGMA journal_mode = WAL")
         conn.execute("PRAGMA synchronous = NORMAL")
         schema.migrate(conn, version)
-    except sqlite3.DatabaseError as exc:
-        raise corrupted(path, exc) from None
-    except PermissionError:
-        raise LogFileError(path, "cannot be written (permission denied)", "Check the file's permissions.") from None
+    except sqlite3.Error as exc:
+        if conn is not None:
+            conn.close()
+        raise sqlite_failure(path, exc, appending=True) from None
     return conn

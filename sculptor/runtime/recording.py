@@ -84,7 +84,7 @@ def open_recording(sculpt: Path, graph: Graph, *, seed: int, backend: str, scena
 
 
 def _resume(info: SessionInfo, graph: Graph, path: Path) -> Recording:
-    with LogReader(path, integrity=False) as log:  # the recorder checks the whole file before appending
+    with LogReader(path, integrity=False, appending=True) as log:  # the recorder checks the whole file before appending
         snapshots = log.latest_snapshots()
     names = {n.name for n in graph.nodes}
     matched = {name: snap for name, snap in snapshots.items() if name in names}

@@ -165,7 +165,7 @@ def test_a_corrupted_version_2_file_is_refused_and_not_migrated(tmp_path):
         data[p * 4096 : p * 4096 + 64] = bytes(range(64))
     path.write_bytes(bytes(data))
     for opener in (Recorder.create, Recorder.resume):
-        with pytest.raises(LogFileError, match="corrupted"):
+        with pytest.raises(LogFileError, match="is damaged"):
             opener(path, SessionInfo())
     assert path.read_bytes() == bytes(data)
 

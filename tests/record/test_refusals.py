@@ -1,4 +1,4 @@
-"""Foreign, corrupted and newer files are refused with a clear message and left byte-identical."""
+"""Foreign, damaged and newer files are refused with a clear message and left byte-identical."""
 
 from __future__ import annotations
 
@@ -76,7 +76,7 @@ def test_corrupted_pages(tmp_path, make_tick):
     for p in range(2, len(data) // page - 1, 3):  # scribble over every third page's header
         data[p * page : p * page + 64] = bytes(range(64))
     path.write_bytes(bytes(data))
-    _refused(path, "corrupted")
+    _refused(path, "is damaged")
 
 
 def test_corrupted_pages_of_a_file_in_wal_mode(tmp_path, make_tick):
@@ -86,7 +86,7 @@ def test_corrupted_pages_of_a_file_in_wal_mode(tmp_path, make_tick):
     for p in range(2, len(data) // 4096 - 1, 3):
         data[p * 4096 : p * 4096 + 64] = bytes(range(64))
     path.write_bytes(bytes(data))
-    _refused(path, "corrupted")
+    _refused(path, "is damaged")
 
 
 def test_a_finished_log_is_read_without_side_files(tmp_path, make_tick):
@@ -103,7 +103,7 @@ def test_a_truncated_file(tmp_path, make_tick):
     path = _log(tmp_path / "run.sqlite", make_tick)
     data = path.read_bytes()
     path.write_bytes(data[: len(data) // 2])
-    _refused(path, "corrupted")
+    _refused(path, "is damaged")
 
 
 def test_a_newer_schema(tmp_path, make_tick):
