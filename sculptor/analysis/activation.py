@@ -93,7 +93,7 @@ def analyze(path: str | os.PathLike, *, session: int | None = None, start: float
     positions : mapping, optional
         Node positions; by default those in the session's graph.
     """
-    with LogReader(path, integrity=False) as log:
+    with LogReader(path) as log:  # checked whole: analyze, plot and export refuse the same damaged logs
         s = log.session(session)
         span = session_span(log, s.id, width)
         lo = span[0] if start is None else start

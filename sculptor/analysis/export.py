@@ -31,7 +31,7 @@ def export_csv(path: str | os.PathLike, out: TextIO | str | os.PathLike, *, sess
     leaves no empty CSV behind; a regular file is removed again if the
     export fails part way, so no truncated CSV passes for a whole one.
     """
-    with LogReader(path, integrity=False) as log:
+    with LogReader(path) as log:  # checked whole: analyze, plot and export refuse the same damaged logs
         params: tuple = ()
         where = ""
         if session is not None:

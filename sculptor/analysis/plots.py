@@ -360,7 +360,7 @@ def plot(path: str | os.PathLike, kind: str, out: str | os.PathLike, *, session:
     """Draw figure ``kind`` of a session (the newest by default) and save it at ``out``, as the
     :data:`FORMATS` its extension names."""
     fmt = image_format(out)
-    with LogReader(path, integrity=False) as log:
+    with LogReader(path) as log:  # checked whole: analyze, plot and export refuse the same damaged logs
         fig = figure(log, kind, log.session(session).id, nodes)
     fig.savefig(out, format=fmt)
     return fig

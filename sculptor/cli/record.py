@@ -19,6 +19,7 @@ from sculptor.cli import main
 from sculptor.cli.console import err, out
 from sculptor.cli.failures import cannot_write
 from sculptor.cli.options import DURATION
+from sculptor.cli.recording import say_if_slow_to_check
 
 class Point(click.ParamType):
     """A position ``x,y`` or ``x,y,z``."""
@@ -76,6 +77,7 @@ def analyze(file, session, start, end, trigger, window, width, select, sample_ti
                                      param_hint="'--window'")
         start, end = trigger, trigger + window
     samples = [Sample(t) for t in sample_times] + (read_ratings(ratings) if ratings else [])
+    say_if_slow_to_check(file, "before reading it")
     report = analyze_log(file, session=session, start=start, end=end, width=width, select=select,
                          samples=samples, visitor=visitor)
     if fmt == "json":
@@ -134,6 +136,7 @@ def _fmt(v) -> str:
               help="Node for the per-node figures, repeat for stacked panels (default: the first CBLA node).")
 def plot(file, kind, target, session, nodes):
     """Draw one of the thesis' figures from a logged run as a PNG (or SVG, PDF)."""
+    say_if_slow_to_check(file, "before reading it")
     try:
         plot_log(file, kind, target, session=session, nodes=nodes)
     except OSError as exc:
@@ -148,6 +151,7 @@ def plot(file, kind, target, session, nodes):
 @click.option("--session", type=int, help="Only this session (default: all).")
 def export(file, fmt, target, session):
     """Export the tick rows, one row per node tick."""
+    say_if_slow_to_check(file, "before reading it")
     try:
         count = export_csv(file, sys.stdout if target is None else target, session=session)
     except BrokenPipeError:

@@ -51,7 +51,7 @@ def open_log(file: Path, graph: Graph, *, seed: int, backend: str, scenario: str
         return None, None
     from sculptor.runtime.recording import open_recording  # numpy and the recorder only for a recorded run
 
-    _say_if_slow_to_check(resume or log)
+    say_if_slow_to_check(resume or log, "before appending to it")
     rec = open_recording(file, graph, seed=seed, backend=backend, scenario=scenario, log=log, resume=resume)
     if rec.fresh:
         err.print(f"note: {resume} holds no engine snapshot of {', '.join(rec.fresh)}; "
@@ -62,15 +62,15 @@ def open_log(file: Path, graph: Graph, *, seed: int, backend: str, scenario: str
     return rec.recorder, rec.learners
 
 
-#: Logs this large take a noticeable time to check before a run appends to them (~2 s per GB, cached).
+#: Logs this large take a noticeable time to check before they are read or appended to (~2 s per GB, cached).
 _SLOW_CHECK_BYTES = 256 * 2**20
 
 
-def _say_if_slow_to_check(path: Path | None) -> None:
-    """Say why the run waits: the whole log is checked before a session is appended to it."""
+def say_if_slow_to_check(path: str | Path | None, doing: str) -> None:
+    """Say why a command waits: the whole log is checked (``PRAGMA quick_check``) before it is used."""
     try:
-        size = path.stat().st_size if path is not None else 0
+        size = Path(path).stat().st_size if path is not None else 0
     except OSError:
-        return  # a missing or unreadable log is reported by the recorder
+        return  # a missing or unreadable log is reported by the recorder or the reader
     if size >= _SLOW_CHECK_BYTES:
-        err.print(f"checking {path} ({size / 1e9:.1f} GB) before appending to it ...", markup=False)
+        err.print(f"checking {path} ({size / 1e9:.1f} GB) {doing} ...", markup=False)

@@ -160,7 +160,7 @@ def test_a_refused_log_leaves_no_export_file(run, small_log, tmp_path, make_tick
     conn.close()
     damaged = _damaged_log(tmp_path / "damaged.sqlite", make_tick)
     for args, message in [([foreign], "another program"), ([small_log, "--session", "7"], "has no session 7"),
-                          ([damaged], "corrupted"), ([tmp_path / "missing.sqlite"], "missing.sqlite")]:
+                          ([damaged], "is damaged"), ([tmp_path / "missing.sqlite"], "missing.sqlite")]:
         out = tmp_path / "out.csv"
         result = run("export", *args, "-o", out)
         assert result.exit_code == 1 and message in result.stderr, result.output
@@ -193,7 +193,7 @@ def test_a_corrupted_log_is_explained_and_left_alone(run, tmp_path, make_tick):
     data = path.read_bytes()
     for command in (["analyze", path], ["export", path], ["plot", path, "--kind", "action", "-o", tmp_path / "p.png"]):
         result = run(*command)
-        assert result.exit_code == 1 and "corrupted" in result.stderr and "Traceback" not in result.output
+        assert result.exit_code == 1 and "is damaged" in result.stderr and "Traceback" not in result.output
     assert path.read_bytes() == data
 
 
