@@ -21,6 +21,8 @@ from sculptor.cbla.kga import KGA, ValueRule
 from sculptor.cbla.params import sigmoid_k
 from sculptor.cbla.split import normalised_variance, random_cut
 
+from .spies import record_results
+
 
 def test_cumulative_action_value_by_hand():
     kga = KGA(ValueRule(window=2, offset=1, smoothing=1, rate=0.25, initial_error=0.0))
@@ -182,15 +184,7 @@ def test_the_2015_random_cut_by_hand():
 
 
 def test_the_engine_cuts_the_2015_way_when_asked(monkeypatch):
-    calls = []
-    real = tree_module.random_cut
-
-    def recorded(*args):
-        cut = real(*args)
-        calls.append(cut)
-        return cut
-
-    monkeypatch.setattr(tree_module, "random_cut", recorded)
+    calls = record_results(monkeypatch, tree_module, "random_cut")
     engine = CBLAEngine(n_sensors=1, n_actions=1, seed=0, model="linear", split_threshold=40, split_quality=0.0,
                         cut_search="random", activation="none")
     rng = np.random.default_rng(0)

@@ -11,6 +11,8 @@ import pytest
 from sculptor.cbla import CBLAEngine
 from sculptor.cbla import tree as tree_module
 
+from .spies import record_results
+
 
 def _engine(**params) -> CBLAEngine:
     base = dict(exploration="fixed", epsilon=1.0, mean_error_threshold=0.0, split_threshold_growth=1.0)
@@ -40,15 +42,7 @@ def test_a_split_below_the_quality_threshold_is_retracted_and_locked():
 
 
 def test_children_inherit_the_achieved_quality_times_the_decay(monkeypatch):
-    cuts = []
-    real = tree_module.find_cut
-
-    def recorded(*args):
-        cut = real(*args)
-        cuts.append(cut)
-        return cut
-
-    monkeypatch.setattr(tree_module, "find_cut", recorded)
+    cuts = record_results(monkeypatch, tree_module, "find_cut")
     engine = _engine(split_threshold=30, split_quality=0.3, split_quality_decay=0.9)
     s = [0.5]
     for _ in range(40):
