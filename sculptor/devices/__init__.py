@@ -19,7 +19,8 @@ MODULES = ("led", "high_power_led", "sma_wire", "vibration_motor", "ir_proximity
 KINDS: dict[str, DeviceKind] = {}
 
 
-_NAMES: dict[tuple[str | None, ...], tuple[str, ...]] = {}  # names() by question, until the next register()
+# names() and driven_by() by question, until the next register()
+_NAMES: dict[tuple[str | None, ...], tuple[str, ...]] = {}
 
 
 def register(kind: DeviceKind) -> DeviceKind:
@@ -56,8 +57,12 @@ def names(direction: str | None = None, *more: str) -> tuple[str, ...]:
 
 
 def driven_by(driver: str) -> tuple[str, ...]:
-    """The kinds a driver of kind ``driver`` may drive (those that name it as their driver)."""
-    return tuple(k.name for k in KINDS.values() if k.driver == driver)
+    """The kinds a driver of kind ``driver`` may drive (those that name it as their driver), built once
+    until the next :func:`register` (the compiler asks per driver)."""
+    key = ("driven by", driver)
+    if key not in _NAMES:
+        _NAMES[key] = tuple(k.name for k in KINDS.values() if k.driver == driver)
+    return _NAMES[key]
 
 
 def with_role(role: str) -> tuple[str, ...]:

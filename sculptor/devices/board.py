@@ -14,6 +14,7 @@ map it reports on connect.
 
 from __future__ import annotations
 
+import functools
 import re
 
 BOARD_MODELS = ("teensy3.1", "teensy3.2", "teensy3.5", "teensy3.6")
@@ -48,12 +49,14 @@ def pin_hint(port_class: str) -> str:
     return f"Use {PORT_CLASSES[port_class][1]}, or port:N for a port the board reports (docs/hardware.md)."
 
 
+@functools.lru_cache(maxsize=4096)
 def port_of(pin: str | None, port_class: str) -> int | None:
     """The port a pin label names for a device of ``port_class``, or None when it names none.
 
     ``pwm``: ``pwmN`` (the N-th PWM output, ports 0-23), ``pca:N`` (PCA9685
     channel N) or a native Teensy PWM pin number. ``adc``: ``AN`` or Teensy
-    pin 14..23. ``mux``: ``muxN`` or N. Any class: ``port:N``.
+    pin 14..23. ``mux``: ``muxN`` or N. Any class: ``port:N``. Remembered: a large
+    sculpture repeats the same few labels in every cluster.
     """
     label = (pin or "").strip().lower()
     if m := re.fullmatch(r"port:(\d+)", label):

@@ -579,6 +579,7 @@ class Checker:
         linked: dict[str, set[str]] = {}
         for src, dst, _ in self.out.links:
             linked.setdefault(dst, set()).add(src)
+        problems: dict[tuple[int, int], list] = {}  # a shared parameter set with one sensor count: one answer
         for name, n in self.out.nodes.items():
             if n.cbla is None:
                 continue
@@ -587,9 +588,12 @@ class Checker:
             if sensors == 0:
                 self.err("E310", f"CBLA node {name} has no inputs, so it has nothing to learn from.",
                          "Name a sensor in 'inputs', or link another node to it.", span)
-            else:
-                for problem in node_problems(n.cbla, sensors):
-                    self.err(problem.code, f"{problem.message} in node {name}.", problem.hint, span)
+                continue
+            key = (id(n.cbla), sensors)  # the sets live as long as the checked nodes
+            if key not in problems:
+                problems[key] = node_problems(n.cbla, sensors)
+            for problem in problems[key]:
+                self.err(problem.code, f"{problem.message} in node {name}.", problem.hint, span)
 
     def random_request(self, call) -> tuple[int, int]:
         if len(call.args) != 1 or set(call.kwargs) - {"seed"}:

@@ -23,6 +23,8 @@ _LEVEL = Opt("level", "level", lo=0, hi=1)
 _TIME = {w: Opt(w, "time", lo=0, lo_open=True) for w in ("hold", "on", "off", "every")}
 _RATE = Opt("rate", "number", lo=0, lo_open=True)
 _RANDOM_OPTS = ("every", "probability", "neighbours", "neighbour_probability")
+_PROBABILITY = {w: Opt(w, "level", lo=0, hi=1) for w in ("probability", "neighbour_probability")}
+_NEIGHBOURS = Opt("neighbours", "refs")
 
 
 #: the clause words each kind of action takes
@@ -109,14 +111,15 @@ def _random(r: RRandom, bind_node: BindNode, act: Callable[[RAction], Action]) -
     if p is None or (isinstance(p, RefVal) and p.parts == ("cluster",)) or (isinstance(p, Text) and p.value == "cluster"):
         probability = None
     else:
-        probability = coerce(Opt("probability", "level", lo=0, hi=1), p)
+        probability = coerce(_PROBABILITY["probability"], p)
     neighbours = []
     nb = kw.get("neighbours")
-    for ref in (coerce(Opt("neighbours", "refs"), nb) if nb is not None else ()):
+    for ref in (coerce(_NEIGHBOURS, nb) if nb is not None else ()):
         name = bind_node(ref)
         if name is not None:
             neighbours.append(f"node:{name}")
-    np_ = coerce(Opt("neighbour_probability", "level", lo=0, hi=1), kw["neighbour_probability"]) if "neighbour_probability" in kw else 0.05
+    np_ = (coerce(_PROBABILITY["neighbour_probability"], kw["neighbour_probability"])
+           if "neighbour_probability" in kw else 0.05)
     return RandomActivation(every, probability, act(r.action), tuple(neighbours), np_)
 
 
