@@ -71,8 +71,14 @@ class _StuckSink(ListSink):
 
 def test_a_second_ctrl_c_leaves_a_task_that_does_not_end(testbed):
     sink = _StuckSink()
-    progress, timers = _interrupt_after([0.3, 0.6])
-    threading.Timer(0.2, setattr, (sink, "stuck", True)).start()
+    arm, timers = _interrupt_after([0.3, 0.6])
+
+    def progress(report):
+        # the sink hangs from the run's first progress report on, before either SIGINT (a timer from
+        # the test's start raced a slow start of the run, whose first block then hung before any SIGINT)
+        arm(report)
+        sink.stuck = True
+
     started = time.perf_counter()
     summary = simulate(testbed, SimBackend(), duration=1e6, seed=1, sink=sink, progress=progress, chunk=1.0)
     assert summary.interrupted and sink.closed
