@@ -27,6 +27,8 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from sculptor.bounds import in_words, within
+
 #: The node kinds with defaults of their own (the test bed's three and a generic one).
 KINDS = ("light", "half_fin", "reflex", "generic")
 
@@ -99,11 +101,7 @@ class Param:
 
     def interval(self) -> str:
         """The allowed interval in words ("at least 1", "greater than 0 and below 1"); "" when unbounded."""
-        lo = None if self.lo is None else f"{'greater than' if self.lo_open else 'at least'} {self.lo:g}"
-        hi = None if self.hi is None else f"{'below' if self.hi_open else 'at most'} {self.hi:g}"
-        if lo and hi and not (self.lo_open or self.hi_open):
-            return f"between {self.lo:g} and {self.hi:g}"
-        return " and ".join(filter(None, (lo, hi)))
+        return in_words(self.lo, self.hi, self.lo_open, self.hi_open)
 
     def expected(self) -> str:
         """What a valid value is, in words: "an integer at least 1", "'adaptive' or 'fixed'"."""
@@ -117,8 +115,7 @@ class Param:
 
     def in_bounds(self, x: float) -> bool:
         """Whether the finite number ``x`` lies within the bounds."""
-        return not ((self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo))
-                    or (self.hi is not None and (x >= self.hi if self.hi_open else x > self.hi)))
+        return within(x, self.lo, self.hi, self.lo_open, self.hi_open)
 
     def problem(self, value: Any) -> str | None:
         """None when ``value`` is valid, else what is expected instead (:meth:`expected`)."""

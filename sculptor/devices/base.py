@@ -15,6 +15,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from sculptor.bounds import within
+
 REQUIRED = object()
 """The default of a property that must be given."""
 
@@ -42,8 +44,7 @@ class Property:
 
     def admits(self, x: float) -> bool:
         """Whether the finite number ``x`` lies within the bounds."""
-        return not ((self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo))
-                    or (self.hi is not None and (x >= self.hi if self.hi_open else x > self.hi)))
+        return within(x, self.lo, self.hi, self.lo_open, self.hi_open)
 
     def interval(self) -> str:
         """The bounds as maths: ``(0, 1)``, ``[1, inf)``."""

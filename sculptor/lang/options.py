@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from sculptor import units
+from sculptor.bounds import in_words, within
 from sculptor.graph import Span
 from sculptor.lang.diagnostics import did_you_mean
 from sculptor.lang.values import ListVal, Quantity, RangeVal, RefVal, Text, TupleVal, Value, as_plain
@@ -45,15 +46,7 @@ class Opt:
         return self.default is REQUIRED
 
     def interval(self) -> str:
-        if self.lo is not None and self.hi is not None:
-            left = "greater than" if self.lo_open else "at least"
-            if not self.lo_open and not self.hi_open:
-                return f"between {self.lo:g} and {self.hi:g}"
-            right = "below" if self.hi_open else "at most"
-            return f"{left} {self.lo:g} and {right} {self.hi:g}"
-        if self.lo is not None:
-            return f"{'greater than' if self.lo_open else 'at least'} {self.lo:g}"
-        return f"{'below' if self.hi_open else 'at most'} {self.hi:g}"
+        return in_words(self.lo, self.hi, self.lo_open, self.hi_open)
 
 
 def _fmt(v: Value) -> str:
@@ -74,9 +67,7 @@ def _example(opt: Opt) -> str:
 def _check_interval(opt: Opt, x: float, span: Span) -> None:
     if math.isnan(x) or math.isinf(x):
         raise OptionError("E307", f"'{opt.name}' must be a finite number.", "Write a finite number.", span)
-    bad = (opt.lo is not None and (x <= opt.lo if opt.lo_open else x < opt.lo)) or (
-        opt.hi is not None and (x >= opt.hi if opt.hi_open else x > opt.hi))
-    if bad:
+    if not within(x, opt.lo, opt.hi, opt.lo_open, opt.hi_open):
         raise OptionError("E307", f"'{opt.name}' must be {opt.interval()} (it is {x:g}).",
                           f"Change '{opt.name}' to a value {opt.interval()}.", span)
 
